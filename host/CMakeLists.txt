@@ -1,0 +1,20 @@
+# Kernels are embedded into the library at build time (STYLE 4).
+file(GLOB kernel_files CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/kernels/*.cl
+     ${PROJECT_SOURCE_DIR}/kernels/*.h)
+set(embedded ${CMAKE_CURRENT_BINARY_DIR}/embedded_kernels.cpp)
+add_custom_command(
+  OUTPUT ${embedded}
+  COMMAND ${CMAKE_COMMAND} -DKERNEL_DIR=${PROJECT_SOURCE_DIR}/kernels -DOUTPUT=${embedded} -P
+          ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  DEPENDS ${kernel_files} ${PROJECT_SOURCE_DIR}/cmake/embed_kernels.cmake
+  COMMENT "Embedding kernels/")
+
+add_library(fdemcl_core STATIC
+  scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp ${embedded})
+target_include_directories(fdemcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+target_compile_options(fdemcl_core PUBLIC -Wall -Wextra)
+target_link_libraries(fdemcl_core PUBLIC OpenCL::OpenCL Eigen3::Eigen HDF5::HDF5
+  VTK::CommonCore VTK::CommonDataModel VTK::IOXML Gmsh::Gmsh tomlplusplus::tomlplusplus fmt::fmt)
+
+add_executable(fdemcl main.cpp)
+target_link_libraries(fdemcl PRIVATE fdemcl_core CLI11::CLI11)

@@ -1,0 +1,129 @@
+// The fdemcl command: run, info. Turns exceptions into exit codes: 0 success, 1 run failure
+// (instability, device error), 2 bad input.
+#include "device.hpp"
+#include "mesh.hpp"
+#include "model.hpp"
+#include "scene.hpp"
+#include "solver.hpp"
+#include "stable_step.hpp"
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <iostream>
+
+namespace {
+
+using namespace fdemcl;
+
+void print_devices() {
+  std::printf("OpenCL devices:\n");
+  for (const auto& d : list_devices())
+    std::printf("  %d: %s [%s]\n", d.index, d.describe().c_str(), d.version.c_str());
+}
+
+std::size_t model_bytes(const Model& m, Precision p) {
+  const std::size_t r = p == Precision::double_ ? 8 : 4;
+  const std::size_t per_node = 4 * r + r + 4 + 4;                    // u, v, 1/m, fix, offset
+  const std::size_t per_triangle = 16 + 4 * r + r + 2 * r + 3 * 2 * r + 3 * 4; // + slots, index
+  return m.n_nodes() * per_node + m.n_triangles() * per_triangle + m.edges.size() * 64;
+}
+
+int info(const std::string& scene_file, const std::vector<std::string>& overrides) {
+  print_devices();
+  if (scene_file.empty()) return 0;
+  const Scene scene = load_scene(scene_file, overrides);
+  const Mesh mesh = load_mesh(scene);
+  const Model model = build_model(scene, mesh);
+  const StableStep step = stable_step(model, scene.run.dt_safety, scene.run.dt, true, scene.file);
+  const FeaturePlan plan = plan_features(scene, model);
+  const DeviceInfo device = select_device(scene.run.device, "run.device");
+  std::printf("\nscene %s (%s)\n", scene.file.c_str(), scene.run.name.c_str());
+  std::printf("  mesh: %zu nodes, %zu triangles, %zu regions, %zu boundary load edges\n",
+              model.n_nodes(), model.n_triangles(), mesh.regions.size(), model.edges.size());
+  for (const auto& m : model.materials)
+    std::printf("  material: rho = %g kg/m3, E = %g Pa, nu = %g, Cp = %.6g m/s, Cs = %.6g m/s\n",
+                m.density, m.young, m.poisson, m.cp, m.cs);
+  std::printf("  joints: 0\n");
+  std::printf("  stable dt: %.6g s (Gershgorin bound %.6g s x safety %g), set by %s\n", step.dt,
+              step.dt_critical, scene.run.dt_safety, step.limit.c_str());
+  if (scene.run.dt)
+    std::printf("  user dt: %.6g s%s\n", *scene.run.dt,
+                *scene.run.dt > step.dt_critical ? " (ABOVE the stable step: needs --force-dt)" : "");
+  std::printf("  steps to %.6g s: %.0f\n", scene.run.end_time,
+              std::ceil(scene.run.end_time / step.dt));
+  std::printf("  features:\n");
+  for (const auto& [what, why] : plan.notes) std::printf("    %-20s %s\n", what.c_str(), why.c_str());
+  std::string kernels;
+  for (const auto& k : plan.step_kernels) kernels += (kernels.empty() ? "" : " -> ") + k;
+  std::printf("  kernels per step: %s\n", kernels.c_str());
+  std::printf("  device: %s\n", device.describe().c_str());
+  std::printf("  build options: %s\n",
+              build_options(plan, scene.run.precision, device.fp64).c_str());
+  std::printf("  device memory: about %.1f MiB\n",
+              static_cast<double>(model_bytes(model, scene.run.precision)) / (1 << 20));
+  return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fdemcl: 2D combined finite-discrete element blasting solver on OpenCL"};
+  app.require_subcommand(1);
+
+  std::string scene_file, out_dir, device, precision;
+  std::vector<std::string> overrides;
+  bool quiet = false, force_dt = false;
+
+  auto* run = app.add_subcommand("run", "run a scene");
+  run->add_option("scene", scene_file, "scene file (.toml)")->required();
+  run->add_option("--out", out_dir, "output folder (default: the scene's output.dir)");
+  run->add_option("--device", device, "auto | cpu | gpu | index | part of a name");
+  run->add_option("--precision", precision, "float | double")
+      ->check(CLI::IsMember({"float", "double"}));
+  run->add_option("--set", overrides, "override a scene key: dotted.key=value (repeatable)");
+  run->add_flag("--force-dt", force_dt, "accept a dt above the stable step");
+  run->add_flag("--quiet", quiet, "no progress output");
+
+  auto* inf = app.add_subcommand("info", "list devices; for a scene: mesh, features, stable dt");
+  inf->add_option("scene", scene_file, "scene file (.toml)");
+  inf->add_option("--set", overrides, "override a scene key: dotted.key=value (repeatable)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  try {
+    if (*inf) return info(scene_file, overrides);
+    if (!device.empty()) overrides.push_back("run.device=\"" + device + "\"");
+    if (!precision.empty()) overrides.push_back("run.precision=\"" + precision + "\"");
+    const Scene scene = load_scene(scene_file, overrides);
+    RunOptions options;
+    options.out_dir = out_dir;
+    options.quiet = quiet;
+    options.force_dt = force_dt;
+    const RunResult r = run_scene(scene, options);
+    if (!r.completed) {
+      std::fprintf(stderr, "fdemcl: run stopped: %s\n  results so far are in %s\n",
+                   r.message.c_str(), r.out_dir.c_str());
+      return 1;
+    }
+    if (!quiet)
+      std::fprintf(stderr, "fdemcl: done, %ld steps in %.3g s (%.3g element updates/s); results in %s\n",
+                   r.steps, r.wall_seconds, r.element_updates_per_second, r.out_dir.c_str());
+    return 0;
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "fdemcl: error: %s\n", e.what());
+    return 2;
+  } catch (const DeviceError& e) {
+    std::fprintf(stderr, "fdemcl: device error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fdemcl: error: %s\n", e.what());
+    return 1;
+  }
+}

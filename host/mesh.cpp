@@ -1,0 +1,163 @@
+#include "mesh.hpp"
+
+#include <fmt/format.h>
+#include <gmsh.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <unordered_map>
+
+namespace fdemcl {
+
+int Mesh::region_index(const std::string& name) const {
+  const auto it = std::find(regions.begin(), regions.end(), name);
+  return it == regions.end() ? -1 : static_cast<int>(it - regions.begin());
+}
+
+namespace {
+
+// gmsh is a process-wide singleton: initialise for one load and always finalise.
+struct GmshSession {
+  explicit GmshSession(const Scene& scene) {
+    // -setnumber defines the numbers before the .geo is parsed (gmsh 4.8 has no parser API).
+    std::vector<std::string> args{"fdemcl"};
+    auto set_number = [&](const std::string& name, double value) {
+      args.insert(args.end(), {"-setnumber", name, fmt::format("{:.17g}", value)});
+    };
+    if (scene.mesh.size) set_number("size", *scene.mesh.size);
+    for (const auto& [name, value] : scene.mesh.parameters) set_number(name, value);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    gmsh::initialize(static_cast<int>(argv.size()), argv.data(), false);
+    gmsh::option::setNumber("General.Terminal", 0);
+    if (scene.mesh.size) gmsh::option::setNumber("Mesh.MeshSizeMax", *scene.mesh.size);
+  }
+  ~GmshSession() { gmsh::finalize(); }
+};
+
+std::string physical_name(int dim, int tag) {
+  std::string name;
+  gmsh::model::getPhysicalName(dim, tag, name);
+  return name.empty() ? fmt::format("{}", tag) : name;
+}
+
+// Element node tags of one type on entity (dim, tag), as a flat list.
+std::vector<std::size_t> element_nodes(int dim, int tag, int type) {
+  std::vector<int> types;
+  std::vector<std::vector<std::size_t>> element_tags, node_tags;
+  gmsh::model::mesh::getElements(types, element_tags, node_tags, dim, tag);
+  for (std::size_t i = 0; i < types.size(); ++i)
+    if (types[i] == type) return node_tags[i];
+  return {};
+}
+
+// Geometry points and nodes of curves outside every physical surface carry no mass: drop them
+// and renumber, keeping the order of the rest.
+void drop_unused_nodes(Mesh& mesh) {
+  std::vector<int> renumber(mesh.nodes.size(), -1);
+  for (const auto& t : mesh.triangles)
+    for (int n : t) renumber[n] = 0;
+  std::vector<std::array<double, 2>> kept;
+  for (std::size_t i = 0; i < renumber.size(); ++i)
+    if (renumber[i] == 0) {
+      renumber[i] = static_cast<int>(kept.size());
+      kept.push_back(mesh.nodes[i]);
+    }
+  mesh.nodes = std::move(kept);
+  for (auto& t : mesh.triangles)
+    for (int& n : t) n = renumber[n];
+  for (auto& [name, edges] : mesh.curves) {
+    std::vector<std::array<int, 2>> on_body;
+    for (const auto& e : edges)
+      if (renumber[e[0]] >= 0 && renumber[e[1]] >= 0)
+        on_body.push_back({renumber[e[0]], renumber[e[1]]});
+    edges = std::move(on_body);
+  }
+}
+
+Mesh read_current_model(const Scene& scene) {
+  const auto where = [&](const std::string& what) {
+    input_error(scene.file, "mesh.file",
+                fmt::format("{}: {}", scene.mesh.file.string(), what));
+  };
+  Mesh mesh;
+  std::vector<std::size_t> tags;
+  std::vector<double> coords, params;
+  gmsh::model::mesh::getNodes(tags, coords, params);
+  if (tags.empty()) where("the mesh has no nodes");
+  std::unordered_map<std::size_t, int> index;
+  mesh.nodes.reserve(tags.size());
+  for (std::size_t i = 0; i < tags.size(); ++i) {
+    index[tags[i]] = static_cast<int>(i);
+    mesh.nodes.push_back({coords[3 * i], coords[3 * i + 1]});
+  }
+  const auto node = [&](std::size_t tag) { return index.at(tag); };
+
+  gmsh::vectorpair groups;
+  gmsh::model::getPhysicalGroups(groups);
+  for (const auto& [dim, tag] : groups) {
+    std::vector<int> entities;
+    gmsh::model::getEntitiesForPhysicalGroup(dim, tag, entities);
+    const std::string name = physical_name(dim, tag);
+    if (dim == 2) {
+      const int region = static_cast<int>(mesh.regions.size());
+      mesh.regions.push_back(name);
+      for (int e : entities) {
+        const auto n = element_nodes(2, e, 2); // 3-node triangles
+        if (!element_nodes(2, e, 3).empty())
+          where(fmt::format("surface \"{}\" has quadrangles; fdemcl needs triangles (remove "
+                            "Recombine)", name));
+        for (std::size_t k = 0; k + 2 < n.size(); k += 3) {
+          std::array<int, 3> t{node(n[k]), node(n[k + 1]), node(n[k + 2])};
+          const auto& a = mesh.nodes[t[0]];
+          const auto& b = mesh.nodes[t[1]];
+          const auto& c = mesh.nodes[t[2]];
+          const double area2 = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
+          if (area2 < 0) std::swap(t[1], t[2]);
+          mesh.triangles.push_back(t);
+          mesh.triangle_region.push_back(region);
+        }
+      }
+    } else if (dim == 1) {
+      auto& edges = mesh.curves[name];
+      for (int e : entities) {
+        const auto n = element_nodes(1, e, 1); // 2-node lines
+        for (std::size_t k = 0; k + 1 < n.size(); k += 2)
+          edges.push_back({node(n[k]), node(n[k + 1])});
+      }
+    }
+  }
+  if (mesh.triangles.empty())
+    where("no triangles in any physical surface (name the rock's surface with Physical Surface)");
+  drop_unused_nodes(mesh);
+  return mesh;
+}
+
+} // namespace
+
+Mesh load_mesh(const Scene& scene) {
+  const auto& file = scene.mesh.file;
+  if (!std::filesystem::is_regular_file(file))
+    input_error(scene.file, "mesh.file", fmt::format("file not found: {}", file.string()));
+  const auto ext = file.extension().string();
+  if (ext != ".geo" && ext != ".msh")
+    input_error(scene.file, "mesh.file",
+                fmt::format("expected a .geo or .msh file, got {}", file.string()));
+  GmshSession session(scene);
+  try {
+    gmsh::open(file.string());
+    std::string error;
+    gmsh::logger::getLastError(error);
+    if (!error.empty()) throw std::string(error);
+    if (ext == ".geo") gmsh::model::mesh::generate(2);
+    return read_current_model(scene);
+  } catch (const std::string& e) { // gmsh 4.8 throws std::string
+    input_error(scene.file, "mesh.file", fmt::format("gmsh cannot read {}: {}", file.string(), e));
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    input_error(scene.file, "mesh.file", fmt::format("gmsh cannot read {}: {}", file.string(), e.what()));
+  }
+}
+
+} // namespace fdemcl

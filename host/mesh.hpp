@@ -1,0 +1,29 @@
+// The mesh as gmsh gives it: nodes, counter-clockwise triangles with their region, and the
+// edges of every physical curve. Topology changes (node splitting, joints) come later.
+#pragma once
+
+#include "scene.hpp"
+
+#include <array>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace fdemcl {
+
+struct Mesh {
+  std::vector<std::array<double, 2>> nodes;
+  std::vector<std::array<int, 3>> triangles; // counter-clockwise
+  std::vector<int> triangle_region;          // index into regions
+  std::vector<std::string> regions;          // names of physical surfaces
+  std::map<std::string, std::vector<std::array<int, 2>>> curves; // physical curve -> edges
+
+  int region_index(const std::string& name) const; // -1 when absent
+};
+
+// Meshes the scene's .geo (setting `size` and the scene's parameters as gmsh numbers first) or
+// reads its .msh. Throws InputError naming the scene file and mesh.file when the file is
+// missing or unreadable, or yields no triangles in named physical surfaces.
+Mesh load_mesh(const Scene& scene);
+
+} // namespace fdemcl

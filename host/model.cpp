@@ -1,0 +1,325 @@
+#include "model.hpp"
+
+#include "../kernels/fdem_shared.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+namespace fdemcl {
+
+MaterialConstants material_constants(const Material& m) {
+  MaterialConstants c;
+  c.density = m.density;
+  c.young = m.young;
+  c.poisson = m.poisson;
+  c.damping = m.damping;
+  c.lambda = m.young * m.poisson / ((1 + m.poisson) * (1 - 2 * m.poisson));
+  c.mu = m.young / (2 * (1 + m.poisson));
+  c.cp = std::sqrt((c.lambda + 2 * c.mu) / m.density);
+  c.cs = std::sqrt(c.mu / m.density);
+  return c;
+}
+
+bool Model::has_prescribed_velocity() const {
+  return std::any_of(velocity_history.begin(), velocity_history.end(),
+                     [](const auto& h) { return h[0] >= 0 || h[1] >= 0; });
+}
+
+bool Model::has_viscous_boundary() const {
+  return std::any_of(edges.begin(), edges.end(),
+                     [](const auto& e) { return e.type == BoundaryEdge::Type::viscous; });
+}
+
+namespace {
+
+std::string list_names(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + ("\"" + n + "\"");
+  return s.empty() ? "none" : s;
+}
+
+std::vector<std::string> curve_names(const Mesh& mesh) {
+  std::vector<std::string> names;
+  for (const auto& [name, edges] : mesh.curves) names.push_back(name);
+  return names;
+}
+
+const std::vector<std::array<int, 2>>& find_curve(const Scene& scene, const Mesh& mesh,
+                                                  const std::string& name, const std::string& key) {
+  const auto it = mesh.curves.find(name);
+  if (it == mesh.curves.end() || it->second.empty())
+    input_error(scene.file, key,
+                fmt::format("no physical curve \"{}\" with edges in {} (curves: {})", name,
+                            scene.mesh.file.filename().string(), list_names(curve_names(mesh))));
+  return it->second;
+}
+
+// Initial stress (sxx, syy, sxy) at height y in rock of the given density (SPEC 6).
+std::array<double, 3> initial_stress_at(const Scene& scene, double y, double density) {
+  const auto& s = *scene.initial_stress;
+  if (s.type == InitialStress::Type::uniform) return {s.sxx, s.syy, s.sxy};
+  const double g = scene.gravity ? std::hypot(scene.gravity->g[0], scene.gravity->g[1]) : 0.0;
+  const double syy = density * g * (y - s.surface_y);
+  return {s.k0 * syy, syy, 0.0};
+}
+
+struct EdgeSide {
+  int triangle = -1, count = 0;
+  bool forward = false; // the triangle runs a -> b (so the body is on the left of a -> b)
+};
+
+// For every mesh edge (min node, max node), the triangles beside it.
+std::map<std::pair<int, int>, EdgeSide> edge_sides(const Mesh& mesh) {
+  std::map<std::pair<int, int>, EdgeSide> sides;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& n = mesh.triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      const int a = n[k], b = n[(k + 1) % 3];
+      auto& s = sides[{std::min(a, b), std::max(a, b)}];
+      s.triangle = static_cast<int>(t);
+      s.forward = a < b;
+      ++s.count;
+    }
+  }
+  return sides;
+}
+
+void add_materials(const Scene& scene, const Mesh& mesh, Model& model) {
+  std::vector<int> material_of_region(mesh.regions.size(), -1);
+  for (std::size_t i = 0; i < scene.materials.size(); ++i) {
+    const auto& m = scene.materials[i];
+    const int r = mesh.region_index(m.region);
+    if (r < 0)
+      input_error(scene.file, fmt::format("material.{}.region", i),
+                  fmt::format("no physical surface \"{}\" in {} (surfaces: {})", m.region,
+                              scene.mesh.file.filename().string(), list_names(mesh.regions)));
+    material_of_region[r] = static_cast<int>(i);
+    model.materials.push_back(material_constants(m));
+  }
+  for (std::size_t r = 0; r < mesh.regions.size(); ++r)
+    if (material_of_region[r] < 0)
+      input_error(scene.file, "material",
+                  fmt::format("physical surface \"{}\" of {} has no [[material]] with region = "
+                              "\"{}\"",
+                              mesh.regions[r], scene.mesh.file.filename().string(),
+                              mesh.regions[r]));
+  for (int r : mesh.triangle_region) model.material.push_back(material_of_region[r]);
+}
+
+void add_triangles(const Scene& scene, const Mesh& mesh, Model& model) {
+  const bool damping = std::any_of(model.materials.begin(), model.materials.end(),
+                                   [](const auto& m) { return m.damping > 0; });
+  model.X = mesh.nodes;
+  model.mass.assign(mesh.nodes.size(), 0.0);
+  model.triangles = mesh.triangles;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& n = mesh.triangles[t];
+    const auto& x0 = mesh.nodes[n[0]];
+    const auto& x1 = mesh.nodes[n[1]];
+    const auto& x2 = mesh.nodes[n[2]];
+    // F0 = [X1-X0, X2-X0] (columns)
+    const double a = x1[0] - x0[0], b = x2[0] - x0[0];
+    const double c = x1[1] - x0[1], d = x2[1] - x0[1];
+    const double det = a * d - b * c;
+    if (!(det > 0))
+      input_error(scene.file, "mesh.file",
+                  fmt::format("triangle {} at ({:.6g}, {:.6g}) has zero area", t, x0[0], x0[1]));
+    model.f0inv.push_back({d / det, -b / det, -c / det, a / det});
+    const double area = 0.5 * det;
+    model.area.push_back(area);
+    const auto& mat = model.materials[model.material[t]];
+    for (int k : n) model.mass[k] += mat.density * area / 3.0;
+    if (damping) {
+      const double longest = std::max({std::hypot(a, c), std::hypot(b, d),
+                                       std::hypot(b - a, d - c)});
+      const double h_min = 2.0 * area / longest;
+      model.eta.push_back(mat.damping * h_min * std::sqrt(mat.density * (mat.lambda + 2 * mat.mu)));
+    }
+    if (scene.initial_stress) {
+      const double yc = (x0[1] + x1[1] + x2[1]) / 3.0;
+      model.sigma0.push_back(initial_stress_at(scene, yc, mat.density));
+    }
+  }
+}
+
+int add_history(Model& model, const History& h) {
+  model.histories.push_back(h);
+  return static_cast<int>(model.histories.size()) - 1;
+}
+
+void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
+  model.fix.assign(mesh.nodes.size(), 0);
+  model.velocity_history.assign(mesh.nodes.size(), {-1, -1});
+  const auto sides = edge_sides(mesh);
+  for (std::size_t i = 0; i < scene.boundaries.size(); ++i) {
+    const auto& bc = scene.boundaries[i];
+    const std::string key = fmt::format("boundary.{}.curve", i);
+    const auto& curve = find_curve(scene, mesh, bc.curve, key);
+    if (bc.type == BoundaryType::fixed) {
+      for (const auto& e : curve)
+        for (int n : e) model.fix[n] |= bc.fix;
+      continue;
+    }
+    if (bc.type == BoundaryType::velocity) {
+      const int hx = bc.vx ? add_history(model, *bc.vx) : -1;
+      const int hy = bc.vy ? add_history(model, *bc.vy) : -1;
+      for (const auto& e : curve)
+        for (int n : e) {
+          if (hx >= 0) model.velocity_history[n][0] = hx;
+          if (hy >= 0) model.velocity_history[n][1] = hy;
+        }
+      continue;
+    }
+    // edge loads: traction, pressure, viscous
+    int h0 = -1, h1 = -1;
+    BoundaryEdge::Type type = BoundaryEdge::Type::viscous;
+    if (bc.type == BoundaryType::traction) {
+      type = BoundaryEdge::Type::traction;
+      h0 = bc.tx ? add_history(model, *bc.tx) : -1;
+      h1 = bc.ty ? add_history(model, *bc.ty) : -1;
+    } else if (bc.type == BoundaryType::pressure) {
+      type = BoundaryEdge::Type::pressure;
+      h0 = add_history(model, *bc.pressure);
+    } else if (bc.wave) {
+      h0 = add_history(model, bc.wave->velocity);
+      h1 = bc.wave->kind == WaveKind::P ? WAVE_P : WAVE_S;
+    }
+    for (const auto& e : curve) {
+      const auto it = sides.find({std::min(e[0], e[1]), std::max(e[0], e[1])});
+      if (it == sides.end() || it->second.count != 1)
+        input_error(scene.file, key,
+                    fmt::format("curve \"{}\" must lie on the outer boundary of the mesh for a "
+                                "{} load (edge {}-{} has {} triangles beside it)",
+                                bc.curve, type == BoundaryEdge::Type::viscous ? "viscous" : "surface",
+                                e[0], e[1], it == sides.end() ? 0 : it->second.count));
+      BoundaryEdge edge;
+      edge.type = type;
+      edge.boundary = static_cast<int>(i);
+      const bool forward = it->second.forward;
+      edge.a = forward ? std::min(e[0], e[1]) : std::max(e[0], e[1]);
+      edge.b = forward ? std::max(e[0], e[1]) : std::min(e[0], e[1]);
+      const auto& xa = mesh.nodes[edge.a];
+      const auto& xb = mesh.nodes[edge.b];
+      edge.normal = {xb[1] - xa[1], -(xb[0] - xa[0])}; // right of a -> b: outward
+      const auto& mat = model.materials[model.material[it->second.triangle]];
+      edge.zp = mat.density * mat.cp;
+      edge.zs = mat.density * mat.cs;
+      if (type == BoundaryEdge::Type::viscous && scene.initial_stress) {
+        const double len = std::hypot(edge.normal[0], edge.normal[1]);
+        const double nx = edge.normal[0] / len, ny = edge.normal[1] / len;
+        const auto s = initial_stress_at(scene, 0.5 * (xa[1] + xb[1]), mat.density);
+        edge.static_traction = {s[0] * nx + s[2] * ny, s[2] * nx + s[1] * ny};
+      }
+      edge.history0 = h0;
+      edge.history1 = h1;
+      model.edges.push_back(edge);
+    }
+  }
+}
+
+void add_constraints(const Scene& scene, const Mesh& mesh, Model& model) {
+  for (std::size_t i = 0; i < scene.constraints.size(); ++i) {
+    const auto& c = scene.constraints[i];
+    if (c.where == "all") {
+      for (int& f : model.fix) f |= c.fix;
+    } else if (const int r = mesh.region_index(c.where); r >= 0) {
+      for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+        if (mesh.triangle_region[t] == r)
+          for (int n : mesh.triangles[t]) model.fix[n] |= c.fix;
+    } else if (mesh.curves.count(c.where)) {
+      for (const auto& e : mesh.curves.at(c.where))
+        for (int n : e) model.fix[n] |= c.fix;
+    } else {
+      input_error(scene.file, fmt::format("constraint.{}.where", i),
+                  fmt::format("expected \"all\", a physical curve ({}) or a surface ({}), got \"{}\"",
+                              list_names(curve_names(mesh)), list_names(mesh.regions), c.where));
+    }
+  }
+}
+
+void add_initial_velocities(const Scene& scene, const Mesh& mesh, Model& model) {
+  model.initial_velocity.assign(mesh.nodes.size(), {0.0, 0.0});
+  for (std::size_t i = 0; i < scene.initial_velocities.size(); ++i) {
+    const auto& iv = scene.initial_velocities[i];
+    const int r = mesh.region_index(iv.region);
+    if (r < 0)
+      input_error(scene.file, fmt::format("initial_velocity.{}.region", i),
+                  fmt::format("no physical surface \"{}\" (surfaces: {})", iv.region,
+                              list_names(mesh.regions)));
+    for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+      if (mesh.triangle_region[t] == r)
+        for (int n : mesh.triangles[t]) model.initial_velocity[n] = iv.v;
+  }
+}
+
+// Area coordinates of p in triangle t.
+std::array<double, 3> area_coordinates(const Model& model, int t, const std::array<double, 2>& p) {
+  const auto& n = model.triangles[t];
+  const auto& x0 = model.X[n[0]];
+  const double dx = p[0] - x0[0], dy = p[1] - x0[1];
+  const auto& g = model.f0inv[t];
+  const double l1 = g[0] * dx + g[1] * dy;
+  const double l2 = g[2] * dx + g[3] * dy;
+  return {1.0 - l1 - l2, l1, l2};
+}
+
+void add_monitors(const Scene& scene, Model& model) {
+  for (std::size_t i = 0; i < scene.monitors.size(); ++i) {
+    const auto& m = scene.monitors[i];
+    // the triangle whose smallest area coordinate is largest contains the point (or is the
+    // nearest to it, when it lies within rounding of an edge)
+    int best = -1;
+    double best_min = -1e300;
+    for (std::size_t t = 0; t < model.triangles.size(); ++t) {
+      const auto w = area_coordinates(model, static_cast<int>(t), m.point);
+      const double lo = std::min({w[0], w[1], w[2]});
+      if (lo > best_min) {
+        best_min = lo;
+        best = static_cast<int>(t);
+      }
+    }
+    if (best_min < -1e-9)
+      input_error(scene.file, fmt::format("monitor.{}.point", i),
+                  fmt::format("point ({}, {}) is outside the mesh", m.point[0], m.point[1]));
+    model.monitors.push_back({m.name, m.point, best, area_coordinates(model, best, m.point)});
+  }
+}
+
+void build_gather(Model& model) {
+  const int n_tri = static_cast<int>(model.triangles.size());
+  model.edge_slot_base = 3 * n_tri;
+  model.n_slots = model.edge_slot_base + 2 * static_cast<int>(model.edges.size());
+  std::vector<std::vector<int>> slots(model.X.size());
+  for (int t = 0; t < n_tri; ++t)
+    for (int k = 0; k < 3; ++k) slots[model.triangles[t][k]].push_back(3 * t + k);
+  for (std::size_t e = 0; e < model.edges.size(); ++e) {
+    slots[model.edges[e].a].push_back(model.edge_slot_base + 2 * static_cast<int>(e));
+    slots[model.edges[e].b].push_back(model.edge_slot_base + 2 * static_cast<int>(e) + 1);
+  }
+  model.slot_offset.assign(1, 0);
+  for (const auto& s : slots) {
+    model.slot_index.insert(model.slot_index.end(), s.begin(), s.end());
+    model.slot_offset.push_back(static_cast<int>(model.slot_index.size()));
+  }
+}
+
+} // namespace
+
+Model build_model(const Scene& scene, const Mesh& mesh) {
+  Model model;
+  add_materials(scene, mesh, model);
+  add_triangles(scene, mesh, model);
+  add_boundaries(scene, mesh, model);
+  add_constraints(scene, mesh, model);
+  add_initial_velocities(scene, mesh, model);
+  add_monitors(scene, model);
+  model.gravity = scene.gravity;
+  build_gather(model);
+  return model;
+}
+
+} // namespace fdemcl

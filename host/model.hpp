@@ -1,0 +1,81 @@
+// The model: the mesh turned into the arrays the kernels use (structure of arrays, reference
+// quantities precomputed in double), with materials, loads, constraints and monitors resolved
+// against the mesh's physical groups. Built once from scene and mesh; read by the solver.
+#pragma once
+
+#include "mesh.hpp"
+#include "scene.hpp"
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace fdemcl {
+
+struct MaterialConstants {
+  double density = 0, young = 0, poisson = 0, damping = 0;
+  double lambda = 0, mu = 0; // plane strain Lame constants (SPEC 2)
+  double cp = 0, cs = 0;     // wave speeds
+};
+MaterialConstants material_constants(const Material& m);
+
+// A loaded boundary edge, oriented a -> b with the body on its left.
+struct BoundaryEdge {
+  enum class Type { viscous, traction, pressure } type = Type::viscous;
+  int a = 0, b = 0;
+  std::array<double, 2> normal{};          // reference outward normal times length
+  double zp = 0, zs = 0;                   // viscous: rho Cp, rho Cs of the adjacent rock
+  std::array<double, 2> static_traction{}; // viscous: sigma0 n of the initial stress
+  int history0 = -1, history1 = -1;        // viscous: wave history, wave kind; traction: tx, ty;
+                                           // pressure: p
+  int boundary = 0;                        // index of its [[boundary]] in the scene
+};
+
+struct MonitorPoint {
+  std::string name;
+  std::array<double, 2> point{};
+  int triangle = 0;
+  std::array<double, 3> weights{}; // area coordinates of the point in that triangle
+};
+
+struct Model {
+  // nodes
+  std::vector<std::array<double, 2>> X; // reference positions
+  std::vector<double> mass;             // lumped, rho A0 / 3 from each triangle
+  std::vector<int> fix;                 // FIX_X | FIX_Y
+  std::vector<std::array<int, 2>> velocity_history; // prescribed vx, vy histories (-1 none)
+  std::vector<std::array<double, 2>> initial_velocity;
+
+  // triangles
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<int> material;                  // per triangle, index into materials
+  std::vector<std::array<double, 4>> f0inv;   // F0^-1 row-major
+  std::vector<double> area;                   // A0
+  std::vector<double> eta;                    // damping viscosity (SPEC 2); empty without damping
+  std::vector<std::array<double, 3>> sigma0;  // initial stress sxx, syy, sxy; empty without
+  std::vector<MaterialConstants> materials;
+
+  // loads and outputs
+  std::vector<BoundaryEdge> edges;
+  std::vector<History> histories; // referenced by index from edges and nodes
+  std::optional<Gravity> gravity;
+  std::vector<MonitorPoint> monitors;
+
+  // The gather of DESIGN.md: slots 3 t + k are triangle corners, then 2 per boundary edge;
+  // node i sums slot_index[slot_offset[i] .. slot_offset[i+1]).
+  int edge_slot_base = 0;
+  int n_slots = 0;
+  std::vector<int> slot_offset, slot_index;
+
+  bool has_prescribed_velocity() const;
+  bool has_viscous_boundary() const;
+  std::size_t n_nodes() const { return X.size(); }
+  std::size_t n_triangles() const { return triangles.size(); }
+};
+
+// Resolves the scene against the mesh. Names that match no physical group, triangles without
+// a material and monitors outside the mesh are InputErrors naming the scene key.
+Model build_model(const Scene& scene, const Mesh& mesh);
+
+} // namespace fdemcl

@@ -1,0 +1,191 @@
+// The scene: what the user asked for, parsed from TOML and fully validated (DESIGN.md "Scene
+// file"). Nothing here knows about meshes or devices; names of physical groups are checked
+// later, against the mesh, by the model.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace fdemcl {
+
+// Bad input (scene, mesh, command line). main turns it into exit code 2. The message names the
+// file, the key and what was expected: "cases/x/scene.toml: material.0.poisson: expected a
+// number in (-1, 0.5), got 0.7".
+struct InputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Throws InputError with "FILE: KEY: WHAT".
+[[noreturn]] void input_error(const std::filesystem::path& file, const std::string& key,
+                              const std::string& what);
+
+// A scalar time history (SPEC 6): constant, half sine, ramp or piecewise-linear table.
+struct History {
+  enum class Shape { constant, half_sine, ramp, table };
+  Shape shape = Shape::constant;
+  double value = 0.0;     // constant value, or the ramp's final value
+  double frequency = 0.0; // half_sine: f in Hz; the pulse lasts 1/(2f)
+  double amplitude = 0.0; // half_sine
+  double start = 0.0;     // half_sine and ramp: time the history begins (0 before)
+  double duration = 0.0;  // ramp: time to reach value
+  std::vector<std::array<double, 2>> table; // (time, value), strictly increasing times
+
+  double operator()(double t) const;
+};
+
+enum class Precision { single, double_ };
+enum class FractureModel { none, cohesive, linear };
+enum class BoundaryType { fixed, velocity, traction, pressure, viscous };
+enum class WaveKind { P, S };
+
+// Bit mask of fixed displacement components.
+enum FixMask : int { fix_none = 0, fix_x = 1, fix_y = 2, fix_xy = 3 };
+
+struct RunSettings {
+  std::string name;
+  double end_time = 0.0;
+  std::optional<double> dt; // empty = "auto"
+  double dt_safety = 0.8;
+  int status_interval = 50;
+  Precision precision = Precision::double_;
+  std::string device = "auto";
+};
+
+struct MeshSettings {
+  std::filesystem::path file; // absolute (resolved against the scene's folder)
+  std::optional<double> size;
+  std::map<std::string, double> parameters;
+};
+
+// Joint constitutive parameters (SPEC 3.1 linear, 3.2 cohesive). Angles in degrees as given.
+struct JointParams {
+  FractureModel model = FractureModel::linear;
+  double kn = 0.0, ks = 0.0;        // linear: Pa/m
+  double tensile_strength = 0.0;    // Pa
+  double cohesion = 0.0;            // Pa
+  double friction_angle = 0.0;      // degrees
+  double residual_friction_angle = 0.0; // degrees; defaults to friction_angle
+  double GI = 0.0, GII = 0.0;       // cohesive: J/m^2
+  std::optional<double> penalty;    // cohesive: Pa; empty = "auto" (10 E)
+};
+
+struct Material {
+  std::string region;
+  double density = 0.0, young = 0.0, poisson = 0.0;
+  double damping = 0.0;
+  FractureModel fracture = FractureModel::none;
+  JointParams joint; // the fracture model's parameters when fracture != none
+};
+
+struct Joint {
+  std::string curve;
+  JointParams params;
+  bool failed = false; // state = "failed"
+};
+
+struct ContactSettings {
+  std::optional<double> penalty, tangential_penalty, buffer; // empty = "auto"
+  double friction = 0.6;
+};
+
+struct Wave {
+  WaveKind kind = WaveKind::P;
+  History velocity; // incident particle velocity history
+};
+
+struct Boundary {
+  std::string curve;
+  BoundaryType type = BoundaryType::fixed;
+  int fix = fix_xy;                       // fixed
+  std::optional<History> vx, vy;          // velocity
+  std::optional<History> tx, ty;          // traction
+  std::optional<History> pressure;        // pressure
+  std::optional<Wave> wave;               // viscous: incident wave input
+};
+
+struct Constraint {
+  std::string where; // "all", a curve or a region name
+  int fix = fix_xy;
+};
+
+struct InitialStress {
+  enum class Type { uniform, geostatic };
+  Type type = Type::uniform;
+  double sxx = 0.0, syy = 0.0, sxy = 0.0; // uniform
+  double surface_y = 0.0, k0 = 1.0;       // geostatic
+};
+
+struct Explosive {
+  double density = 0.0, detonation_velocity = 0.0, gamma = 3.0;
+  std::optional<double> charge_diameter;
+};
+
+struct Borehole {
+  std::string curve;
+  std::array<double, 2> center{};
+  double radius = 0.0;
+  double detonation_time = 0.0;
+  std::optional<double> peak_pressure;  // given P0, or
+  std::optional<Explosive> explosive;   // computed P0 (SPEC 7); exactly one of the two
+  double rise_time = 0.0, decay_time = 1.0e-3;
+  double gamma = 1.4;
+  bool gas = true;
+  double gas_velocity = 200.0;
+  enum class AreaMethod { exact, approx } chamber_area = AreaMethod::exact;
+  int refresh_interval = 10;
+  bool vent = false;
+  double vent_time = 1.0e-3;
+};
+
+struct Monitor {
+  std::string name;
+  std::array<double, 2> point{};
+};
+
+struct InitialVelocity {
+  std::string region;
+  std::array<double, 2> v{};
+};
+
+struct Gravity {
+  std::array<double, 2> g{};
+  double ramp = 0.0;
+};
+
+struct OutputSettings {
+  std::filesystem::path dir; // default results/<name>, relative to the working directory
+  double history_interval = 1.0e-5;
+  double frame_interval = 5.0e-3;
+  double checkpoint_interval = 0.0;
+};
+
+struct Scene {
+  std::filesystem::path file; // the scene file as given (used in messages)
+  std::filesystem::path dir;  // its folder; relative paths in the scene are resolved here
+  RunSettings run;
+  MeshSettings mesh;
+  std::vector<Material> materials;
+  std::vector<Joint> joints;
+  std::optional<ContactSettings> contact;
+  std::vector<Boundary> boundaries;
+  std::vector<Constraint> constraints;
+  std::optional<InitialStress> initial_stress;
+  std::vector<Borehole> boreholes;
+  std::vector<Monitor> monitors;
+  std::vector<InitialVelocity> initial_velocities;
+  std::optional<Gravity> gravity;
+  OutputSettings output;
+};
+
+// Reads and validates a scene. `overrides` are "dotted.key=value" strings from --set, applied
+// to the TOML tree before validation (array items by index: "joint.0.kn=5e8"). Throws
+// InputError naming the file and the key.
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+} // namespace fdemcl

@@ -1,0 +1,595 @@
+#include "solver.hpp"
+
+#include "../kernels/fdem_shared.h"
+#include "mesh.hpp"
+#include "output.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <unistd.h>
+
+namespace fdemcl {
+
+static_assert(sizeof(StatusBlock) == 16, "StatusBlock layout shared with the kernels");
+
+FeaturePlan plan_features(const Scene& scene, const Model& model) {
+  FeaturePlan p;
+  p.damping = !model.eta.empty();
+  p.initial_stress = !model.sigma0.empty();
+  p.prescribed_velocity = model.has_prescribed_velocity();
+  p.boundary_loads = !model.edges.empty();
+  p.gravity = model.gravity && (model.gravity->g[0] != 0 || model.gravity->g[1] != 0);
+  auto note = [&](const char* what, bool on, const std::string& why) {
+    p.notes.emplace_back(what, fmt::format("{}: {}", on ? "on" : "off", why));
+  };
+  note("damping", p.damping, p.damping ? "a material has damping > 0" : "no material has damping");
+  note("initial stress", p.initial_stress,
+       p.initial_stress ? "[initial_stress] is set" : "no [initial_stress]");
+  note("boundary edge loads", p.boundary_loads,
+       p.boundary_loads ? fmt::format("{} viscous, traction or pressure edges", model.edges.size())
+                        : "no viscous, traction or pressure boundary");
+  note("viscous dashpots", model.has_viscous_boundary(),
+       model.has_viscous_boundary() ? "a viscous boundary" : "no viscous boundary");
+  note("prescribed velocity", p.prescribed_velocity,
+       p.prescribed_velocity ? "a velocity boundary" : "no velocity boundary");
+  note("gravity", p.gravity, p.gravity ? "[gravity] is set" : "no [gravity]");
+  note("joints", false, "no [[joint]] and no fracture region (not in this build)");
+  note("contact", false, "one continuous body: nothing can touch");
+  note("gas / chambers", false, scene.boreholes.empty() ? "no [[borehole]]" : "not in this build");
+  p.step_kernels.push_back("compute_triangle_forces");
+  if (p.boundary_loads) p.step_kernels.push_back("apply_boundary_loads");
+  p.step_kernels.push_back("integrate_nodes");
+  return p;
+}
+
+std::string build_options(const FeaturePlan& plan, Precision precision, bool fp64) {
+  const bool dbl = precision == Precision::double_;
+  const char* real = dbl ? "double" : "float";
+  const char* acc = fp64 ? "double" : "float";
+  return fmt::format("-cl-std=CL1.2 -DREAL={0} -DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
+                     "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4}",
+                     real, acc, int(plan.damping), int(plan.initial_stress),
+                     int(plan.prescribed_velocity));
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::vector<int> flatten_ints(const std::vector<std::array<int, 3>>& tri,
+                              const std::vector<int>& material) {
+  std::vector<int> out;
+  out.reserve(4 * tri.size());
+  for (std::size_t t = 0; t < tri.size(); ++t)
+    out.insert(out.end(), {tri[t][0], tri[t][1], tri[t][2], material[t]});
+  return out;
+}
+
+template <class Real, std::size_t N>
+std::vector<Real> to_real(const std::vector<std::array<double, N>>& v, std::size_t pad_to = N) {
+  std::vector<Real> out;
+  out.reserve(pad_to * v.size());
+  for (const auto& a : v) {
+    for (double x : a) out.push_back(static_cast<Real>(x));
+    for (std::size_t k = N; k < pad_to; ++k) out.push_back(Real(0));
+  }
+  return out;
+}
+
+template <class Real> std::vector<Real> to_real(const std::vector<double>& v) {
+  return std::vector<Real>(v.begin(), v.end());
+}
+
+// Device layout of the histories (fdem_shared.h).
+struct HistoryTables {
+  std::vector<int> ints;
+  std::vector<double> reals, table;
+};
+
+HistoryTables history_tables(const std::vector<History>& histories) {
+  HistoryTables h;
+  for (const auto& x : histories) {
+    const int shape = x.shape == History::Shape::constant    ? HIST_CONSTANT
+                      : x.shape == History::Shape::half_sine ? HIST_HALF_SINE
+                      : x.shape == History::Shape::ramp      ? HIST_RAMP
+                                                             : HIST_TABLE;
+    h.ints.insert(h.ints.end(), {shape, static_cast<int>(h.table.size() / 2),
+                                 static_cast<int>(x.table.size())});
+    h.reals.insert(h.reals.end(), {x.value, x.frequency, x.amplitude, x.start, x.duration});
+    for (const auto& row : x.table) h.table.insert(h.table.end(), {row[0], row[1]});
+  }
+  return h;
+}
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "--";
+  const long t = std::lround(s);
+  return t >= 3600 ? fmt::format("{}h{:02}m", t / 3600, t / 60 % 60)
+                   : fmt::format("{}m{:02}s", t / 60, t % 60);
+}
+
+template <class Real> class Simulation {
+public:
+  using Real2 = std::array<Real, 2>;
+
+  Simulation(const Scene& scene, const Model& model, const StableStep& step,
+             const FeaturePlan& plan, Device& device)
+      : scene_(scene), model_(model), step_(step), plan_(plan), dev_(device) {
+    const bool dbl = std::is_same_v<Real, double>;
+    const std::string options =
+        build_options(plan, dbl ? Precision::double_ : Precision::single, device.info().fp64);
+    cl_program program = dev_.build({"triangles.cl", "nodes.cl"}, options);
+    acc_bytes_ = device.info().fp64 ? 8 : 4;
+    upload();
+    make_kernels(program);
+  }
+
+  RunResult run(const std::filesystem::path& out_dir, bool quiet);
+
+private:
+  void upload();
+  void make_kernels(cl_program program);
+  Real2 gravity_at(double t) const;
+  void sample(int row, double t);
+  void read_samples(int rows);
+  void write_frame(const std::filesystem::path& dir, int index, double t);
+  double acc_at(const std::vector<unsigned char>& raw, std::size_t i) const;
+  std::string check_status(long step, double t);
+  void progress(double t, long step, double wall, bool final, bool quiet);
+  void write_results(const std::filesystem::path& dir, const RunResult& r, long steps,
+                     const std::vector<std::string>& warnings);
+
+  const Scene& scene_;
+  const Model& model_;
+  const StableStep& step_;
+  const FeaturePlan& plan_;
+  Device& dev_;
+  std::size_t acc_bytes_ = 8;
+
+  Buffer tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_eta_, tri_sigma0_, tri_damping_work_;
+  Buffer u_, v_, inv_mass_, node_fix_, node_vhist_, slot_force_, slot_offset_, slot_index_;
+  Buffer edge_int_, edge_real_, edge_v_prev_, edge_energy_;
+  Buffer hist_int_, hist_real_, hist_table_;
+  Buffer status_, monitor_tri_, monitor_w_, monitor_ring_, node_ring_, tri_ring_, edge_ring_;
+  Buffer stress_;
+  Kernel k_tri_, k_edges_, k_nodes_, k_reduce_nodes_, k_reduce_tri_, k_monitors_, k_stress_;
+
+  std::size_t node_groups_ = 0, tri_groups_ = 0;
+  int ring_rows_ = 0; // history samples kept on the device between status reads (+1 for status)
+
+  Histories histories_;
+  std::vector<double> pending_times_;
+  std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0;
+  double energy_in0_ = 0;        // kinetic energy at t = 0 (initial velocities)
+  double max_speed_ = 0;         // from the latest status read
+  double last_mechanical_ = 0, last_input_ = 0;
+  std::vector<double> peak_speed_; // per monitor
+  std::vector<std::pair<double, std::string>> frames_;
+};
+
+template <class Real> void Simulation<Real>::upload() {
+  const auto& m = model_;
+  const std::size_t nn = m.n_nodes(), nt = m.n_triangles(), ne = m.edges.size();
+  tri_nodes_ = dev_.buffer(flatten_ints(m.triangles, m.material));
+  tri_f0inv_ = dev_.buffer(to_real<Real>(m.f0inv));
+  tri_area_ = dev_.buffer(to_real<Real>(m.area));
+  std::vector<Real> lame;
+  for (int mat : m.material)
+    lame.insert(lame.end(), {Real(m.materials[mat].lambda), Real(m.materials[mat].mu)});
+  tri_lame_ = dev_.buffer(lame);
+  tri_eta_ = dev_.buffer(to_real<Real>(m.eta));
+  tri_sigma0_ = dev_.buffer(to_real<Real>(m.sigma0, 4));
+  tri_damping_work_ = dev_.buffer(plan_.damping ? nt * acc_bytes_ : 0);
+  dev_.fill_zero(tri_damping_work_);
+
+  u_ = dev_.buffer(nn * sizeof(Real2));
+  dev_.fill_zero(u_);
+  v_ = dev_.buffer(to_real<Real>(m.initial_velocity));
+  std::vector<Real> inv_mass;
+  for (double mass : m.mass) inv_mass.push_back(Real(1.0 / mass));
+  inv_mass_ = dev_.buffer(inv_mass);
+  node_fix_ = dev_.buffer(m.fix);
+  std::vector<int> vhist;
+  if (plan_.prescribed_velocity)
+    for (const auto& h : m.velocity_history) vhist.insert(vhist.end(), {h[0], h[1]});
+  node_vhist_ = dev_.buffer(vhist);
+  slot_force_ = dev_.buffer(static_cast<std::size_t>(m.n_slots) * sizeof(Real2));
+  dev_.fill_zero(slot_force_);
+  slot_offset_ = dev_.buffer(m.slot_offset);
+  slot_index_ = dev_.buffer(m.slot_index);
+
+  std::vector<int> ei;
+  std::vector<double> er;
+  for (const auto& e : m.edges) {
+    const int type = e.type == BoundaryEdge::Type::viscous    ? EDGE_VISCOUS
+                     : e.type == BoundaryEdge::Type::traction ? EDGE_TRACTION
+                                                              : EDGE_PRESSURE;
+    ei.insert(ei.end(), {e.a, e.b, type, e.history0, e.history1});
+    er.insert(er.end(), {e.normal[0], e.normal[1], e.zp, e.zs, e.static_traction[0],
+                         e.static_traction[1]});
+  }
+  edge_int_ = dev_.buffer(ei);
+  edge_real_ = dev_.buffer(to_real<Real>(er));
+  std::vector<Real> v_prev;
+  for (const auto& e : m.edges)
+    for (int n : {e.a, e.b})
+      v_prev.insert(v_prev.end(), {Real(m.initial_velocity[n][0]), Real(m.initial_velocity[n][1])});
+  edge_v_prev_ = dev_.buffer(v_prev);
+  edge_energy_ = dev_.buffer(ne * EDGE_ENERGIES * acc_bytes_);
+  dev_.fill_zero(edge_energy_);
+
+  const auto h = history_tables(m.histories);
+  hist_int_ = dev_.buffer(h.ints);
+  hist_real_ = dev_.buffer(to_real<Real>(h.reals));
+  hist_table_ = dev_.buffer(to_real<Real>(h.table));
+
+  const StatusBlock clean{FDEM_NONE, FDEM_NONE, {0, 0}};
+  status_ = dev_.buffer(sizeof(StatusBlock), &clean);
+
+  std::vector<int> mt;
+  std::vector<Real> mw;
+  for (const auto& mon : m.monitors) {
+    mt.push_back(mon.triangle);
+    mw.insert(mw.end(), {Real(mon.weights[0]), Real(mon.weights[1]), Real(mon.weights[2]), Real(0)});
+  }
+  monitor_tri_ = dev_.buffer(mt);
+  monitor_w_ = dev_.buffer(mw);
+
+  const std::size_t wg = dev_.work_group_size();
+  node_groups_ = (nn + wg - 1) / wg;
+  tri_groups_ = (nt + wg - 1) / wg;
+  ring_rows_ = scene_.run.status_interval + 2;
+  monitor_ring_ = dev_.buffer(ring_rows_ * m.monitors.size() * MONITOR_VALUES * sizeof(Real));
+  node_ring_ = dev_.buffer(ring_rows_ * node_groups_ * NODE_SUMS * acc_bytes_);
+  tri_ring_ = dev_.buffer(ring_rows_ * tri_groups_ * TRIANGLE_SUMS * acc_bytes_);
+  edge_ring_ = dev_.buffer(ring_rows_ * ne * EDGE_ENERGIES * acc_bytes_);
+  stress_ = dev_.buffer(nt * 4 * sizeof(Real));
+}
+
+template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
+  const int nt = static_cast<int>(model_.n_triangles());
+  const int nn = static_cast<int>(model_.n_nodes());
+  k_tri_ = Kernel(program, "compute_triangle_forces");
+  k_tri_.args(nt, tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_,
+              Real(step_.dt), slot_force_, tri_damping_work_, status_);
+  k_edges_ = Kernel(program, "apply_boundary_loads");
+  k_edges_.args(static_cast<int>(model_.edges.size()), model_.edge_slot_base, edge_int_,
+                edge_real_, hist_int_, hist_real_, hist_table_, u_, v_, Real(0), Real(step_.dt),
+                edge_v_prev_, edge_energy_, slot_force_);
+  k_nodes_ = Kernel(program, "integrate_nodes");
+  k_nodes_.args(nn, slot_offset_, slot_index_, slot_force_, inv_mass_, node_fix_, Real2{0, 0},
+                Real(step_.dt), Real(0), node_vhist_, hist_int_, hist_real_, hist_table_, u_, v_);
+  const std::size_t wg = dev_.work_group_size();
+  k_reduce_nodes_ = Kernel(program, "reduce_nodes");
+  k_reduce_nodes_.args(nn, inv_mass_, u_, v_, Real2{0, 0}, Kernel::Local{NODE_SUMS * wg * acc_bytes_},
+                       0, node_ring_, status_);
+  k_reduce_tri_ = Kernel(program, "reduce_triangles");
+  k_reduce_tri_.args(nt, tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_damping_work_, u_,
+                     Kernel::Local{TRIANGLE_SUMS * wg * acc_bytes_}, 0, tri_ring_);
+  k_monitors_ = Kernel(program, "sample_monitors");
+  k_monitors_.args(static_cast<int>(model_.monitors.size()), monitor_tri_, monitor_w_, tri_nodes_,
+                   tri_f0inv_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_, 0, monitor_ring_);
+  k_stress_ = Kernel(program, "compute_triangle_stress");
+  k_stress_.args(nt, tri_nodes_, tri_f0inv_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_, stress_);
+}
+
+template <class Real> typename Simulation<Real>::Real2 Simulation<Real>::gravity_at(double t) const {
+  if (!plan_.gravity) return {0, 0};
+  const auto& g = *model_.gravity;
+  const double r = g.ramp > 0 ? std::min(1.0, t / g.ramp) : 1.0;
+  return {Real(r * g.g[0]), Real(r * g.g[1])};
+}
+
+// Enqueues one history sample (monitors and energy partial sums) into device row `row`.
+template <class Real> void Simulation<Real>::sample(int row, double t) {
+  if (!model_.monitors.empty()) {
+    k_monitors_.arg(10, row);
+    dev_.launch(k_monitors_, model_.monitors.size());
+  }
+  k_reduce_nodes_.arg(4, gravity_at(t)).arg(6, row);
+  dev_.launch(k_reduce_nodes_, model_.n_nodes());
+  k_reduce_tri_.arg(8, row);
+  dev_.launch(k_reduce_tri_, model_.n_triangles());
+  const std::size_t edge_bytes = model_.edges.size() * EDGE_ENERGIES * acc_bytes_;
+  if (edge_bytes)
+    check_cl(clEnqueueCopyBuffer(dev_.queue(), edge_energy_.get(), edge_ring_.get(), 0,
+                                 row * edge_bytes, edge_bytes, 0, nullptr, nullptr),
+             "clEnqueueCopyBuffer");
+  pending_times_.push_back(t);
+}
+
+template <class Real>
+double Simulation<Real>::acc_at(const std::vector<unsigned char>& raw, std::size_t i) const {
+  if (acc_bytes_ == 8) {
+    double d;
+    std::memcpy(&d, raw.data() + 8 * i, 8);
+    return d;
+  }
+  float f;
+  std::memcpy(&f, raw.data() + 4 * i, 4);
+  return f;
+}
+
+// Reads the pending sample rows and appends them to the histories (sums in double).
+template <class Real> void Simulation<Real>::read_samples(int rows) {
+  if (rows == 0) return;
+  const std::size_t nm = model_.monitors.size(), ne = model_.edges.size();
+  std::vector<Real> mon(rows * nm * MONITOR_VALUES);
+  std::vector<unsigned char> nodes(rows * node_groups_ * NODE_SUMS * acc_bytes_);
+  std::vector<unsigned char> tris(rows * tri_groups_ * TRIANGLE_SUMS * acc_bytes_);
+  std::vector<unsigned char> edges(rows * ne * EDGE_ENERGIES * acc_bytes_);
+  dev_.read(monitor_ring_, mon.data(), mon.size() * sizeof(Real));
+  dev_.read(node_ring_, nodes.data(), nodes.size());
+  dev_.read(tri_ring_, tris.data(), tris.size());
+  dev_.read(edge_ring_, edges.data(), edges.size());
+  for (int r = 0; r < rows; ++r) {
+    histories_.time.push_back(pending_times_[r]);
+    auto& s = histories_.series;
+    for (std::size_t k = 0; k < nm * MONITOR_VALUES; ++k)
+      s[col_monitor_ + k].second.push_back(double(mon[r * nm * MONITOR_VALUES + k]));
+    for (std::size_t m = 0; m < nm; ++m) {
+      const double vx = mon[(r * nm + m) * MONITOR_VALUES + 2];
+      const double vy = mon[(r * nm + m) * MONITOR_VALUES + 3];
+      peak_speed_[m] = std::max(peak_speed_[m], std::hypot(vx, vy));
+    }
+    double kinetic = 0, gravity_work = 0, elastic = 0, damping = 0, external = 0, radiated = 0;
+    for (std::size_t g = 0; g < node_groups_; ++g) {
+      kinetic += acc_at(nodes, (r * node_groups_ + g) * NODE_SUMS);
+      gravity_work += acc_at(nodes, (r * node_groups_ + g) * NODE_SUMS + 1);
+    }
+    for (std::size_t g = 0; g < tri_groups_; ++g) {
+      elastic += acc_at(tris, (r * tri_groups_ + g) * TRIANGLE_SUMS);
+      damping += acc_at(tris, (r * tri_groups_ + g) * TRIANGLE_SUMS + 1);
+    }
+    for (std::size_t e = 0; e < ne; ++e) {
+      external += acc_at(edges, (r * ne + e) * EDGE_ENERGIES);
+      radiated += acc_at(edges, (r * ne + e) * EDGE_ENERGIES + 1);
+    }
+    if (histories_.time.size() == 1) energy_in0_ = kinetic + elastic;
+    external += gravity_work;
+    const double balance = energy_in0_ + external - kinetic - elastic - damping - radiated;
+    const double values[] = {kinetic, elastic, external, 0.0, radiated, damping, 0.0, 0.0, balance};
+    for (std::size_t k = 0; k < std::size(values); ++k)
+      s[col_energy_ + k].second.push_back(values[k]);
+    for (std::size_t k = 0; k < 4; ++k) s[col_fracture_ + k].second.push_back(0.0);
+    last_mechanical_ = kinetic + elastic;
+    last_input_ = energy_in0_ + external;
+  }
+  pending_times_.clear();
+}
+
+// Reads the status block and turns a failure into a message that says when, where and what to
+// change (SPEC 5); empty when all is well.
+template <class Real> std::string Simulation<Real>::check_status(long step, double t) {
+  k_reduce_nodes_.arg(4, gravity_at(t)).arg(6, ring_rows_ - 1);
+  dev_.launch(k_reduce_nodes_, model_.n_nodes());
+  StatusBlock status{};
+  dev_.read(status_, &status, sizeof status);
+  std::vector<unsigned char> raw(node_groups_ * NODE_SUMS * acc_bytes_);
+  dev_.read(node_ring_, raw.data(), raw.size(), (ring_rows_ - 1) * raw.size());
+  double s2 = 0;
+  for (std::size_t g = 0; g < node_groups_; ++g) s2 = std::max(s2, acc_at(raw, g * NODE_SUMS + 2));
+  max_speed_ = std::sqrt(s2);
+  const auto when = fmt::format("at step {} (t = {:.6g} s)", step, t);
+  const std::string advice =
+      "reduce run.dt_safety (now " + fmt::format("{}", scene_.run.dt_safety) +
+      "), refine the mesh there, or check the loads and material constants";
+  if (status.nonfinite_node != FDEM_NONE) {
+    const auto& x = model_.X[status.nonfinite_node];
+    return fmt::format("the solution became NaN or infinite {} at node {} ({:.6g}, {:.6g}): {}",
+                       when, status.nonfinite_node, x[0], x[1], advice);
+  }
+  if (status.inverted_triangle != FDEM_NONE) {
+    const auto& n = model_.triangles[status.inverted_triangle];
+    const auto& x = model_.X[n[0]];
+    return fmt::format("triangle {} near ({:.6g}, {:.6g}) inverted (J <= 0) {}: use a smaller dt "
+                       "(run.dt_safety), a finer mesh there, or a stiffer contact",
+                       status.inverted_triangle, x[0], x[1], when);
+  }
+  // Runaway energy: the mechanical energy far above everything put in (an unstable step grows
+  // it exponentially, so the factor only sets how early it is caught).
+  const double scale = std::max(std::abs(last_input_), 1e-30);
+  if (last_mechanical_ > 10.0 * scale && last_mechanical_ > 1e-20)
+    return fmt::format("the energy ran away {}: kinetic + elastic = {:.4g} J against {:.4g} J put "
+                       "in; {}",
+                       when, last_mechanical_, last_input_, advice);
+  return {};
+}
+
+template <class Real>
+void Simulation<Real>::write_frame(const std::filesystem::path& dir, int index, double t) {
+  const std::size_t nn = model_.n_nodes(), nt = model_.n_triangles();
+  dev_.launch(k_stress_, nt);
+  std::vector<Real> u(2 * nn), v(2 * nn), s(4 * nt);
+  dev_.read(u_, u);
+  dev_.read(v_, v);
+  dev_.read(stress_, s);
+  Frame f;
+  f.time = t;
+  for (std::size_t i = 0; i < nn; ++i) {
+    f.displacement.push_back({double(u[2 * i]), double(u[2 * i + 1])});
+    f.velocity.push_back({double(v[2 * i]), double(v[2 * i + 1])});
+    f.points.push_back({model_.X[i][0] + u[2 * i], model_.X[i][1] + u[2 * i + 1]});
+  }
+  for (std::size_t e = 0; e < nt; ++e) {
+    f.triangles.push_back({model_.triangles[e][0], model_.triangles[e][1], model_.triangles[e][2]});
+    f.stress.push_back({double(s[4 * e]), double(s[4 * e + 1]), double(s[4 * e + 2])});
+    f.material.push_back(model_.material[e]);
+  }
+  fdemcl::write_frame(dir, index, f);
+  frames_.emplace_back(t, fmt::format("frames/triangles_{:04d}.vtu", index));
+  write_pvd(dir, frames_);
+}
+
+template <class Real>
+void Simulation<Real>::progress(double t, long step, double wall, bool final, bool quiet) {
+  if (quiet) return;
+  const double end = scene_.run.end_time;
+  const double frac = std::min(1.0, t / end);
+  const double rate = wall > 0 ? step / wall : 0;
+  const double eta = frac > 0 ? wall * (1 - frac) / frac : NAN;
+  static thread_local int last_decile = -1;
+  if (isatty(fileno(stderr))) {
+    const int width = 30, filled = static_cast<int>(frac * width);
+    std::fprintf(stderr, "\r[%s%s] t = %.4g / %.4g s  %.0f steps/s  ETA %s  fractures 0 ",
+                 std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), t, end,
+                 rate, format_duration(eta).c_str());
+    if (final) std::fprintf(stderr, "\n");
+  } else if (const int decile = static_cast<int>(frac * 10); decile != last_decile || final) {
+    last_decile = decile;
+    std::fprintf(stderr, "t = %.4g / %.4g s (%3.0f%%), %ld steps, %.0f steps/s, max speed %.3g m/s\n",
+                 t, end, 100 * frac, step, rate, max_speed_);
+  }
+}
+
+template <class Real>
+void Simulation<Real>::write_results(const std::filesystem::path& dir, const RunResult& r,
+                                     long steps, const std::vector<std::string>& warnings) {
+  const char* precision = std::is_same_v<Real, double> ? "double" : "float";
+  const std::string device = dev_.info().describe();
+  write_histories(dir, histories_,
+                  {{"scene", scene_.file.string()},
+                   {"version", "0.1.0"},
+                   {"device", device},
+                   {"precision", precision},
+                   {"dt", fmt::format("{:.17g}", step_.dt)},
+                   {"steps", fmt::format("{}", steps)},
+                   {"wall_time", fmt::format("{:.6g}", r.wall_seconds)}});
+  JsonObject monitors;
+  for (std::size_t m = 0; m < model_.monitors.size(); ++m)
+    monitors.emplace_back(model_.monitors[m].name,
+                          JsonObject{{"point", fmt::format("({}, {})", model_.monitors[m].point[0],
+                                                           model_.monitors[m].point[1])},
+                                     {"peak_particle_velocity", peak_speed_[m]}});
+  const auto& energy_series = histories_.series;
+  const double balance = energy_series[col_energy_ + 8].second.empty()
+                             ? 0.0
+                             : energy_series[col_energy_ + 8].second.back();
+  JsonObject summary{
+      {"scene", scene_.file.string()},
+      {"status", r.completed ? "completed" : "unstable"},
+      {"message", r.message},
+      {"device", device},
+      {"precision", precision},
+      {"nodes", static_cast<std::int64_t>(model_.n_nodes())},
+      {"triangles", static_cast<std::int64_t>(model_.n_triangles())},
+      {"joints", 0},
+      {"dt", step_.dt},
+      {"dt_critical", step_.dt_critical},
+      {"dt_limit", step_.limit},
+      {"steps", static_cast<std::int64_t>(steps)},
+      {"simulated_time", steps * step_.dt},
+      {"wall_time", r.wall_seconds},
+      {"steps_per_second", r.wall_seconds > 0 ? steps / r.wall_seconds : 0.0},
+      {"element_updates_per_second", r.element_updates_per_second},
+      {"fractures", JsonObject{{"total", 0}, {"tensile", 0}, {"shear", 0}, {"length", 0.0}}},
+      {"energy_balance_error", balance},
+      {"energy_balance_error_relative", balance / std::max(std::abs(last_input_), 1e-300)},
+      {"monitors", monitors},
+      {"warnings", warnings}};
+  write_summary(dir, summary);
+}
+
+template <class Real>
+RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet) {
+  // history columns
+  col_monitor_ = histories_.series.size();
+  for (const auto& mon : model_.monitors)
+    for (const char* q : {"ux", "uy", "vx", "vy", "sxx", "syy", "sxy"})
+      histories_.add(fmt::format("monitor/{}/{}", mon.name, q));
+  col_energy_ = histories_.series.size();
+  for (const char* q : {"kinetic", "elastic", "external_work", "gas_work", "radiated", "damping",
+                        "friction", "fracture", "balance_error"})
+    histories_.add(fmt::format("energy/{}", q));
+  col_fracture_ = histories_.series.size();
+  for (const char* q : {"total", "tensile", "shear", "length"})
+    histories_.add(fmt::format("fracture/{}", q));
+  peak_speed_.assign(model_.monitors.size(), 0.0);
+
+  const double dt = step_.dt;
+  const long n_steps = std::max(1L, static_cast<long>(std::ceil(scene_.run.end_time / dt - 1e-9)));
+  const double hist_dt = scene_.output.history_interval;
+  const double frame_dt = scene_.output.frame_interval;
+  const int status_every = scene_.run.status_interval;
+  double next_sample = 0, next_frame = 0;
+  int frame_index = 0;
+  RunResult result;
+  result.out_dir = out_dir;
+  std::vector<std::string> warnings;
+  const auto start = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+
+  long step = 0;
+  for (; step <= n_steps; ++step) {
+    const double t = step * dt;
+    const bool last = step == n_steps;
+    if (hist_dt <= 0 || t >= next_sample - 1e-9 * dt || last) {
+      sample(static_cast<int>(pending_times_.size()), t);
+      next_sample = hist_dt > 0 ? (std::floor(t / hist_dt + 1e-9) + 1) * hist_dt : 0;
+    }
+    if (frame_dt > 0 && (t >= next_frame - 1e-9 * dt || last)) {
+      write_frame(out_dir, frame_index++, t);
+      next_frame = (std::floor(t / frame_dt + 1e-9) + 1) * frame_dt;
+    }
+    const bool status_due = step % status_every == 0 || last ||
+                            static_cast<int>(pending_times_.size()) >= ring_rows_ - 1;
+    if (status_due) {
+      read_samples(static_cast<int>(pending_times_.size()));
+      result.message = check_status(step, t);
+      progress(t, step, elapsed(), last || !result.message.empty(), quiet);
+      if (!result.message.empty()) break;
+    }
+    if (last) break;
+    dev_.launch(k_tri_, model_.n_triangles());
+    if (plan_.boundary_loads) {
+      k_edges_.arg(9, Real(t));
+      dev_.launch(k_edges_, model_.edges.size());
+    }
+    k_nodes_.arg(6, gravity_at(t)).arg(8, Real(t + 0.5 * dt));
+    dev_.launch(k_nodes_, model_.n_nodes());
+  }
+  dev_.finish();
+  result.completed = result.message.empty();
+  result.steps = step;
+  result.wall_seconds = elapsed();
+  result.element_updates_per_second =
+      result.wall_seconds > 0 ? double(model_.n_triangles()) * step / result.wall_seconds : 0;
+  if (std::abs(last_input_) > 0 &&
+      std::abs(histories_.series[col_energy_ + 8].second.back()) > 0.05 * std::abs(last_input_))
+    warnings.push_back("energy balance error above 5% of the energy put in");
+  write_results(out_dir, result, step, warnings);
+  return result;
+}
+
+} // namespace
+
+RunResult run_scene(const Scene& scene, const RunOptions& options) {
+  const Mesh mesh = load_mesh(scene);
+  const Model model = build_model(scene, mesh);
+  const StableStep step =
+      stable_step(model, scene.run.dt_safety, scene.run.dt, options.force_dt, scene.file);
+  const FeaturePlan plan = plan_features(scene, model);
+  const DeviceInfo info = select_device(scene.run.device, "run.device");
+  if (scene.run.precision == Precision::double_ && !info.fp64)
+    throw InputError(fmt::format("{}: run.precision: \"double\" needs cl_khr_fp64, which {} lacks: "
+                                 "use --precision float",
+                                 scene.file.string(), info.name));
+  Device device(info);
+  const auto out_dir = options.out_dir.empty() ? scene.output.dir : options.out_dir;
+  std::filesystem::create_directories(out_dir);
+  if (!options.quiet)
+    std::fprintf(stderr, "fdemcl: %s on %s, %s, %zu nodes, %zu triangles, dt = %.4g s (%s)\n",
+                 scene.run.name.c_str(), info.describe().c_str(),
+                 scene.run.precision == Precision::double_ ? "double" : "float", model.n_nodes(),
+                 model.n_triangles(), step.dt, step.limit.c_str());
+  if (scene.run.precision == Precision::double_)
+    return Simulation<double>(scene, model, step, plan, device).run(out_dir, options.quiet);
+  return Simulation<float>(scene, model, step, plan, device).run(out_dir, options.quiet);
+}
+
+} // namespace fdemcl

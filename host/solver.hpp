@@ -1,0 +1,45 @@
+// The time loop (SPEC 5) on the device, and the feature plan that decides which kernels and
+// buffers a scene needs (DESIGN.md "Leave out what a scene does not need").
+#pragma once
+
+#include "device.hpp"
+#include "model.hpp"
+#include "scene.hpp"
+#include "stable_step.hpp"
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace fdemcl {
+
+struct FeaturePlan {
+  bool damping = false, initial_stress = false, prescribed_velocity = false;
+  bool boundary_loads = false, gravity = false;
+  std::vector<std::string> step_kernels;                   // launched every step, in order
+  std::vector<std::pair<std::string, std::string>> notes;  // feature -> "on/off: why"
+};
+FeaturePlan plan_features(const Scene& scene, const Model& model);
+
+// The -D option string for a plan and precision (STYLE 5); logged by `fdemcl info`.
+std::string build_options(const FeaturePlan& plan, Precision precision, bool fp64);
+
+struct RunOptions {
+  std::filesystem::path out_dir; // empty: the scene's output.dir
+  bool quiet = false;
+  bool force_dt = false;
+};
+
+struct RunResult {
+  bool completed = false; // false: stopped as unstable (exit code 1)
+  std::string message;    // why it stopped, when it did
+  long steps = 0;
+  double wall_seconds = 0;
+  double element_updates_per_second = 0;
+  std::filesystem::path out_dir;
+};
+
+// Builds the model, runs it to end_time on the chosen device and writes the outputs.
+RunResult run_scene(const Scene& scene, const RunOptions& options);
+
+} // namespace fdemcl

@@ -1,0 +1,65 @@
+/* Types, flags and layouts shared by the host and the kernels (STYLE 6). Plain C99 and
+ * OpenCL C 1.2; the host checks the sizes with static_assert. REAL (float or double) and ACC
+ * (the energy accumulator: double where the device has fp64) come from -D options on the
+ * device and from the including file on the host. */
+#ifndef FDEM_SHARED_H
+#define FDEM_SHARED_H
+
+#ifdef __OPENCL_VERSION__
+typedef int fdem_int;
+#define FDEM_FN static inline
+#else
+#include <math.h>
+#include <stdint.h>
+typedef int32_t fdem_int;
+#define FDEM_FN static inline
+#endif
+
+/* Fixed displacement components of a node (SPEC 6). */
+#define FIX_X 1
+#define FIX_Y 2
+
+/* History shapes (SPEC 6); the layout of one history in the device's tables:
+ * hist_int[3 h + 0..2] = shape, table offset (pairs), table length;
+ * hist_real[HIST_REALS h + 0..4] = value, frequency, amplitude, start, duration. */
+#define HIST_CONSTANT 0
+#define HIST_HALF_SINE 1
+#define HIST_RAMP 2
+#define HIST_TABLE 3
+#define HIST_INTS 3
+#define HIST_REALS 5
+
+/* Boundary edge loads: per edge, edge_int[EDGE_INTS e + ...] = node a, node b, type,
+ * history 0, history 1 (-1 = none), and edge_real[EDGE_REALS e + ...] = reference outward
+ * normal times length (nx, ny), impedances rho Cp and rho Cs, static traction (tx, ty). */
+#define EDGE_VISCOUS 0
+#define EDGE_TRACTION 1
+#define EDGE_PRESSURE 2
+#define EDGE_INTS 5
+#define EDGE_REALS 6
+/* For a viscous edge, history 0 is the incident wave's particle velocity and history 1 is the
+ * wave kind (0 = P along the inward normal, 1 = S along the tangent) stored as an int. */
+#define WAVE_P 0
+#define WAVE_S 1
+
+/* Per-edge energy accumulators (ACC): work of the applied load, energy radiated by the dashpot. */
+#define EDGE_ENERGIES 2
+
+/* The status block, written by kernels and read by the host every status_interval steps.
+ * Indices of the first offending element; FDEM_NONE when there is none. */
+#define FDEM_NONE 0x7fffffff
+typedef struct {
+  fdem_int inverted_triangle; /* smallest triangle index with J <= 0 */
+  fdem_int nonfinite_node;    /* smallest node index with a NaN or infinite velocity */
+  fdem_int reserved[2];
+} StatusBlock;
+
+/* Values per work-group in the reductions' rows: reduce_nodes (kinetic energy, gravity work,
+ * largest speed squared) and reduce_triangles (elastic energy, damping work). */
+#define NODE_SUMS 3
+#define TRIANGLE_SUMS 2
+
+/* Values sampled at a monitor: ux, uy, vx, vy, sxx, syy, sxy. */
+#define MONITOR_VALUES 7
+
+#endif

@@ -1,0 +1,156 @@
+/* Node kernels (SPEC 5, 6): boundary edge loads, the gather of all element slot forces and the
+ * leapfrog update, and the reductions behind the status block. */
+#include "history.h"
+
+/* Loads of boundary edges, lumped half_length to each node, into two slots per edge:
+ * viscous (Lysmer-Kuhlemeyer dashpots, incident wave input 2 rho C v_in, static traction),
+ * traction history (tx, ty) and pressure history (along the current inward normal).
+ * Energies are accumulated for the previous step's forces, which are still in the slots,
+ * with the mid-step velocity (v_prev + v) / 2: the work that exactly matches leapfrog. */
+__kernel void apply_boundary_loads(const int n_edges, const int slot_base,
+                                   __global const fdem_int* edge_int,
+                                   __global const REAL* edge_real,
+                                   __global const fdem_int* hist_int,
+                                   __global const REAL* hist_real,
+                                   __global const REAL* hist_table, __global const REAL2* u,
+                                   __global const REAL2* v, const REAL t, const REAL dt,
+                                   __global REAL2* edge_v_prev, __global ACC* edge_energy,
+                                   __global REAL2* slot_force) {
+  const int e = get_global_id(0);
+  if (e >= n_edges) return;
+  __global const fdem_int* ei = edge_int + EDGE_INTS * e;
+  __global const REAL* er = edge_real + EDGE_REALS * e;
+  const int a = ei[0], b = ei[1], type = ei[2];
+  const REAL2 n0 = (REAL2)(er[0], er[1]); /* reference outward normal times length */
+  const REAL2 va = v[a], vb = v[b];
+  __global REAL2* slot = slot_force + slot_base + 2 * e;
+
+  /* Work of last step's forces over that step (zero on the first step: v_prev = v = v0 and
+   * the slots are zero-initialised). */
+  const REAL2 fa_old = slot[0], fb_old = slot[1];
+  const REAL2 ma = (REAL)0.5 * (edge_v_prev[2 * e] + va);
+  const REAL2 mb = (REAL)0.5 * (edge_v_prev[2 * e + 1] + vb);
+  edge_v_prev[2 * e] = va;
+  edge_v_prev[2 * e + 1] = vb;
+
+  REAL2 fa, fb;
+  if (type == EDGE_VISCOUS) {
+    const REAL len = length(n0);
+    const REAL2 n = n0 / len;
+    const REAL2 tg = (REAL2)(-n.y, n.x); /* outward normal turned +90 degrees */
+    const REAL zp = er[2], zs = er[3];
+    const REAL2 ts = (REAL2)(er[4], er[5]); /* static traction of the initial stress */
+    const REAL half_length = (REAL)0.5 * len;
+    const REAL2 da = -half_length * (zp * dot(va, n) * n + zs * dot(va, tg) * tg);
+    const REAL2 db = -half_length * (zp * dot(vb, n) * n + zs * dot(vb, tg) * tg);
+    REAL2 input = half_length * ts;
+    if (ei[3] >= 0) {
+      const REAL vin = eval_history(hist_int, hist_real, hist_table, ei[3], t);
+      input += ei[4] == WAVE_P ? -half_length * 2 * zp * vin * n : half_length * 2 * zs * vin * tg;
+    }
+    /* dashpot part from the old forces: old force minus the old input, which is the same
+     * function of time evaluated one step earlier */
+    REAL2 input_old = half_length * ts;
+    if (ei[3] >= 0) {
+      const REAL vin = eval_history(hist_int, hist_real, hist_table, ei[3], t - dt);
+      input_old += ei[4] == WAVE_P ? -half_length * 2 * zp * vin * n : half_length * 2 * zs * vin * tg;
+    }
+    if (t > 0) {
+      edge_energy[EDGE_ENERGIES * e] += (ACC)(dt * (dot(input_old, ma) + dot(input_old, mb)));
+      edge_energy[EDGE_ENERGIES * e + 1] -=
+          (ACC)(dt * (dot(fa_old - input_old, ma) + dot(fb_old - input_old, mb)));
+    }
+    fa = da + input;
+    fb = db + input;
+  } else {
+    if (t > 0) edge_energy[EDGE_ENERGIES * e] += (ACC)(dt * (dot(fa_old, ma) + dot(fb_old, mb)));
+    if (type == EDGE_TRACTION) {
+      const REAL len = length(n0);
+      const REAL tx = ei[3] >= 0 ? eval_history(hist_int, hist_real, hist_table, ei[3], t) : 0;
+      const REAL ty = ei[4] >= 0 ? eval_history(hist_int, hist_real, hist_table, ei[4], t) : 0;
+      fa = fb = (REAL)0.5 * len * (REAL2)(tx, ty);
+    } else { /* pressure on the current edge: -p n L, n L = (dy, -dx) of a -> b */
+      const REAL p = eval_history(hist_int, hist_real, hist_table, ei[3], t);
+      /* a -> b runs with the body on its left, so its right normal points outwards */
+      const REAL2 ua = u[a], ub = u[b];
+      const REAL2 d0 = (REAL2)(-n0.y, n0.x); /* reference a -> b */
+      const REAL2 d = d0 + (ub - ua);
+      fa = fb = (REAL)-0.5 * p * (REAL2)(d.y, -d.x);
+    }
+  }
+  slot[0] = fa;
+  slot[1] = fb;
+}
+
+/* Gathers each node's slot forces (CSR node -> slots, fixed order), adds gravity and advances
+ * the leapfrog (SPEC 5): v += (f/m + g) dt, constraints, u += v dt. */
+__kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_offset,
+                              __global const fdem_int* slot_index,
+                              __global const REAL2* slot_force, __global const REAL* inv_mass,
+                              __global const fdem_int* node_fix, const REAL2 gravity,
+                              const REAL dt, const REAL t_next,
+                              __global const fdem_int* node_velocity_hist,
+                              __global const fdem_int* hist_int,
+                              __global const REAL* hist_real, __global const REAL* hist_table,
+                              __global REAL2* u, __global REAL2* v) {
+  const int i = get_global_id(0);
+  if (i >= n_nodes) return;
+  REAL2 f = (REAL2)(0, 0);
+  const int end = slot_offset[i + 1];
+  for (int k = slot_offset[i]; k < end; ++k) f += slot_force[slot_index[k]];
+  REAL2 vi = v[i] + (f * inv_mass[i] + gravity) * dt;
+  const int fix = node_fix[i];
+  if (fix & FIX_X) vi.x = 0;
+  if (fix & FIX_Y) vi.y = 0;
+#if WITH_PRESCRIBED_VELOCITY
+  /* velocity histories at the mid-step time t + dt/2 that this velocity belongs to */
+  const int hx = node_velocity_hist[2 * i], hy = node_velocity_hist[2 * i + 1];
+  if (hx >= 0) vi.x = eval_history(hist_int, hist_real, hist_table, hx, t_next);
+  if (hy >= 0) vi.y = eval_history(hist_int, hist_real, hist_table, hy, t_next);
+#endif
+  v[i] = vi;
+  u[i] += vi * dt;
+}
+
+/* Per work-group sums for row `row` of `partial` (NODE_SUMS values per group): kinetic energy,
+ * work of gravity (m g . u), largest speed squared; and the first non-finite node. Any
+ * power-of-two work-group size. */
+__kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
+                           __global const REAL2* u, __global const REAL2* v, const REAL2 gravity,
+                           __local ACC* scratch, const int row, __global ACC* partial,
+                           __global StatusBlock* status) {
+  const int i = get_global_id(0);
+  const int l = get_local_id(0);
+  const int nl = get_local_size(0);
+  ACC e = 0, w = 0, s = 0;
+  if (i < n_nodes) {
+    const REAL2 vi = v[i];
+    const REAL s2 = dot(vi, vi);
+    if (!isfinite(s2) || !isfinite(dot(u[i], u[i]))) {
+      atomic_min(&status->nonfinite_node, i);
+    } else {
+      const ACC m = (ACC)1 / (ACC)inv_mass[i];
+      s = s2;
+      e = (ACC)0.5 * m * (ACC)s2;
+      w = m * (ACC)dot(gravity, u[i]);
+    }
+  }
+  scratch[l] = e;
+  scratch[nl + l] = w;
+  scratch[2 * nl + l] = s;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int k = nl / 2; k > 0; k >>= 1) {
+    if (l < k) {
+      scratch[l] += scratch[l + k];
+      scratch[nl + l] += scratch[nl + l + k];
+      scratch[2 * nl + l] = fmax(scratch[2 * nl + l], scratch[2 * nl + l + k]);
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (l == 0) {
+    __global ACC* p = partial + NODE_SUMS * (row * get_num_groups(0) + get_group_id(0));
+    p[0] = scratch[0];
+    p[1] = scratch[nl];
+    p[2] = scratch[2 * nl];
+  }
+}

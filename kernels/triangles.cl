@@ -1,0 +1,168 @@
+/* Triangle kernels (SPEC 2). Each triangle writes its three corner forces into its own slots;
+ * integrate_nodes gathers them (no atomics, bitwise reproducible). */
+#include "triangle_physics.h"
+
+typedef struct {
+  Mat2 f, finv, s, sigma_extra;
+  REAL j;
+} TriangleState;
+
+/* Kinematics and stresses of triangle t. Damping (eta D) and initial stress are compiled in
+ * only when the scene has them. */
+FDEM_FN TriangleState triangle_state(int t, __global const int4* tri_nodes,
+                                     __global const REAL4* tri_f0inv,
+                                     __global const REAL2* tri_lame,
+                                     __global const REAL* tri_eta,
+                                     __global const REAL4* tri_sigma0, __global const REAL2* u,
+                                     __global const REAL2* v) {
+  const int4 n = tri_nodes[t];
+  const REAL4 g = tri_f0inv[t];
+  const Mat2 f0inv = mat2(g.x, g.y, g.z, g.w);
+  const REAL2 u0 = u[n.x];
+  const REAL2 du1 = u[n.y] - u0;
+  const REAL2 du2 = u[n.z] - u0;
+  const Mat2 h = displacement_gradient(du1.x, du1.y, du2.x, du2.y, f0inv);
+  TriangleState st;
+  st.f = mat2(1 + h.xx, h.xy, h.yx, 1 + h.yy);
+  st.j = mat2_det(st.f);
+  st.finv = mat2_inverse(st.f, st.j);
+  const REAL2 lame = tri_lame[t];
+  st.s = svk_stress(green_strain(h), lame.x, lame.y);
+  st.sigma_extra = mat2(0, 0, 0, 0);
+#if WITH_DAMPING
+  const REAL2 v0 = v[n.x];
+  const REAL2 dv1 = v[n.y] - v0;
+  const REAL2 dv2 = v[n.z] - v0;
+  const Mat2 d = rate_of_deformation(dv1.x, dv1.y, dv2.x, dv2.y, f0inv, st.finv);
+  const REAL eta = tri_eta[t];
+  st.sigma_extra = mat2(eta * d.xx, eta * d.xy, eta * d.yx, eta * d.yy);
+#endif
+#if WITH_INITIAL_STRESS
+  const REAL4 s0 = tri_sigma0[t];
+  st.sigma_extra.xx += s0.x;
+  st.sigma_extra.yy += s0.y;
+  st.sigma_extra.xy += s0.z;
+  st.sigma_extra.yx += s0.z;
+#endif
+  return st;
+}
+
+__kernel void compute_triangle_forces(const int n_triangles, __global const int4* tri_nodes,
+                                      __global const REAL4* tri_f0inv,
+                                      __global const REAL* tri_area,
+                                      __global const REAL2* tri_lame,
+                                      __global const REAL* tri_eta,
+                                      __global const REAL4* tri_sigma0,
+                                      __global const REAL2* u, __global const REAL2* v,
+                                      const REAL dt, __global REAL2* slot_force,
+                                      __global ACC* tri_damping_work,
+                                      __global StatusBlock* status) {
+  const int t = get_global_id(0);
+  if (t >= n_triangles) return;
+  const TriangleState st =
+      triangle_state(t, tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v);
+  if (!(st.j > 0)) atomic_min(&status->inverted_triangle, t);
+  const REAL4 g = tri_f0inv[t];
+  const Mat2 p = first_piola(st.f, st.s, st.j, st.finv, st.sigma_extra);
+  REAL f[6];
+  corner_forces(p, mat2(g.x, g.y, g.z, g.w), tri_area[t], f);
+  slot_force[3 * t] = (REAL2)(f[0], f[1]);
+  slot_force[3 * t + 1] = (REAL2)(f[2], f[3]);
+  slot_force[3 * t + 2] = (REAL2)(f[4], f[5]);
+#if WITH_DAMPING
+  /* Dissipated power J A0 eta D:D, with the damping stress recovered from P's extra part. */
+  const int4 n = tri_nodes[t];
+  const REAL2 v0 = v[n.x];
+  const REAL2 dv1 = v[n.y] - v0;
+  const REAL2 dv2 = v[n.z] - v0;
+  const Mat2 d = rate_of_deformation(dv1.x, dv1.y, dv2.x, dv2.y, mat2(g.x, g.y, g.z, g.w),
+                                     st.finv);
+  const REAL dd = d.xx * d.xx + 2 * d.xy * d.xy + d.yy * d.yy;
+  tri_damping_work[t] += (ACC)(dt * st.j * tri_area[t] * tri_eta[t] * dd);
+#endif
+}
+
+/* Cauchy stress (sxx, syy, sxy) and J of every triangle, for frames. */
+__kernel void compute_triangle_stress(const int n_triangles, __global const int4* tri_nodes,
+                                      __global const REAL4* tri_f0inv,
+                                      __global const REAL2* tri_lame,
+                                      __global const REAL* tri_eta,
+                                      __global const REAL4* tri_sigma0,
+                                      __global const REAL2* u, __global const REAL2* v,
+                                      __global REAL4* stress) {
+  const int t = get_global_id(0);
+  if (t >= n_triangles) return;
+  const TriangleState st =
+      triangle_state(t, tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v);
+  const Mat2 sigma = cauchy_stress(st.f, st.s, st.j, st.sigma_extra);
+  stress[t] = (REAL4)(sigma.xx, sigma.yy, sigma.xy, st.j);
+}
+
+/* Values at the monitors (ux, uy, vx, vy, sxx, syy, sxy), interpolated by the area coordinates
+ * of each monitor's point in the triangle that contains it, into row `sample` of `out`. */
+__kernel void sample_monitors(const int n_monitors, __global const int* monitor_triangle,
+                              __global const REAL4* monitor_weights,
+                              __global const int4* tri_nodes, __global const REAL4* tri_f0inv,
+                              __global const REAL2* tri_lame, __global const REAL* tri_eta,
+                              __global const REAL4* tri_sigma0, __global const REAL2* u,
+                              __global const REAL2* v, const int sample, __global REAL* out) {
+  const int m = get_global_id(0);
+  if (m >= n_monitors) return;
+  const int t = monitor_triangle[m];
+  const int4 n = tri_nodes[t];
+  const REAL4 w = monitor_weights[m];
+  const REAL2 um = w.x * u[n.x] + w.y * u[n.y] + w.z * u[n.z];
+  const REAL2 vm = w.x * v[n.x] + w.y * v[n.y] + w.z * v[n.z];
+  const TriangleState st =
+      triangle_state(t, tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v);
+  const Mat2 sigma = cauchy_stress(st.f, st.s, st.j, st.sigma_extra);
+  __global REAL* o = out + (sample * n_monitors + m) * MONITOR_VALUES;
+  o[0] = um.x;
+  o[1] = um.y;
+  o[2] = vm.x;
+  o[3] = vm.y;
+  o[4] = sigma.xx;
+  o[5] = sigma.yy;
+  o[6] = sigma.xy;
+}
+
+/* Per work-group sums for row `row` of `partial` (TRIANGLE_SUMS values per group): elastic
+ * energy A0 W(E) and the damping work accumulated so far. Any power-of-two work-group size. */
+__kernel void reduce_triangles(const int n_triangles, __global const int4* tri_nodes,
+                               __global const REAL4* tri_f0inv, __global const REAL* tri_area,
+                               __global const REAL2* tri_lame,
+                               __global const ACC* tri_damping_work, __global const REAL2* u,
+                               __local ACC* scratch, const int row, __global ACC* partial) {
+  const int t = get_global_id(0);
+  const int l = get_local_id(0);
+  const int nl = get_local_size(0);
+  ACC e = 0, d = 0;
+  if (t < n_triangles) {
+    const int4 n = tri_nodes[t];
+    const REAL4 g = tri_f0inv[t];
+    const REAL2 u0 = u[n.x];
+    const REAL2 du1 = u[n.y] - u0;
+    const REAL2 du2 = u[n.z] - u0;
+    const Mat2 h = displacement_gradient(du1.x, du1.y, du2.x, du2.y, mat2(g.x, g.y, g.z, g.w));
+    const REAL2 lame = tri_lame[t];
+    e = (ACC)tri_area[t] * (ACC)svk_energy(green_strain(h), lame.x, lame.y);
+#if WITH_DAMPING
+    d = tri_damping_work[t];
+#endif
+  }
+  scratch[l] = e;
+  scratch[nl + l] = d;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int s = nl / 2; s > 0; s >>= 1) {
+    if (l < s) {
+      scratch[l] += scratch[l + s];
+      scratch[nl + l] += scratch[nl + l + s];
+    }
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (l == 0) {
+    __global ACC* p = partial + TRIANGLE_SUMS * (row * get_num_groups(0) + get_group_id(0));
+    p[0] = scratch[0];
+    p[1] = scratch[nl];
+  }
+}

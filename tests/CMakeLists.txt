@@ -1,0 +1,16 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# fdemcl_test(NAME LABEL SOURCES...): one GoogleTest executable, its tests labelled for ctest -L.
+function(fdemcl_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE fdemcl_core GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE FDEMCL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             FDEMCL_BINARY="$<TARGET_FILE:fdemcl>")
+  add_dependencies(${name} fdemcl)
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} ENVIRONMENT
+                       "POCL_CACHE_DIR=${CMAKE_BINARY_DIR}/pocl-cache" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+fdemcl_test(test_scene unit test_scene.cpp)
+fdemcl_test(test_output unit test_output.cpp)

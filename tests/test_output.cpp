@@ -1,0 +1,402 @@
+// Output files read back with the same libraries ParaView and h5py use, so a passing test means
+// the files are readable, not just that the writer ran.
+#include "output.hpp"
+
+#include <gtest/gtest.h>
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <vtkCellData.h>
+#include <vtkCellType.h>
+#include <vtkDataArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkUnstructuredGrid.h>
+#include <vtkXMLUnstructuredGridReader.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace fdemcl {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder per test, removed afterwards.
+class OutputTest : public ::testing::Test {
+protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = fs::temp_directory_path() /
+          ("fdemcl_test_output_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(dir, ignored);
+  }
+
+  std::vector<std::string> entries(const fs::path& folder) const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(folder))
+      names.push_back(entry.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+  fs::path dir;
+};
+
+std::string read_text(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::vector<std::string> read_lines(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);)
+    lines.push_back(line);
+  return lines;
+}
+
+std::vector<double> split_numbers(const std::string& line) {
+  std::vector<double> values;
+  std::istringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');)
+    values.push_back(std::strtod(cell.c_str(), nullptr));
+  return values;
+}
+
+// ---------------------------------------------------------------------------------------------
+// write_atomically
+
+TEST_F(OutputTest, AtomicWriteKeepsOldFileWhenWriterThrows) {
+  const fs::path file = dir / "data.txt";
+  std::ofstream(file) << "old";
+  EXPECT_THROW(write_atomically(file,
+                                [](const fs::path& tmp) {
+                                  std::ofstream(tmp) << "new, half written";
+                                  throw std::runtime_error("disk full");
+                                }),
+               std::runtime_error);
+  EXPECT_EQ(read_text(file), "old");
+  EXPECT_EQ(entries(dir), std::vector<std::string>{"data.txt"}); // no temporary left behind
+}
+
+TEST_F(OutputTest, AtomicWriteCreatesFoldersAndReplaces) {
+  const fs::path file = dir / "a" / "b" / "data.txt";
+  fs::path used;
+  for (const char* content : {"first", "second"})
+    write_atomically(file, [&](const fs::path& tmp) {
+      used = tmp;
+      std::ofstream(tmp) << content;
+    });
+  EXPECT_EQ(read_text(file), "second");
+  EXPECT_EQ(used.parent_path(), file.parent_path()); // same folder, so rename is atomic
+  EXPECT_NE(used, file);
+  EXPECT_EQ(entries(file.parent_path()), std::vector<std::string>{"data.txt"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Histories
+
+Histories sample_histories() {
+  Histories h;
+  h.time = {0.0, 0.1, 1.0 / 3.0};
+  const std::size_t vx = h.add("monitor/A/vx");
+  const std::size_t kinetic = h.add("energy/kinetic");
+  EXPECT_EQ(vx, 0u);
+  EXPECT_EQ(kinetic, 1u);
+  h.series[vx].second = {1e-300, -2.5, std::numbers::pi};
+  h.series[kinetic].second = {0.0, 1.0 / 7.0, 6.02214076e23};
+  return h;
+}
+
+std::vector<double> read_h5_doubles(hid_t file, const char* path) {
+  const hid_t dataset = H5Dopen2(file, path, H5P_DEFAULT);
+  EXPECT_GE(dataset, 0) << path;
+  if (dataset < 0) return {};
+  const hid_t space = H5Dget_space(dataset);
+  EXPECT_EQ(H5Sget_simple_extent_ndims(space), 1) << path;
+  hsize_t size = 0;
+  H5Sget_simple_extent_dims(space, &size, nullptr);
+  std::vector<double> values(size);
+  EXPECT_GE(H5Dread(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+  H5Sclose(space);
+  H5Dclose(dataset);
+  return values;
+}
+
+std::string read_h5_string_attribute(hid_t file, const char* name) {
+  const hid_t attribute = H5Aopen(file, name, H5P_DEFAULT);
+  EXPECT_GE(attribute, 0) << name;
+  if (attribute < 0) return {};
+  const hid_t type = H5Tcopy(H5T_C_S1);
+  H5Tset_size(type, H5T_VARIABLE);
+  H5Tset_cset(type, H5T_CSET_UTF8); // HDF5 will not convert between ASCII and UTF-8
+  char* text = nullptr;
+  EXPECT_GE(H5Aread(attribute, type, &text), 0);
+  std::string value = text ? text : "";
+  H5free_memory(text);
+  H5Tclose(type);
+  H5Aclose(attribute);
+  return value;
+}
+
+TEST_F(OutputTest, HistoriesH5ReadsBackExactly) {
+  const Histories h = sample_histories();
+  write_histories(dir, h, {{"scene", "blast"}, {"dt", "1e-07"}});
+
+  const hid_t file = H5Fopen((dir / "histories.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  EXPECT_EQ(read_h5_doubles(file, "/time"), h.time);
+  EXPECT_EQ(read_h5_doubles(file, "/monitor/A/vx"), h.series[0].second);
+  EXPECT_EQ(read_h5_doubles(file, "/energy/kinetic"), h.series[1].second);
+  EXPECT_GT(H5Lexists(file, "/monitor/A", H5P_DEFAULT), 0); // intermediate groups exist
+  EXPECT_EQ(read_h5_string_attribute(file, "scene"), "blast");
+  EXPECT_EQ(read_h5_string_attribute(file, "dt"), "1e-07");
+  H5Fclose(file);
+  EXPECT_EQ(entries(dir), (std::vector<std::string>{"histories.csv", "histories.h5"}));
+}
+
+TEST_F(OutputTest, HistoriesCsvHasHeaderAndExactValues) {
+  const Histories h = sample_histories();
+  write_histories(dir, h, {{"scene", "blast"}, {"device", "cpu"}});
+
+  const std::vector<std::string> lines = read_lines(dir / "histories.csv");
+  ASSERT_EQ(lines.size(), 2 + 1 + h.time.size());
+  EXPECT_EQ(lines[0], "# scene: blast");
+  EXPECT_EQ(lines[1], "# device: cpu");
+  EXPECT_EQ(lines[2], "time,monitor_A_vx,energy_kinetic");
+  for (std::size_t row = 0; row < h.time.size(); ++row) {
+    const std::vector<double> values = split_numbers(lines[3 + row]);
+    ASSERT_EQ(values.size(), 3u);
+    EXPECT_EQ(values[0], h.time[row]);
+    EXPECT_EQ(values[1], h.series[0].second[row]);
+    EXPECT_EQ(values[2], h.series[1].second[row]);
+  }
+}
+
+TEST_F(OutputTest, HistoriesEmptyIsValid) {
+  Histories h;
+  h.add("fracture/total");
+  write_histories(dir, h, {});
+  const hid_t file = H5Fopen((dir / "histories.h5").c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  EXPECT_TRUE(read_h5_doubles(file, "/fracture/total").empty());
+  H5Fclose(file);
+  EXPECT_EQ(read_lines(dir / "histories.csv"), std::vector<std::string>{"time,fracture_total"});
+}
+
+TEST_F(OutputTest, HistoriesRejectsBadSeries) {
+  Histories h = sample_histories();
+  h.series[1].second.pop_back();
+  EXPECT_THROW(write_histories(dir, h, {}), std::invalid_argument);
+
+  Histories bad_name = sample_histories();
+  bad_name.series[0].first = "/monitor/A/vx";
+  EXPECT_THROW(write_histories(dir, bad_name, {}), std::invalid_argument);
+  EXPECT_TRUE(entries(dir).empty());
+}
+
+TEST_F(OutputTest, HistoriesHdf5FailureNamesFileAndLeavesNothing) {
+  Histories h = sample_histories();
+  h.series[h.add("time")].second = h.time; // clashes with /time
+  try {
+    write_histories(dir, h, {});
+    FAIL() << "expected an exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("histories.h5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("H5Dcreate2"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(entries(dir).empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Frames
+
+Frame sample_frame() {
+  Frame f;
+  f.time = 2.5e-3;
+  // 0.1 + 1e-12 has no float neighbour close enough: it survives only if stored as double.
+  f.points = {{0.0, 0.0}, {0.1 + 1e-12, 0.0}, {0.0, 1.0}, {1.0, 1.0}};
+  f.displacement = {{0.0, 0.0}, {1e-12, 0.0}, {0.0, -1e-6}, {2e-6, 3e-6}};
+  f.velocity = {{1.0, 2.0}, {3.0, 4.0}, {5.0, 6.0}, {7.0, 8.0}};
+  f.triangles = {{0, 1, 2}, {1, 3, 2}};
+  f.stress = {{-1.5e6, 2.25e5, 1.0 / 3.0}, {4.0, 5.0, -6.0}};
+  f.material = {0, 1};
+  return f;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> read_vtu(const fs::path& file) {
+  vtkNew<vtkXMLUnstructuredGridReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  return reader->GetOutput();
+}
+
+TEST_F(OutputTest, FrameReadsBackWithVtk) {
+  Frame f = sample_frame();
+  f.fragment = {7, 8};
+  write_frame(dir, 3, f);
+  const fs::path file = dir / "frames" / "triangles_0003.vtu";
+  ASSERT_TRUE(fs::exists(file));
+  EXPECT_EQ(entries(dir / "frames"), std::vector<std::string>{"triangles_0003.vtu"});
+
+  const auto grid = read_vtu(file);
+  ASSERT_EQ(grid->GetNumberOfPoints(), 4);
+  ASSERT_EQ(grid->GetNumberOfCells(), 2);
+  ASSERT_NE(static_cast<double>(static_cast<float>(f.points[1][0])), f.points[1][0]);
+  double point[3];
+  grid->GetPoint(1, point);
+  EXPECT_EQ(point[0], f.points[1][0]);
+  EXPECT_EQ(point[1], 0.0);
+  EXPECT_EQ(point[2], 0.0);
+
+  EXPECT_EQ(grid->GetCellType(1), VTK_TRIANGLE);
+  vtkIdType count = 0;
+  const vtkIdType* ids = nullptr;
+  grid->GetCellPoints(1, count, ids);
+  ASSERT_EQ(count, 3);
+  EXPECT_EQ(ids[0], 1);
+  EXPECT_EQ(ids[1], 3);
+  EXPECT_EQ(ids[2], 2);
+
+  vtkDataArray* stress = grid->GetCellData()->GetArray("stress");
+  ASSERT_NE(stress, nullptr);
+  ASSERT_EQ(stress->GetNumberOfComponents(), 3);
+  for (vtkIdType t = 0; t < 2; ++t)
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(stress->GetComponent(t, k), f.stress[t][k]);
+
+  vtkDataArray* displacement = grid->GetPointData()->GetArray("displacement");
+  ASSERT_NE(displacement, nullptr);
+  ASSERT_EQ(displacement->GetNumberOfComponents(), 3);
+  EXPECT_EQ(displacement->GetComponent(2, 1), -1e-6);
+  EXPECT_EQ(displacement->GetComponent(2, 2), 0.0);
+  vtkDataArray* velocity = grid->GetPointData()->GetArray("velocity");
+  ASSERT_NE(velocity, nullptr);
+  EXPECT_EQ(velocity->GetComponent(3, 0), 7.0);
+
+  vtkDataArray* material = grid->GetCellData()->GetArray("material");
+  vtkDataArray* fragment = grid->GetCellData()->GetArray("fragment");
+  ASSERT_NE(material, nullptr);
+  ASSERT_NE(fragment, nullptr);
+  EXPECT_EQ(material->GetComponent(1, 0), 1.0);
+  EXPECT_EQ(fragment->GetComponent(0, 0), 7.0);
+}
+
+TEST_F(OutputTest, FrameWithoutFragmentsHasNoFragmentArray) {
+  write_frame(dir, 12345, sample_frame());
+  const auto grid = read_vtu(dir / "frames" / "triangles_12345.vtu");
+  EXPECT_EQ(grid->GetNumberOfCells(), 2);
+  EXPECT_EQ(grid->GetCellData()->GetArray("fragment"), nullptr);
+  EXPECT_NE(grid->GetCellData()->GetArray("material"), nullptr);
+}
+
+TEST_F(OutputTest, FrameRejectsMismatchedSizes) {
+  Frame f = sample_frame();
+  f.velocity.pop_back();
+  EXPECT_THROW(write_frame(dir, 0, f), std::invalid_argument);
+  f = sample_frame();
+  f.stress.pop_back();
+  EXPECT_THROW(write_frame(dir, 0, f), std::invalid_argument);
+  f = sample_frame();
+  f.fragment = {1};
+  EXPECT_THROW(write_frame(dir, 0, f), std::invalid_argument);
+  f = sample_frame();
+  f.triangles[0][2] = 4; // only 4 points
+  EXPECT_THROW(write_frame(dir, 0, f), std::invalid_argument);
+  EXPECT_THROW(write_frame(dir, -1, sample_frame()), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir / "frames" / "triangles_0000.vtu"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// frames.pvd
+
+TEST_F(OutputTest, PvdListsFiles) {
+  write_pvd(dir, {{0.0, "frames/triangles_0000.vtu"}, {1.5e-4, "frames/triangles_0001.vtu"}});
+  const std::string text = read_text(dir / "frames.pvd");
+  EXPECT_NE(text.find("<VTKFile type=\"Collection\""), std::string::npos);
+  EXPECT_NE(text.find("<DataSet timestep=\"0\" group=\"\" part=\"0\" "
+                      "file=\"frames/triangles_0000.vtu\"/>"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("<DataSet timestep=\"0.00015\" group=\"\" part=\"0\" "
+                      "file=\"frames/triangles_0001.vtu\"/>"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("</Collection>\n</VTKFile>"), std::string::npos);
+}
+
+// ---------------------------------------------------------------------------------------------
+// summary.json
+
+TEST(Json, EscapesStrings) {
+  const std::string json = to_json({{"text", "say \"hi\"\\path\nnext\ttab\x01"}});
+  EXPECT_EQ(json, "{\n  \"text\": \"say \\\"hi\\\"\\\\path\\nnext\\ttab\\u0001\"\n}");
+}
+
+TEST(Json, IntegersAndDoubles) {
+  const std::string json =
+      to_json({{"steps", std::int64_t{1234567890123}}, {"n", 3}, {"whole", 2.0}, {"dt", 0.1}});
+  EXPECT_EQ(json, "{\n  \"steps\": 1234567890123,\n  \"n\": 3,\n  \"whole\": 2.0,\n"
+                  "  \"dt\": 0.1\n}");
+}
+
+TEST(Json, NonFiniteIsNull) {
+  const std::string json = to_json({{"nan", std::numeric_limits<double>::quiet_NaN()},
+                                    {"inf", -std::numeric_limits<double>::infinity()}});
+  EXPECT_EQ(json, "{\n  \"nan\": null,\n  \"inf\": null\n}");
+}
+
+TEST(Json, DoublesRoundTrip) {
+  const double value = 1.0 / 3.0;
+  const std::string json = to_json({{"x", value}, {"big", 1e300}});
+  const std::string prefix = "{\n  \"x\": ";
+  ASSERT_EQ(json.rfind(prefix, 0), 0u);
+  EXPECT_EQ(std::strtod(json.c_str() + prefix.size(), nullptr), value);
+  EXPECT_NE(json.find("\"big\": 1e+300"), std::string::npos) << json;
+}
+
+TEST(Json, NestedValues) {
+  const JsonObject object = {
+      {"ok", true},
+      {"warnings", std::vector<std::string>{"a", "b"}},
+      {"none", std::vector<std::string>{}},
+      {"fracture", JsonObject{{"total", 5}, {"empty", JsonObject{}}}},
+  };
+  EXPECT_EQ(to_json(object), "{\n"
+                             "  \"ok\": true,\n"
+                             "  \"warnings\": [\n"
+                             "    \"a\",\n"
+                             "    \"b\"\n"
+                             "  ],\n"
+                             "  \"none\": [],\n"
+                             "  \"fracture\": {\n"
+                             "    \"total\": 5,\n"
+                             "    \"empty\": {}\n"
+                             "  }\n"
+                             "}");
+}
+
+TEST_F(OutputTest, WriteSummaryWritesJsonFile) {
+  const JsonObject summary = {{"scene", "blast"}, {"steps", 10}};
+  write_summary(dir, summary);
+  EXPECT_EQ(read_text(dir / "summary.json"), to_json(summary) + "\n");
+  EXPECT_EQ(entries(dir), std::vector<std::string>{"summary.json"});
+}
+
+} // namespace
+} // namespace fdemcl
