@@ -17,33 +17,60 @@ const std::map<std::string, std::string>& embedded_kernel_sources(); // generate
 
 const char* cl_error_name(cl_int code) {
   switch (code) {
-  case CL_DEVICE_NOT_FOUND: return "CL_DEVICE_NOT_FOUND";
-  case CL_DEVICE_NOT_AVAILABLE: return "CL_DEVICE_NOT_AVAILABLE";
-  case CL_COMPILER_NOT_AVAILABLE: return "CL_COMPILER_NOT_AVAILABLE";
-  case CL_MEM_OBJECT_ALLOCATION_FAILURE: return "CL_MEM_OBJECT_ALLOCATION_FAILURE";
-  case CL_OUT_OF_RESOURCES: return "CL_OUT_OF_RESOURCES";
-  case CL_OUT_OF_HOST_MEMORY: return "CL_OUT_OF_HOST_MEMORY";
-  case CL_BUILD_PROGRAM_FAILURE: return "CL_BUILD_PROGRAM_FAILURE";
-  case CL_INVALID_VALUE: return "CL_INVALID_VALUE";
-  case CL_INVALID_DEVICE: return "CL_INVALID_DEVICE";
-  case CL_INVALID_CONTEXT: return "CL_INVALID_CONTEXT";
-  case CL_INVALID_COMMAND_QUEUE: return "CL_INVALID_COMMAND_QUEUE";
-  case CL_INVALID_MEM_OBJECT: return "CL_INVALID_MEM_OBJECT";
-  case CL_INVALID_BUILD_OPTIONS: return "CL_INVALID_BUILD_OPTIONS";
-  case CL_INVALID_PROGRAM: return "CL_INVALID_PROGRAM";
-  case CL_INVALID_PROGRAM_EXECUTABLE: return "CL_INVALID_PROGRAM_EXECUTABLE";
-  case CL_INVALID_KERNEL_NAME: return "CL_INVALID_KERNEL_NAME";
-  case CL_INVALID_KERNEL: return "CL_INVALID_KERNEL";
-  case CL_INVALID_ARG_INDEX: return "CL_INVALID_ARG_INDEX";
-  case CL_INVALID_ARG_VALUE: return "CL_INVALID_ARG_VALUE";
-  case CL_INVALID_ARG_SIZE: return "CL_INVALID_ARG_SIZE";
-  case CL_INVALID_KERNEL_ARGS: return "CL_INVALID_KERNEL_ARGS";
-  case CL_INVALID_WORK_GROUP_SIZE: return "CL_INVALID_WORK_GROUP_SIZE";
-  case CL_INVALID_GLOBAL_WORK_SIZE: return "CL_INVALID_GLOBAL_WORK_SIZE";
-  case CL_INVALID_BUFFER_SIZE: return "CL_INVALID_BUFFER_SIZE";
-  case CL_INVALID_EVENT: return "CL_INVALID_EVENT";
-  case CL_PLATFORM_NOT_FOUND_KHR: return "CL_PLATFORM_NOT_FOUND_KHR";
-  default: return "an unknown OpenCL error";
+  case CL_DEVICE_NOT_FOUND:
+    return "CL_DEVICE_NOT_FOUND";
+  case CL_DEVICE_NOT_AVAILABLE:
+    return "CL_DEVICE_NOT_AVAILABLE";
+  case CL_COMPILER_NOT_AVAILABLE:
+    return "CL_COMPILER_NOT_AVAILABLE";
+  case CL_MEM_OBJECT_ALLOCATION_FAILURE:
+    return "CL_MEM_OBJECT_ALLOCATION_FAILURE";
+  case CL_OUT_OF_RESOURCES:
+    return "CL_OUT_OF_RESOURCES";
+  case CL_OUT_OF_HOST_MEMORY:
+    return "CL_OUT_OF_HOST_MEMORY";
+  case CL_BUILD_PROGRAM_FAILURE:
+    return "CL_BUILD_PROGRAM_FAILURE";
+  case CL_INVALID_VALUE:
+    return "CL_INVALID_VALUE";
+  case CL_INVALID_DEVICE:
+    return "CL_INVALID_DEVICE";
+  case CL_INVALID_CONTEXT:
+    return "CL_INVALID_CONTEXT";
+  case CL_INVALID_COMMAND_QUEUE:
+    return "CL_INVALID_COMMAND_QUEUE";
+  case CL_INVALID_MEM_OBJECT:
+    return "CL_INVALID_MEM_OBJECT";
+  case CL_INVALID_BUILD_OPTIONS:
+    return "CL_INVALID_BUILD_OPTIONS";
+  case CL_INVALID_PROGRAM:
+    return "CL_INVALID_PROGRAM";
+  case CL_INVALID_PROGRAM_EXECUTABLE:
+    return "CL_INVALID_PROGRAM_EXECUTABLE";
+  case CL_INVALID_KERNEL_NAME:
+    return "CL_INVALID_KERNEL_NAME";
+  case CL_INVALID_KERNEL:
+    return "CL_INVALID_KERNEL";
+  case CL_INVALID_ARG_INDEX:
+    return "CL_INVALID_ARG_INDEX";
+  case CL_INVALID_ARG_VALUE:
+    return "CL_INVALID_ARG_VALUE";
+  case CL_INVALID_ARG_SIZE:
+    return "CL_INVALID_ARG_SIZE";
+  case CL_INVALID_KERNEL_ARGS:
+    return "CL_INVALID_KERNEL_ARGS";
+  case CL_INVALID_WORK_GROUP_SIZE:
+    return "CL_INVALID_WORK_GROUP_SIZE";
+  case CL_INVALID_GLOBAL_WORK_SIZE:
+    return "CL_INVALID_GLOBAL_WORK_SIZE";
+  case CL_INVALID_BUFFER_SIZE:
+    return "CL_INVALID_BUFFER_SIZE";
+  case CL_INVALID_EVENT:
+    return "CL_INVALID_EVENT";
+  case CL_PLATFORM_NOT_FOUND_KHR:
+    return "CL_PLATFORM_NOT_FOUND_KHR";
+  default:
+    return "an unknown OpenCL error";
   }
 }
 
@@ -55,9 +82,12 @@ std::string hint_for(cl_int code) {
   case CL_OUT_OF_RESOURCES:
   case CL_INVALID_BUFFER_SIZE:
     return "the device ran out of memory: use a coarser mesh or a device with more memory";
-  case CL_OUT_OF_HOST_MEMORY: return "the host ran out of memory";
-  case CL_INVALID_WORK_GROUP_SIZE: return "set FDEMCL_WORK_GROUP to a smaller power of two";
-  default: return "check the device driver (clinfo lists what OpenCL sees)";
+  case CL_OUT_OF_HOST_MEMORY:
+    return "the host ran out of memory";
+  case CL_INVALID_WORK_GROUP_SIZE:
+    return "set FDEMCL_WORK_GROUP to a smaller power of two";
+  default:
+    return "check the device driver (clinfo lists what OpenCL sees)";
   }
 }
 
@@ -72,7 +102,8 @@ std::string device_string(cl_device_id d, cl_device_info what) {
   check_cl(clGetDeviceInfo(d, what, 0, nullptr, &n), "clGetDeviceInfo");
   std::string s(n, '\0');
   check_cl(clGetDeviceInfo(d, what, n, s.data(), nullptr), "clGetDeviceInfo");
-  while (!s.empty() && (s.back() == '\0' || s.back() == ' ')) s.pop_back();
+  while (!s.empty() && (s.back() == '\0' || s.back() == ' '))
+    s.pop_back();
   return s;
 }
 
@@ -81,7 +112,8 @@ std::string platform_string(cl_platform_id p, cl_platform_info what) {
   check_cl(clGetPlatformInfo(p, what, 0, nullptr, &n), "clGetPlatformInfo");
   std::string s(n, '\0');
   check_cl(clGetPlatformInfo(p, what, n, s.data(), nullptr), "clGetPlatformInfo");
-  while (!s.empty() && s.back() == '\0') s.pop_back();
+  while (!s.empty() && s.back() == '\0')
+    s.pop_back();
   return s;
 }
 
@@ -98,8 +130,8 @@ const char* no_device_hint =
 
 void check_cl(cl_int code, const char* call) {
   if (code == CL_SUCCESS) return;
-  throw DeviceError(fmt::format("{} failed: {} ({}; {})", call, cl_error_name(code), code,
-                                hint_for(code)));
+  throw DeviceError(
+      fmt::format("{} failed: {} ({}; {})", call, cl_error_name(code), code, hint_for(code)));
 }
 
 std::string DeviceInfo::describe() const {
@@ -142,7 +174,7 @@ std::vector<DeviceInfo> list_devices() {
   return devices;
 }
 
-DeviceInfo select_device(const std::string& choice, const std::string& key) {
+DeviceInfo select_device(const std::string& choice, const std::string& where) {
   const auto devices = list_devices();
   const std::string c = lower(choice);
   auto first = [&](auto pred) { return std::find_if(devices.begin(), devices.end(), pred); };
@@ -162,10 +194,11 @@ DeviceInfo select_device(const std::string& choice, const std::string& key) {
   }
   if (found != devices.end()) return *found;
   std::string seen;
-  for (const auto& d : devices) seen += fmt::format("\n  {}: {}", d.index, d.describe());
+  for (const auto& d : devices)
+    seen += fmt::format("\n  {}: {}", d.index, d.describe());
   throw InputError(fmt::format("{}: no OpenCL device matches \"{}\" (expected auto, cpu, gpu, an "
                                "index or part of a name); devices seen:{}",
-                               key, choice, seen));
+                               where, choice, seen));
 }
 
 namespace {
@@ -173,7 +206,8 @@ namespace {
 std::string read_kernel_file(const std::string& file) {
   if (const char* dir = std::getenv("FDEMCL_KERNEL_DIR")) {
     std::ifstream in(std::string(dir) + "/" + file);
-    if (!in) throw DeviceError(fmt::format("cannot read kernel {}/{} (FDEMCL_KERNEL_DIR)", dir, file));
+    if (!in)
+      throw DeviceError(fmt::format("cannot read kernel {}/{} (FDEMCL_KERNEL_DIR)", dir, file));
     std::stringstream s;
     s << in.rdbuf();
     return s.str();
@@ -216,7 +250,9 @@ Buffer::Buffer(cl_context context, std::size_t bytes, const void* data) : bytes_
                         bytes ? const_cast<void*>(data) : nullptr, &code);
   check_cl(code, "clCreateBuffer");
 }
-Buffer::Buffer(Buffer&& o) noexcept : mem_(o.mem_), bytes_(o.bytes_) { o.mem_ = nullptr; }
+Buffer::Buffer(Buffer&& o) noexcept : mem_(o.mem_), bytes_(o.bytes_) {
+  o.mem_ = nullptr;
+}
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
   std::swap(mem_, o.mem_);
   std::swap(bytes_, o.bytes_);
@@ -263,7 +299,8 @@ Device::Device(const DeviceInfo& info) : info_(info) {
 }
 
 Device::~Device() {
-  for (cl_program p : programs_) clReleaseProgram(p);
+  for (cl_program p : programs_)
+    clReleaseProgram(p);
   if (queue_) clReleaseCommandQueue(queue_);
   if (context_) clReleaseContext(context_);
 }
@@ -271,7 +308,8 @@ Device::~Device() {
 cl_program Device::build(const std::vector<std::string>& files, const std::string& options) {
   std::string source;
   std::set<std::string> seen;
-  for (const auto& f : files) source += expand_includes(f, seen);
+  for (const auto& f : files)
+    source += expand_includes(f, seen);
   const std::string prelude = info_.fp64 ? "#pragma OPENCL EXTENSION cl_khr_fp64 : enable\n" : "";
   source = prelude + source;
   const char* text = source.c_str();
@@ -316,8 +354,8 @@ void Device::read(const Buffer& b, void* data, std::size_t bytes, std::size_t of
 
 void Device::fill_zero(const Buffer& b) {
   const cl_uchar zero = 0;
-  check_cl(clEnqueueFillBuffer(queue_, b.get(), &zero, 1, 0, std::max<std::size_t>(b.bytes(), 1),
-                               0, nullptr, nullptr),
+  check_cl(clEnqueueFillBuffer(queue_, b.get(), &zero, 1, 0, std::max<std::size_t>(b.bytes(), 1), 0,
+                               nullptr, nullptr),
            "clEnqueueFillBuffer");
 }
 
@@ -329,6 +367,8 @@ void Device::launch(const Kernel& kernel, std::size_t n, cl_event* event) {
            ("clEnqueueNDRangeKernel(" + kernel.name() + ")").c_str());
 }
 
-void Device::finish() { check_cl(clFinish(queue_), "clFinish"); }
+void Device::finish() {
+  check_cl(clFinish(queue_), "clFinish");
+}
 
 } // namespace fdemcl

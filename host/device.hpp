@@ -43,8 +43,9 @@ std::vector<DeviceInfo> list_devices();
 
 // Chooses by "auto" (a GPU if any, else the first CPU), "cpu", "gpu", an index into
 // list_devices() or a case-insensitive part of the name. An unknown choice is an InputError
-// (exit 2) that lists the devices seen; `key` names where the choice came from.
-DeviceInfo select_device(const std::string& choice, const std::string& key);
+// (exit 2) that lists the devices seen; `where` names the file and key it came from
+// ("scene.toml: run.device").
+DeviceInfo select_device(const std::string& choice, const std::string& where);
 
 // The text of a kernel source file: from $FDEMCL_KERNEL_DIR when set (editing without
 // rebuilding), else the copy embedded at build time. `#include "x.h"` lines are expanded.

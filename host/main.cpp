@@ -25,7 +25,7 @@ void print_devices() {
 
 std::size_t model_bytes(const Model& m, Precision p) {
   const std::size_t r = p == Precision::double_ ? 8 : 4;
-  const std::size_t per_node = 4 * r + r + 4 + 4;                    // u, v, 1/m, fix, offset
+  const std::size_t per_node = 4 * r + r + 4 + 4; // u, v, 1/m, fix, offset
   const std::size_t per_triangle = 16 + 4 * r + r + 2 * r + 3 * 2 * r + 3 * 4; // + slots, index
   return m.n_nodes() * per_node + m.n_triangles() * per_triangle + m.edges.size() * 64;
 }
@@ -38,7 +38,7 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
   const Model model = build_model(scene, mesh);
   const StableStep step = stable_step(model, scene.run.dt_safety, scene.run.dt, true, scene.file);
   const FeaturePlan plan = plan_features(scene, model);
-  const DeviceInfo device = select_device(scene.run.device, "run.device");
+  const DeviceInfo device = select_device(scene.run.device, scene.file.string() + ": run.device");
   std::printf("\nscene %s (%s)\n", scene.file.c_str(), scene.run.name.c_str());
   std::printf("  mesh: %zu nodes, %zu triangles, %zu regions, %zu boundary load edges\n",
               model.n_nodes(), model.n_triangles(), mesh.regions.size(), model.edges.size());
@@ -50,13 +50,16 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
               step.dt_critical, scene.run.dt_safety, step.limit.c_str());
   if (scene.run.dt)
     std::printf("  user dt: %.6g s%s\n", *scene.run.dt,
-                *scene.run.dt > step.dt_critical ? " (ABOVE the stable step: needs --force-dt)" : "");
+                *scene.run.dt > step.dt_critical ? " (ABOVE the stable step: needs --force-dt)"
+                                                 : "");
   std::printf("  steps to %.6g s: %.0f\n", scene.run.end_time,
               std::ceil(scene.run.end_time / step.dt));
   std::printf("  features:\n");
-  for (const auto& [what, why] : plan.notes) std::printf("    %-20s %s\n", what.c_str(), why.c_str());
+  for (const auto& [what, why] : plan.notes)
+    std::printf("    %-20s %s\n", what.c_str(), why.c_str());
   std::string kernels;
-  for (const auto& k : plan.step_kernels) kernels += (kernels.empty() ? "" : " -> ") + k;
+  for (const auto& k : plan.step_kernels)
+    kernels += (kernels.empty() ? "" : " -> ") + k;
   std::printf("  kernels per step: %s\n", kernels.c_str());
   std::printf("  device: %s\n", device.describe().c_str());
   std::printf("  build options: %s\n",
@@ -113,7 +116,8 @@ int main(int argc, char** argv) {
       return 1;
     }
     if (!quiet)
-      std::fprintf(stderr, "fdemcl: done, %ld steps in %.3g s (%.3g element updates/s); results in %s\n",
+      std::fprintf(stderr,
+                   "fdemcl: done, %ld steps in %.3g s (%.3g element updates/s); results in %s\n",
                    r.steps, r.wall_seconds, r.element_updates_per_second, r.out_dir.c_str());
     return 0;
   } catch (const InputError& e) {

@@ -25,9 +25,11 @@ struct GmshSession {
       args.insert(args.end(), {"-setnumber", name, fmt::format("{:.17g}", value)});
     };
     if (scene.mesh.size) set_number("size", *scene.mesh.size);
-    for (const auto& [name, value] : scene.mesh.parameters) set_number(name, value);
+    for (const auto& [name, value] : scene.mesh.parameters)
+      set_number(name, value);
     std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
+    for (auto& a : args)
+      argv.push_back(a.data());
     gmsh::initialize(static_cast<int>(argv.size()), argv.data(), false);
     gmsh::option::setNumber("General.Terminal", 0);
     if (scene.mesh.size) gmsh::option::setNumber("Mesh.MeshSizeMax", *scene.mesh.size);
@@ -56,7 +58,8 @@ std::vector<std::size_t> element_nodes(int dim, int tag, int type) {
 void drop_unused_nodes(Mesh& mesh) {
   std::vector<int> renumber(mesh.nodes.size(), -1);
   for (const auto& t : mesh.triangles)
-    for (int n : t) renumber[n] = 0;
+    for (int n : t)
+      renumber[n] = 0;
   std::vector<std::array<double, 2>> kept;
   for (std::size_t i = 0; i < renumber.size(); ++i)
     if (renumber[i] == 0) {
@@ -65,7 +68,8 @@ void drop_unused_nodes(Mesh& mesh) {
     }
   mesh.nodes = std::move(kept);
   for (auto& t : mesh.triangles)
-    for (int& n : t) n = renumber[n];
+    for (int& n : t)
+      n = renumber[n];
   for (auto& [name, edges] : mesh.curves) {
     std::vector<std::array<int, 2>> on_body;
     for (const auto& e : edges)
@@ -77,8 +81,7 @@ void drop_unused_nodes(Mesh& mesh) {
 
 Mesh read_current_model(const Scene& scene) {
   const auto where = [&](const std::string& what) {
-    input_error(scene.file, "mesh.file",
-                fmt::format("{}: {}", scene.mesh.file.string(), what));
+    input_error(scene.file, "mesh.file", fmt::format("{}: {}", scene.mesh.file.string(), what));
   };
   Mesh mesh;
   std::vector<std::size_t> tags;
@@ -106,7 +109,8 @@ Mesh read_current_model(const Scene& scene) {
         const auto n = element_nodes(2, e, 2); // 3-node triangles
         if (!element_nodes(2, e, 3).empty())
           where(fmt::format("surface \"{}\" has quadrangles; fdemcl needs triangles (remove "
-                            "Recombine)", name));
+                            "Recombine)",
+                            name));
         for (std::size_t k = 0; k + 2 < n.size(); k += 3) {
           std::array<int, 3> t{node(n[k]), node(n[k + 1]), node(n[k + 2])};
           const auto& a = mesh.nodes[t[0]];
@@ -156,7 +160,8 @@ Mesh load_mesh(const Scene& scene) {
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
-    input_error(scene.file, "mesh.file", fmt::format("gmsh cannot read {}: {}", file.string(), e.what()));
+    input_error(scene.file, "mesh.file",
+                fmt::format("gmsh cannot read {}: {}", file.string(), e.what()));
   }
 }
 

@@ -13,9 +13,9 @@ namespace fdemcl {
 
 struct Mesh {
   std::vector<std::array<double, 2>> nodes;
-  std::vector<std::array<int, 3>> triangles; // counter-clockwise
-  std::vector<int> triangle_region;          // index into regions
-  std::vector<std::string> regions;          // names of physical surfaces
+  std::vector<std::array<int, 3>> triangles;                     // counter-clockwise
+  std::vector<int> triangle_region;                              // index into regions
+  std::vector<std::string> regions;                              // names of physical surfaces
   std::map<std::string, std::vector<std::array<int, 2>>> curves; // physical curve -> edges
 
   int region_index(const std::string& name) const; // -1 when absent

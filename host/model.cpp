@@ -38,13 +38,15 @@ namespace {
 
 std::string list_names(const std::vector<std::string>& names) {
   std::string s;
-  for (const auto& n : names) s += (s.empty() ? "" : ", ") + ("\"" + n + "\"");
+  for (const auto& n : names)
+    s += (s.empty() ? "" : ", ") + ("\"" + n + "\"");
   return s.empty() ? "none" : s;
 }
 
 std::vector<std::string> curve_names(const Mesh& mesh) {
   std::vector<std::string> names;
-  for (const auto& [name, edges] : mesh.curves) names.push_back(name);
+  for (const auto& [name, edges] : mesh.curves)
+    names.push_back(name);
   return names;
 }
 
@@ -107,7 +109,8 @@ void add_materials(const Scene& scene, const Mesh& mesh, Model& model) {
                               "\"{}\"",
                               mesh.regions[r], scene.mesh.file.filename().string(),
                               mesh.regions[r]));
-  for (int r : mesh.triangle_region) model.material.push_back(material_of_region[r]);
+  for (int r : mesh.triangle_region)
+    model.material.push_back(material_of_region[r]);
 }
 
 void add_triangles(const Scene& scene, const Mesh& mesh, Model& model) {
@@ -132,10 +135,11 @@ void add_triangles(const Scene& scene, const Mesh& mesh, Model& model) {
     const double area = 0.5 * det;
     model.area.push_back(area);
     const auto& mat = model.materials[model.material[t]];
-    for (int k : n) model.mass[k] += mat.density * area / 3.0;
+    for (int k : n)
+      model.mass[k] += mat.density * area / 3.0;
     if (damping) {
-      const double longest = std::max({std::hypot(a, c), std::hypot(b, d),
-                                       std::hypot(b - a, d - c)});
+      const double longest =
+          std::max({std::hypot(a, c), std::hypot(b, d), std::hypot(b - a, d - c)});
       const double h_min = 2.0 * area / longest;
       model.eta.push_back(mat.damping * h_min * std::sqrt(mat.density * (mat.lambda + 2 * mat.mu)));
     }
@@ -161,7 +165,8 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
     const auto& curve = find_curve(scene, mesh, bc.curve, key);
     if (bc.type == BoundaryType::fixed) {
       for (const auto& e : curve)
-        for (int n : e) model.fix[n] |= bc.fix;
+        for (int n : e)
+          model.fix[n] |= bc.fix;
       continue;
     }
     if (bc.type == BoundaryType::velocity) {
@@ -194,8 +199,9 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
         input_error(scene.file, key,
                     fmt::format("curve \"{}\" must lie on the outer boundary of the mesh for a "
                                 "{} load (edge {}-{} has {} triangles beside it)",
-                                bc.curve, type == BoundaryEdge::Type::viscous ? "viscous" : "surface",
-                                e[0], e[1], it == sides.end() ? 0 : it->second.count));
+                                bc.curve,
+                                type == BoundaryEdge::Type::viscous ? "viscous" : "surface", e[0],
+                                e[1], it == sides.end() ? 0 : it->second.count));
       BoundaryEdge edge;
       edge.type = type;
       edge.boundary = static_cast<int>(i);
@@ -225,18 +231,22 @@ void add_constraints(const Scene& scene, const Mesh& mesh, Model& model) {
   for (std::size_t i = 0; i < scene.constraints.size(); ++i) {
     const auto& c = scene.constraints[i];
     if (c.where == "all") {
-      for (int& f : model.fix) f |= c.fix;
+      for (int& f : model.fix)
+        f |= c.fix;
     } else if (const int r = mesh.region_index(c.where); r >= 0) {
       for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
         if (mesh.triangle_region[t] == r)
-          for (int n : mesh.triangles[t]) model.fix[n] |= c.fix;
+          for (int n : mesh.triangles[t])
+            model.fix[n] |= c.fix;
     } else if (mesh.curves.count(c.where)) {
       for (const auto& e : mesh.curves.at(c.where))
-        for (int n : e) model.fix[n] |= c.fix;
+        for (int n : e)
+          model.fix[n] |= c.fix;
     } else {
-      input_error(scene.file, fmt::format("constraint.{}.where", i),
-                  fmt::format("expected \"all\", a physical curve ({}) or a surface ({}), got \"{}\"",
-                              list_names(curve_names(mesh)), list_names(mesh.regions), c.where));
+      input_error(
+          scene.file, fmt::format("constraint.{}.where", i),
+          fmt::format("expected \"all\", a physical curve ({}) or a surface ({}), got \"{}\"",
+                      list_names(curve_names(mesh)), list_names(mesh.regions), c.where));
     }
   }
 }
@@ -252,7 +262,8 @@ void add_initial_velocities(const Scene& scene, const Mesh& mesh, Model& model) 
                               list_names(mesh.regions)));
     for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
       if (mesh.triangle_region[t] == r)
-        for (int n : mesh.triangles[t]) model.initial_velocity[n] = iv.v;
+        for (int n : mesh.triangles[t])
+          model.initial_velocity[n] = iv.v;
   }
 }
 
@@ -295,7 +306,8 @@ void build_gather(Model& model) {
   model.n_slots = model.edge_slot_base + 2 * static_cast<int>(model.edges.size());
   std::vector<std::vector<int>> slots(model.X.size());
   for (int t = 0; t < n_tri; ++t)
-    for (int k = 0; k < 3; ++k) slots[model.triangles[t][k]].push_back(3 * t + k);
+    for (int k = 0; k < 3; ++k)
+      slots[model.triangles[t][k]].push_back(3 * t + k);
   for (std::size_t e = 0; e < model.edges.size(); ++e) {
     slots[model.edges[e].a].push_back(model.edge_slot_base + 2 * static_cast<int>(e));
     slots[model.edges[e].b].push_back(model.edge_slot_base + 2 * static_cast<int>(e) + 1);

@@ -41,19 +41,19 @@ struct MonitorPoint {
 
 struct Model {
   // nodes
-  std::vector<std::array<double, 2>> X; // reference positions
-  std::vector<double> mass;             // lumped, rho A0 / 3 from each triangle
-  std::vector<int> fix;                 // FIX_X | FIX_Y
+  std::vector<std::array<double, 2>> X;             // reference positions
+  std::vector<double> mass;                         // lumped, rho A0 / 3 from each triangle
+  std::vector<int> fix;                             // FIX_X | FIX_Y
   std::vector<std::array<int, 2>> velocity_history; // prescribed vx, vy histories (-1 none)
   std::vector<std::array<double, 2>> initial_velocity;
 
   // triangles
   std::vector<std::array<int, 3>> triangles;
-  std::vector<int> material;                  // per triangle, index into materials
-  std::vector<std::array<double, 4>> f0inv;   // F0^-1 row-major
-  std::vector<double> area;                   // A0
-  std::vector<double> eta;                    // damping viscosity (SPEC 2); empty without damping
-  std::vector<std::array<double, 3>> sigma0;  // initial stress sxx, syy, sxy; empty without
+  std::vector<int> material;                 // per triangle, index into materials
+  std::vector<std::array<double, 4>> f0inv;  // F0^-1 row-major
+  std::vector<double> area;                  // A0
+  std::vector<double> eta;                   // damping viscosity (SPEC 2); empty without damping
+  std::vector<std::array<double, 3>> sigma0; // initial stress sxx, syy, sxy; empty without
   std::vector<MaterialConstants> materials;
 
   // loads and outputs

@@ -66,13 +66,13 @@ struct MeshSettings {
 // Joint constitutive parameters (SPEC 3.1 linear, 3.2 cohesive). Angles in degrees as given.
 struct JointParams {
   FractureModel model = FractureModel::linear;
-  double kn = 0.0, ks = 0.0;        // linear: Pa/m
-  double tensile_strength = 0.0;    // Pa
-  double cohesion = 0.0;            // Pa
-  double friction_angle = 0.0;      // degrees
+  double kn = 0.0, ks = 0.0;            // linear: Pa/m
+  double tensile_strength = 0.0;        // Pa
+  double cohesion = 0.0;                // Pa
+  double friction_angle = 0.0;          // degrees
   double residual_friction_angle = 0.0; // degrees; defaults to friction_angle
-  double GI = 0.0, GII = 0.0;       // cohesive: J/m^2
-  std::optional<double> penalty;    // cohesive: Pa; empty = "auto" (10 E)
+  double GI = 0.0, GII = 0.0;           // cohesive: J/m^2
+  std::optional<double> penalty;        // cohesive: Pa; empty = "auto" (10 E)
 };
 
 struct Material {
@@ -102,11 +102,11 @@ struct Wave {
 struct Boundary {
   std::string curve;
   BoundaryType type = BoundaryType::fixed;
-  int fix = fix_xy;                       // fixed
-  std::optional<History> vx, vy;          // velocity
-  std::optional<History> tx, ty;          // traction
-  std::optional<History> pressure;        // pressure
-  std::optional<Wave> wave;               // viscous: incident wave input
+  int fix = fix_xy;                // fixed
+  std::optional<History> vx, vy;   // velocity
+  std::optional<History> tx, ty;   // traction
+  std::optional<History> pressure; // pressure
+  std::optional<Wave> wave;        // viscous: incident wave input
 };
 
 struct Constraint {
@@ -131,8 +131,8 @@ struct Borehole {
   std::array<double, 2> center{};
   double radius = 0.0;
   double detonation_time = 0.0;
-  std::optional<double> peak_pressure;  // given P0, or
-  std::optional<Explosive> explosive;   // computed P0 (SPEC 7); exactly one of the two
+  std::optional<double> peak_pressure; // given P0, or
+  std::optional<Explosive> explosive;  // computed P0 (SPEC 7); exactly one of the two
   double rise_time = 0.0, decay_time = 1.0e-3;
   double gamma = 1.4;
   bool gas = true;

@@ -75,8 +75,10 @@ std::vector<Real> to_real(const std::vector<std::array<double, N>>& v, std::size
   std::vector<Real> out;
   out.reserve(pad_to * v.size());
   for (const auto& a : v) {
-    for (double x : a) out.push_back(static_cast<Real>(x));
-    for (std::size_t k = N; k < pad_to; ++k) out.push_back(Real(0));
+    for (double x : a)
+      out.push_back(static_cast<Real>(x));
+    for (std::size_t k = N; k < pad_to; ++k)
+      out.push_back(Real(0));
   }
   return out;
 }
@@ -98,10 +100,11 @@ HistoryTables history_tables(const std::vector<History>& histories) {
                       : x.shape == History::Shape::half_sine ? HIST_HALF_SINE
                       : x.shape == History::Shape::ramp      ? HIST_RAMP
                                                              : HIST_TABLE;
-    h.ints.insert(h.ints.end(), {shape, static_cast<int>(h.table.size() / 2),
-                                 static_cast<int>(x.table.size())});
+    h.ints.insert(h.ints.end(),
+                  {shape, static_cast<int>(h.table.size() / 2), static_cast<int>(x.table.size())});
     h.reals.insert(h.reals.end(), {x.value, x.frequency, x.amplitude, x.start, x.duration});
-    for (const auto& row : x.table) h.table.insert(h.table.end(), {row[0], row[1]});
+    for (const auto& row : x.table)
+      h.table.insert(h.table.end(), {row[0], row[1]});
   }
   return h;
 }
@@ -135,7 +138,9 @@ private:
   void upload();
   void make_kernels(cl_program program);
   Real2 gravity_at(double t) const;
-  void sample(int row, double t);
+  void sample_before_update(int row, double t);
+  void sample_after_update(int row, double t);
+  void copy(const Buffer& from, const Buffer& to, std::size_t bytes, int row);
   void read_samples(int rows);
   void write_frame(const std::filesystem::path& dir, int index, double t);
   double acc_at(const std::vector<unsigned char>& raw, std::size_t i) const;
@@ -153,20 +158,21 @@ private:
 
   Buffer tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_eta_, tri_sigma0_, tri_damping_work_;
   Buffer u_, v_, inv_mass_, node_fix_, node_vhist_, slot_force_, slot_offset_, slot_index_;
-  Buffer edge_int_, edge_real_, edge_v_prev_, edge_energy_;
+  Buffer edge_int_, edge_real_, edge_energy_, v_prev_;
   Buffer hist_int_, hist_real_, hist_table_;
   Buffer status_, monitor_tri_, monitor_w_, monitor_ring_, node_ring_, tri_ring_, edge_ring_;
   Buffer stress_;
   Kernel k_tri_, k_edges_, k_nodes_, k_reduce_nodes_, k_reduce_tri_, k_monitors_, k_stress_;
 
   std::size_t node_groups_ = 0, tri_groups_ = 0;
-  int ring_rows_ = 0; // history samples kept on the device between status reads (+1 for status)
+  int ring_rows_ = 0;  // history samples kept on the device between status reads, + the status row
+  int status_row_ = 0; // the last row: node sums for the status check
 
   Histories histories_;
   std::vector<double> pending_times_;
-  std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0;
-  double energy_in0_ = 0;        // kinetic energy at t = 0 (initial velocities)
-  double max_speed_ = 0;         // from the latest status read
+  std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
+  double energy_in0_ = 0; // kinetic energy at t = 0 (initial velocities)
+  double max_speed_ = 0;  // from the latest status read
   double last_mechanical_ = 0, last_input_ = 0;
   std::vector<double> peak_speed_; // per monitor
   std::vector<std::pair<double, std::string>> frames_;
@@ -191,12 +197,14 @@ template <class Real> void Simulation<Real>::upload() {
   dev_.fill_zero(u_);
   v_ = dev_.buffer(to_real<Real>(m.initial_velocity));
   std::vector<Real> inv_mass;
-  for (double mass : m.mass) inv_mass.push_back(Real(1.0 / mass));
+  for (double mass : m.mass)
+    inv_mass.push_back(Real(1.0 / mass));
   inv_mass_ = dev_.buffer(inv_mass);
   node_fix_ = dev_.buffer(m.fix);
   std::vector<int> vhist;
   if (plan_.prescribed_velocity)
-    for (const auto& h : m.velocity_history) vhist.insert(vhist.end(), {h[0], h[1]});
+    for (const auto& h : m.velocity_history)
+      vhist.insert(vhist.end(), {h[0], h[1]});
   node_vhist_ = dev_.buffer(vhist);
   slot_force_ = dev_.buffer(static_cast<std::size_t>(m.n_slots) * sizeof(Real2));
   dev_.fill_zero(slot_force_);
@@ -210,16 +218,12 @@ template <class Real> void Simulation<Real>::upload() {
                      : e.type == BoundaryEdge::Type::traction ? EDGE_TRACTION
                                                               : EDGE_PRESSURE;
     ei.insert(ei.end(), {e.a, e.b, type, e.history0, e.history1});
-    er.insert(er.end(), {e.normal[0], e.normal[1], e.zp, e.zs, e.static_traction[0],
-                         e.static_traction[1]});
+    er.insert(er.end(),
+              {e.normal[0], e.normal[1], e.zp, e.zs, e.static_traction[0], e.static_traction[1]});
   }
   edge_int_ = dev_.buffer(ei);
   edge_real_ = dev_.buffer(to_real<Real>(er));
-  std::vector<Real> v_prev;
-  for (const auto& e : m.edges)
-    for (int n : {e.a, e.b})
-      v_prev.insert(v_prev.end(), {Real(m.initial_velocity[n][0]), Real(m.initial_velocity[n][1])});
-  edge_v_prev_ = dev_.buffer(v_prev);
+  v_prev_ = dev_.buffer(nn * sizeof(Real2));
   edge_energy_ = dev_.buffer(ne * EDGE_ENERGIES * acc_bytes_);
   dev_.fill_zero(edge_energy_);
 
@@ -235,7 +239,8 @@ template <class Real> void Simulation<Real>::upload() {
   std::vector<Real> mw;
   for (const auto& mon : m.monitors) {
     mt.push_back(mon.triangle);
-    mw.insert(mw.end(), {Real(mon.weights[0]), Real(mon.weights[1]), Real(mon.weights[2]), Real(0)});
+    mw.insert(mw.end(),
+              {Real(mon.weights[0]), Real(mon.weights[1]), Real(mon.weights[2]), Real(0)});
   }
   monitor_tri_ = dev_.buffer(mt);
   monitor_w_ = dev_.buffer(mw);
@@ -244,6 +249,7 @@ template <class Real> void Simulation<Real>::upload() {
   node_groups_ = (nn + wg - 1) / wg;
   tri_groups_ = (nt + wg - 1) / wg;
   ring_rows_ = scene_.run.status_interval + 2;
+  status_row_ = ring_rows_ - 1;
   monitor_ring_ = dev_.buffer(ring_rows_ * m.monitors.size() * MONITOR_VALUES * sizeof(Real));
   node_ring_ = dev_.buffer(ring_rows_ * node_groups_ * NODE_SUMS * acc_bytes_);
   tri_ring_ = dev_.buffer(ring_rows_ * tri_groups_ * TRIANGLE_SUMS * acc_bytes_);
@@ -258,16 +264,16 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
   k_tri_.args(nt, tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_,
               Real(step_.dt), slot_force_, tri_damping_work_, status_);
   k_edges_ = Kernel(program, "apply_boundary_loads");
-  k_edges_.args(static_cast<int>(model_.edges.size()), model_.edge_slot_base, edge_int_,
-                edge_real_, hist_int_, hist_real_, hist_table_, u_, v_, Real(0), Real(step_.dt),
-                edge_v_prev_, edge_energy_, slot_force_);
+  k_edges_.args(static_cast<int>(model_.edges.size()), model_.edge_slot_base, edge_int_, edge_real_,
+                hist_int_, hist_real_, hist_table_, u_, v_, Real(0), Real(step_.dt), edge_energy_,
+                slot_force_);
   k_nodes_ = Kernel(program, "integrate_nodes");
   k_nodes_.args(nn, slot_offset_, slot_index_, slot_force_, inv_mass_, node_fix_, Real2{0, 0},
                 Real(step_.dt), Real(0), node_vhist_, hist_int_, hist_real_, hist_table_, u_, v_);
   const std::size_t wg = dev_.work_group_size();
   k_reduce_nodes_ = Kernel(program, "reduce_nodes");
-  k_reduce_nodes_.args(nn, inv_mass_, u_, v_, Real2{0, 0}, Kernel::Local{NODE_SUMS * wg * acc_bytes_},
-                       0, node_ring_, status_);
+  k_reduce_nodes_.args(nn, inv_mass_, u_, v_, v_prev_, Real(step_.dt), Real2{0, 0},
+                       Kernel::Local{NODE_SUMS * wg * acc_bytes_}, 0, node_ring_, status_);
   k_reduce_tri_ = Kernel(program, "reduce_triangles");
   k_reduce_tri_.args(nt, tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_damping_work_, u_,
                      Kernel::Local{TRIANGLE_SUMS * wg * acc_bytes_}, 0, tri_ring_);
@@ -278,29 +284,41 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
   k_stress_.args(nt, tri_nodes_, tri_f0inv_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_, stress_);
 }
 
-template <class Real> typename Simulation<Real>::Real2 Simulation<Real>::gravity_at(double t) const {
+template <class Real>
+typename Simulation<Real>::Real2 Simulation<Real>::gravity_at(double t) const {
   if (!plan_.gravity) return {0, 0};
   const auto& g = *model_.gravity;
   const double r = g.ramp > 0 ? std::min(1.0, t / g.ramp) : 1.0;
   return {Real(r * g.g[0]), Real(r * g.g[1])};
 }
 
-// Enqueues one history sample (monitors and energy partial sums) into device row `row`.
-template <class Real> void Simulation<Real>::sample(int row, double t) {
+// History sample of state k into device row `row`, in two parts around integrate_nodes:
+// before it, monitors, elastic energy of u_k, the edges' work through f_k and a copy of
+// v_{k-1/2}; after it, the nodes' sums, which need v_{k+1/2} for leapfrog's kinetic energy.
+template <class Real> void Simulation<Real>::sample_before_update(int row, double t) {
   if (!model_.monitors.empty()) {
     k_monitors_.arg(10, row);
     dev_.launch(k_monitors_, model_.monitors.size());
   }
-  k_reduce_nodes_.arg(4, gravity_at(t)).arg(6, row);
-  dev_.launch(k_reduce_nodes_, model_.n_nodes());
   k_reduce_tri_.arg(8, row);
   dev_.launch(k_reduce_tri_, model_.n_triangles());
-  const std::size_t edge_bytes = model_.edges.size() * EDGE_ENERGIES * acc_bytes_;
-  if (edge_bytes)
-    check_cl(clEnqueueCopyBuffer(dev_.queue(), edge_energy_.get(), edge_ring_.get(), 0,
-                                 row * edge_bytes, edge_bytes, 0, nullptr, nullptr),
-             "clEnqueueCopyBuffer");
+  copy(edge_energy_, edge_ring_, model_.edges.size() * EDGE_ENERGIES * acc_bytes_, row);
+  copy(v_, v_prev_, model_.n_nodes() * sizeof(Real2), 0);
   pending_times_.push_back(t);
+}
+
+template <class Real> void Simulation<Real>::sample_after_update(int row, double t) {
+  k_reduce_nodes_.arg(6, gravity_at(t)).arg(8, row);
+  dev_.launch(k_reduce_nodes_, model_.n_nodes());
+}
+
+// Copies `bytes` from the start of `from` into row `row` of `to`.
+template <class Real>
+void Simulation<Real>::copy(const Buffer& from, const Buffer& to, std::size_t bytes, int row) {
+  if (bytes == 0) return;
+  check_cl(clEnqueueCopyBuffer(dev_.queue(), from.get(), to.get(), 0, row * bytes, bytes, 0,
+                               nullptr, nullptr),
+           "clEnqueueCopyBuffer");
 }
 
 template <class Real>
@@ -338,10 +356,13 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
       peak_speed_[m] = std::max(peak_speed_[m], std::hypot(vx, vy));
     }
     double kinetic = 0, gravity_work = 0, elastic = 0, damping = 0, external = 0, radiated = 0;
+    double speed2 = 0;
     for (std::size_t g = 0; g < node_groups_; ++g) {
       kinetic += acc_at(nodes, (r * node_groups_ + g) * NODE_SUMS);
       gravity_work += acc_at(nodes, (r * node_groups_ + g) * NODE_SUMS + 1);
+      speed2 = std::max(speed2, acc_at(nodes, (r * node_groups_ + g) * NODE_SUMS + 2));
     }
+    s[col_max_speed_].second.push_back(std::sqrt(speed2));
     for (std::size_t g = 0; g < tri_groups_; ++g) {
       elastic += acc_at(tris, (r * tri_groups_ + g) * TRIANGLE_SUMS);
       damping += acc_at(tris, (r * tri_groups_ + g) * TRIANGLE_SUMS + 1);
@@ -356,7 +377,8 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
     const double values[] = {kinetic, elastic, external, 0.0, radiated, damping, 0.0, 0.0, balance};
     for (std::size_t k = 0; k < std::size(values); ++k)
       s[col_energy_ + k].second.push_back(values[k]);
-    for (std::size_t k = 0; k < 4; ++k) s[col_fracture_ + k].second.push_back(0.0);
+    for (std::size_t k = 0; k < 4; ++k)
+      s[col_fracture_ + k].second.push_back(0.0);
     last_mechanical_ = kinetic + elastic;
     last_input_ = energy_in0_ + external;
   }
@@ -366,19 +388,18 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
 // Reads the status block and turns a failure into a message that says when, where and what to
 // change (SPEC 5); empty when all is well.
 template <class Real> std::string Simulation<Real>::check_status(long step, double t) {
-  k_reduce_nodes_.arg(4, gravity_at(t)).arg(6, ring_rows_ - 1);
-  dev_.launch(k_reduce_nodes_, model_.n_nodes());
   StatusBlock status{};
   dev_.read(status_, &status, sizeof status);
   std::vector<unsigned char> raw(node_groups_ * NODE_SUMS * acc_bytes_);
-  dev_.read(node_ring_, raw.data(), raw.size(), (ring_rows_ - 1) * raw.size());
+  dev_.read(node_ring_, raw.data(), raw.size(), status_row_ * raw.size());
   double s2 = 0;
-  for (std::size_t g = 0; g < node_groups_; ++g) s2 = std::max(s2, acc_at(raw, g * NODE_SUMS + 2));
+  for (std::size_t g = 0; g < node_groups_; ++g)
+    s2 = std::max(s2, acc_at(raw, g * NODE_SUMS + 2));
   max_speed_ = std::sqrt(s2);
   const auto when = fmt::format("at step {} (t = {:.6g} s)", step, t);
-  const std::string advice =
-      "reduce run.dt_safety (now " + fmt::format("{}", scene_.run.dt_safety) +
-      "), refine the mesh there, or check the loads and material constants";
+  const std::string advice = "reduce run.dt_safety (now " +
+                             fmt::format("{}", scene_.run.dt_safety) +
+                             "), refine the mesh there, or check the loads and material constants";
   if (status.nonfinite_node != FDEM_NONE) {
     const auto& x = model_.X[status.nonfinite_node];
     return fmt::format("the solution became NaN or infinite {} at node {} ({:.6g}, {:.6g}): {}",
@@ -442,8 +463,9 @@ void Simulation<Real>::progress(double t, long step, double wall, bool final, bo
     if (final) std::fprintf(stderr, "\n");
   } else if (const int decile = static_cast<int>(frac * 10); decile != last_decile || final) {
     last_decile = decile;
-    std::fprintf(stderr, "t = %.4g / %.4g s (%3.0f%%), %ld steps, %.0f steps/s, max speed %.3g m/s\n",
-                 t, end, 100 * frac, step, rate, max_speed_);
+    std::fprintf(stderr,
+                 "t = %.4g / %.4g s (%3.0f%%), %ld steps, %.0f steps/s, max speed %.3g m/s\n", t,
+                 end, 100 * frac, step, rate, max_speed_);
   }
 }
 
@@ -509,6 +531,7 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
   col_fracture_ = histories_.series.size();
   for (const char* q : {"total", "tensile", "shear", "length"})
     histories_.add(fmt::format("fracture/{}", q));
+  col_max_speed_ = histories_.add("max_speed"); // largest node speed anywhere (m/s)
   peak_speed_.assign(model_.monitors.size(), 0.0);
 
   const double dt = step_.dt;
@@ -524,34 +547,41 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
   const auto start = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
 
+  // Step k: forces of state k, its history sample, the leapfrog update to k+1. The last pass
+  // (k = n_steps) also updates once more, for the kinetic energy at end_time (SPEC 5 energy).
   long step = 0;
   for (; step <= n_steps; ++step) {
     const double t = step * dt;
     const bool last = step == n_steps;
-    if (hist_dt <= 0 || t >= next_sample - 1e-9 * dt || last) {
-      sample(static_cast<int>(pending_times_.size()), t);
-      next_sample = hist_dt > 0 ? (std::floor(t / hist_dt + 1e-9) + 1) * hist_dt : 0;
-    }
     if (frame_dt > 0 && (t >= next_frame - 1e-9 * dt || last)) {
       write_frame(out_dir, frame_index++, t);
       next_frame = (std::floor(t / frame_dt + 1e-9) + 1) * frame_dt;
     }
-    const bool status_due = step % status_every == 0 || last ||
-                            static_cast<int>(pending_times_.size()) >= ring_rows_ - 1;
+    dev_.launch(k_tri_, model_.n_triangles());
+    if (plan_.boundary_loads) {
+      k_edges_.arg(9, Real(t));
+      dev_.launch(k_edges_, model_.edges.size());
+    }
+    const bool sample_due = hist_dt <= 0 || t >= next_sample - 1e-9 * dt || last;
+    const int row = static_cast<int>(pending_times_.size());
+    if (sample_due) {
+      sample_before_update(row, t);
+      next_sample = hist_dt > 0 ? (std::floor(t / hist_dt + 1e-9) + 1) * hist_dt : 0;
+    }
+    k_nodes_.arg(6, gravity_at(t)).arg(8, Real(t + 0.5 * dt));
+    dev_.launch(k_nodes_, model_.n_nodes());
+    if (sample_due) sample_after_update(row, t);
+    const bool status_due =
+        step % status_every == 0 || last || static_cast<int>(pending_times_.size()) >= status_row_;
     if (status_due) {
+      k_reduce_nodes_.arg(6, gravity_at(t)).arg(8, status_row_);
+      dev_.launch(k_reduce_nodes_, model_.n_nodes());
       read_samples(static_cast<int>(pending_times_.size()));
       result.message = check_status(step, t);
       progress(t, step, elapsed(), last || !result.message.empty(), quiet);
       if (!result.message.empty()) break;
     }
     if (last) break;
-    dev_.launch(k_tri_, model_.n_triangles());
-    if (plan_.boundary_loads) {
-      k_edges_.arg(9, Real(t));
-      dev_.launch(k_edges_, model_.edges.size());
-    }
-    k_nodes_.arg(6, gravity_at(t)).arg(8, Real(t + 0.5 * dt));
-    dev_.launch(k_nodes_, model_.n_nodes());
   }
   dev_.finish();
   result.completed = result.message.empty();
@@ -574,7 +604,7 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
   const StableStep step =
       stable_step(model, scene.run.dt_safety, scene.run.dt, options.force_dt, scene.file);
   const FeaturePlan plan = plan_features(scene, model);
-  const DeviceInfo info = select_device(scene.run.device, "run.device");
+  const DeviceInfo info = select_device(scene.run.device, scene.file.string() + ": run.device");
   if (scene.run.precision == Precision::double_ && !info.fp64)
     throw InputError(fmt::format("{}: run.precision: \"double\" needs cl_khr_fp64, which {} lacks: "
                                  "use --precision float",

@@ -16,8 +16,8 @@ namespace fdemcl {
 struct FeaturePlan {
   bool damping = false, initial_stress = false, prescribed_velocity = false;
   bool boundary_loads = false, gravity = false;
-  std::vector<std::string> step_kernels;                   // launched every step, in order
-  std::vector<std::pair<std::string, std::string>> notes;  // feature -> "on/off: why"
+  std::vector<std::string> step_kernels;                  // launched every step, in order
+  std::vector<std::pair<std::string, std::string>> notes; // feature -> "on/off: why"
 };
 FeaturePlan plan_features(const Scene& scene, const Model& model);
 

@@ -38,8 +38,8 @@ Eigen::SparseMatrix<double> assemble_stiffness(const Model& model) {
   return k;
 }
 
-StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt,
-                       bool force, const std::filesystem::path& scene_file) {
+StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
+                       const std::filesystem::path& scene_file) {
   const auto k = assemble_stiffness(model);
   // Gershgorin: every eigenvalue of M^-1 K lies within max_i sum_j |K_ij| / m_i. Fixed dofs
   // are kept: constraining only lowers the eigenvalues.

@@ -10,9 +10,9 @@
 namespace fdemcl {
 
 struct StableStep {
-  double dt_critical = 0; // guaranteed bound 2 / sqrt(max row sum / m), with damping's factor
-  double dt = 0;          // safety * dt_critical, or the user's dt
-  std::string limit;      // what sets it, e.g. "triangles at node 12 (75.0, 0.5)"
+  double dt_critical = 0;    // guaranteed bound 2 / sqrt(max row sum / m), with damping's factor
+  double dt = 0;             // safety * dt_critical, or the user's dt
+  std::string limit;         // what sets it, e.g. "triangles at node 12 (75.0, 0.5)"
   double damping_factor = 1; // sqrt(1 + xi^2) - xi of the most damped material
 };
 
@@ -21,7 +21,7 @@ Eigen::SparseMatrix<double> assemble_stiffness(const Model& model);
 
 // Gershgorin bound and its limiting part. `user_dt` (if set) above dt_critical is an InputError
 // naming run.dt unless `force`.
-StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt,
-                       bool force, const std::filesystem::path& scene_file);
+StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
+                       const std::filesystem::path& scene_file);
 
 } // namespace fdemcl

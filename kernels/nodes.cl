@@ -2,11 +2,27 @@
  * leapfrog update, and the reductions behind the status block. */
 #include "history.h"
 
-/* Loads of boundary edges, lumped half_length to each node, into two slots per edge:
+/* Loads of boundary edges, lumped half to each node, into two slots per edge:
  * viscous (Lysmer-Kuhlemeyer dashpots, incident wave input 2 rho C v_in, static traction),
- * traction history (tx, ty) and pressure history (along the current inward normal).
- * Energies are accumulated for the previous step's forces, which are still in the slots,
- * with the mid-step velocity (v_prev + v) / 2: the work that exactly matches leapfrog. */
+ * traction history (tx, ty) and pressure history (along the current outward normal).
+ * Energies: leapfrog's energy E_k = v_{k-1/2} M v_{k+1/2} / 2 + U(u_k) changes by the
+ * trapezoidal work (u_k - u_{k-1}) . (f_k + f_{k-1}) / 2, with u_k - u_{k-1} = v_{k-1/2} dt and
+ * f_{k-1} still in the slots; split into the applied part and the dashpot part. */
+
+/* The applied (not velocity-dependent) part of a viscous edge's nodal force at time t. */
+FDEM_FN REAL2 viscous_input(__global const fdem_int* ei, __global const REAL* er,
+                            __global const fdem_int* hist_int, __global const REAL* hist_real,
+                            __global const REAL* hist_table, REAL2 n, REAL2 tg, REAL half_length,
+                            REAL t) {
+  REAL2 input = half_length * (REAL2)(er[4], er[5]); /* static traction of the initial stress */
+  if (ei[3] >= 0) {
+    const REAL vin = eval_history(hist_int, hist_real, hist_table, ei[3], t);
+    input += ei[4] == WAVE_P ? -half_length * 2 * er[2] * vin * n
+                             : half_length * 2 * er[3] * vin * tg;
+  }
+  return input;
+}
+
 __kernel void apply_boundary_loads(const int n_edges, const int slot_base,
                                    __global const fdem_int* edge_int,
                                    __global const REAL* edge_real,
@@ -14,8 +30,7 @@ __kernel void apply_boundary_loads(const int n_edges, const int slot_base,
                                    __global const REAL* hist_real,
                                    __global const REAL* hist_table, __global const REAL2* u,
                                    __global const REAL2* v, const REAL t, const REAL dt,
-                                   __global REAL2* edge_v_prev, __global ACC* edge_energy,
-                                   __global REAL2* slot_force) {
+                                   __global ACC* edge_energy, __global REAL2* slot_force) {
   const int e = get_global_id(0);
   if (e >= n_edges) return;
   __global const fdem_int* ei = edge_int + EDGE_INTS * e;
@@ -24,14 +39,8 @@ __kernel void apply_boundary_loads(const int n_edges, const int slot_base,
   const REAL2 n0 = (REAL2)(er[0], er[1]); /* reference outward normal times length */
   const REAL2 va = v[a], vb = v[b];
   __global REAL2* slot = slot_force + slot_base + 2 * e;
-
-  /* Work of last step's forces over that step (zero on the first step: v_prev = v = v0 and
-   * the slots are zero-initialised). */
   const REAL2 fa_old = slot[0], fb_old = slot[1];
-  const REAL2 ma = (REAL)0.5 * (edge_v_prev[2 * e] + va);
-  const REAL2 mb = (REAL)0.5 * (edge_v_prev[2 * e + 1] + vb);
-  edge_v_prev[2 * e] = va;
-  edge_v_prev[2 * e + 1] = vb;
+  const bool first_step = t <= 0;
 
   REAL2 fa, fb;
   if (type == EDGE_VISCOUS) {
@@ -39,44 +48,36 @@ __kernel void apply_boundary_loads(const int n_edges, const int slot_base,
     const REAL2 n = n0 / len;
     const REAL2 tg = (REAL2)(-n.y, n.x); /* outward normal turned +90 degrees */
     const REAL zp = er[2], zs = er[3];
-    const REAL2 ts = (REAL2)(er[4], er[5]); /* static traction of the initial stress */
     const REAL half_length = (REAL)0.5 * len;
+    const REAL2 input =
+        viscous_input(ei, er, hist_int, hist_real, hist_table, n, tg, half_length, t);
     const REAL2 da = -half_length * (zp * dot(va, n) * n + zs * dot(va, tg) * tg);
     const REAL2 db = -half_length * (zp * dot(vb, n) * n + zs * dot(vb, tg) * tg);
-    REAL2 input = half_length * ts;
-    if (ei[3] >= 0) {
-      const REAL vin = eval_history(hist_int, hist_real, hist_table, ei[3], t);
-      input += ei[4] == WAVE_P ? -half_length * 2 * zp * vin * n : half_length * 2 * zs * vin * tg;
-    }
-    /* dashpot part from the old forces: old force minus the old input, which is the same
-     * function of time evaluated one step earlier */
-    REAL2 input_old = half_length * ts;
-    if (ei[3] >= 0) {
-      const REAL vin = eval_history(hist_int, hist_real, hist_table, ei[3], t - dt);
-      input_old += ei[4] == WAVE_P ? -half_length * 2 * zp * vin * n : half_length * 2 * zs * vin * tg;
-    }
-    if (t > 0) {
-      edge_energy[EDGE_ENERGIES * e] += (ACC)(dt * (dot(input_old, ma) + dot(input_old, mb)));
-      edge_energy[EDGE_ENERGIES * e + 1] -=
-          (ACC)(dt * (dot(fa_old - input_old, ma) + dot(fb_old - input_old, mb)));
-    }
     fa = da + input;
     fb = db + input;
+    if (!first_step) {
+      const REAL2 input_old =
+          viscous_input(ei, er, hist_int, hist_real, hist_table, n, tg, half_length, t - dt);
+      const REAL h = (REAL)0.5 * dt;
+      edge_energy[EDGE_ENERGIES * e] +=
+          (ACC)(h * (dot(va, input_old + input) + dot(vb, input_old + input)));
+      edge_energy[EDGE_ENERGIES * e + 1] -=
+          (ACC)(h * (dot(va, fa_old - input_old + da) + dot(vb, fb_old - input_old + db)));
+    }
   } else {
-    if (t > 0) edge_energy[EDGE_ENERGIES * e] += (ACC)(dt * (dot(fa_old, ma) + dot(fb_old, mb)));
     if (type == EDGE_TRACTION) {
       const REAL len = length(n0);
       const REAL tx = ei[3] >= 0 ? eval_history(hist_int, hist_real, hist_table, ei[3], t) : 0;
       const REAL ty = ei[4] >= 0 ? eval_history(hist_int, hist_real, hist_table, ei[4], t) : 0;
       fa = fb = (REAL)0.5 * len * (REAL2)(tx, ty);
-    } else { /* pressure on the current edge: -p n L, n L = (dy, -dx) of a -> b */
+    } else { /* pressure on the current edge: -p n L, with n L = (dy, -dx) of a -> b */
       const REAL p = eval_history(hist_int, hist_real, hist_table, ei[3], t);
-      /* a -> b runs with the body on its left, so its right normal points outwards */
-      const REAL2 ua = u[a], ub = u[b];
-      const REAL2 d0 = (REAL2)(-n0.y, n0.x); /* reference a -> b */
-      const REAL2 d = d0 + (ub - ua);
+      const REAL2 d = (REAL2)(-n0.y, n0.x) + (u[b] - u[a]); /* current a -> b */
       fa = fb = (REAL)-0.5 * p * (REAL2)(d.y, -d.x);
     }
+    if (!first_step)
+      edge_energy[EDGE_ENERGIES * e] +=
+          (ACC)((REAL)0.5 * dt * (dot(va, fa_old + fa) + dot(vb, fb_old + fb)));
   }
   slot[0] = fa;
   slot[1] = fb;
@@ -112,11 +113,13 @@ __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_o
   u[i] += vi * dt;
 }
 
-/* Per work-group sums for row `row` of `partial` (NODE_SUMS values per group): kinetic energy,
- * work of gravity (m g . u), largest speed squared; and the first non-finite node. Any
- * power-of-two work-group size. */
+/* Per work-group sums for row `row` of `partial` (NODE_SUMS values per group), run right after
+ * integrate_nodes of step k: leapfrog's kinetic energy m v_{k-1/2} . v_{k+1/2} / 2 (v_prev is
+ * v_{k-1/2}), the work of gravity m g . u_k (u_k = u - v dt), the largest speed squared; and the
+ * first non-finite node. Any power-of-two work-group size. */
 __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
-                           __global const REAL2* u, __global const REAL2* v, const REAL2 gravity,
+                           __global const REAL2* u, __global const REAL2* v,
+                           __global const REAL2* v_prev, const REAL dt, const REAL2 gravity,
                            __local ACC* scratch, const int row, __global ACC* partial,
                            __global StatusBlock* status) {
   const int i = get_global_id(0);
@@ -131,8 +134,8 @@ __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
     } else {
       const ACC m = (ACC)1 / (ACC)inv_mass[i];
       s = s2;
-      e = (ACC)0.5 * m * (ACC)s2;
-      w = m * (ACC)dot(gravity, u[i]);
+      e = (ACC)0.5 * m * (ACC)dot(v_prev[i], vi);
+      w = m * (ACC)dot(gravity, u[i] - vi * dt);
     }
   }
   scratch[l] = e;

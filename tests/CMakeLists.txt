@@ -14,3 +14,8 @@ endfunction()
 
 fdemcl_test(test_scene unit test_scene.cpp)
 fdemcl_test(test_output unit test_output.cpp)
+fdemcl_test(test_kernels kernel test_kernels.cpp)
+fdemcl_test(test_cli unit test_cli.cpp)
+fdemcl_test(test_stable_step unit test_stable_step.cpp)
+fdemcl_test(test_bar_wave validation test_bar_wave.cpp)
+fdemcl_test(test_bounded_run validation test_bounded_run.cpp)

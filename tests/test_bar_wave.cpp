@@ -1,0 +1,71 @@
+// Validation on cases/bar_wave (issue 2): a 20 Hz half-sine P wave of 1 m/s crosses a 300 m
+// elastic bar between viscous ends. Analytic: the pulse keeps its peak of 1 m/s and reaches
+// x at x / Cp, so its peak passes x at x / Cp + T/4; the viscous end absorbs it.
+#include "csv_reader.hpp"
+#include "scene.hpp"
+#include "solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+using namespace fdemcl;
+
+namespace {
+
+constexpr double cp = 3010.0, frequency = 20.0;
+
+std::map<std::string, std::vector<double>> run_bar(const std::string& precision) {
+  const auto out = std::filesystem::temp_directory_path() / ("fdemcl_bar_wave_" + precision);
+  const Scene scene = load_scene(FDEMCL_SOURCE_DIR "/cases/bar_wave/scene.toml",
+                                 {"run.precision=\"" + precision + "\"", "mesh.size=0.5"});
+  RunOptions options;
+  options.out_dir = out;
+  options.quiet = true;
+  const RunResult r = run_scene(scene, options);
+  EXPECT_TRUE(r.completed) << r.message;
+  return fdemcl::testing::read_histories_csv(out / "histories.csv");
+}
+
+struct Peak {
+  double value, time;
+};
+Peak peak(const std::vector<double>& t, const std::vector<double>& v) {
+  const auto i = std::max_element(v.begin(), v.end()) - v.begin();
+  return {v[i], t[i]};
+}
+
+} // namespace
+
+TEST(BarWave, PeakVelocityAndArrivalTimeMatchTheAnalyticPulseAndTheEndAbsorbs) {
+  const auto h = run_bar("double");
+  const auto& t = h.at("time");
+  for (const auto& [name, x] : {std::pair{"A", 75.0}, std::pair{"B", 225.0}}) {
+    const Peak p = peak(t, h.at(std::string("monitor_") + name + "_vx"));
+    const double t_analytic = x / cp + 0.25 / frequency;
+    std::printf("%s: peak %.5f m/s at %.5f s (analytic 1 m/s at %.5f s)\n", name, p.value, p.time,
+                t_analytic);
+    EXPECT_NEAR(p.value, 1.0, 0.01) << name;
+    EXPECT_NEAR(p.time, t_analytic, 0.01 * t_analytic) << name;
+  }
+  // the pulse's tail leaves the right end at 300 / Cp + 1 / (2 f) = 0.1247 s
+  const double gone = 300.0 / cp + 0.5 / frequency + 0.005;
+  double largest = 0;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] > gone) largest = std::max(largest, h.at("max_speed")[i]);
+  std::printf("largest speed after %.4f s: %.3g m/s\n", gone, largest);
+  EXPECT_GT(t.back(), gone + 0.02);
+  EXPECT_LT(largest, 0.02 * 1.0);
+}
+
+TEST(BarWave, FloatAndDoubleAgreeOnThePeakVelocity) {
+  const auto d = run_bar("double");
+  const auto f = run_bar("float");
+  for (const char* name : {"monitor_A_vx", "monitor_B_vx"}) {
+    const double pd = peak(d.at("time"), d.at(name)).value;
+    const double pf = peak(f.at("time"), f.at(name)).value;
+    std::printf("%s: double %.8f, float %.8f\n", name, pd, pf);
+    EXPECT_NEAR(pf, pd, 1e-4 * pd) << name;
+  }
+}

@@ -1,0 +1,54 @@
+// A run at exactly the Gershgorin step (dt_safety = 1) on an irregular mesh stays bounded for
+// 10,000 steps: after a short pressure pulse the free body keeps its mechanical energy.
+#include "csv_reader.hpp"
+#include "scene.hpp"
+#include "solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+
+using namespace fdemcl;
+
+TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
+  const auto dir = std::filesystem::temp_directory_path() / "fdemcl_bounded";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "scene.toml")
+      << "[run]\nname = \"bounded\"\nend_time = 1.0\ndt_safety = 1.0\nstatus_interval = 200\n"
+         "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/square.geo\"\nsize = 0.08\n"
+         "[[material]]\nregion = \"rock\"\ndensity = 2650.0\nyoung = 20.0e9\npoisson = 0.25\n"
+         "[[boundary]]\ncurve = \"left\"\ntype = \"pressure\"\n"
+         "pressure = { shape = \"half_sine\", frequency = 5000.0, amplitude = 1.0e6 }\n"
+         "[output]\nhistory_interval = 1.0e-5\nframe_interval = 0.0\n";
+  // end_time is replaced by exactly 10,000 steps of the bound
+  Scene scene = load_scene(dir / "scene.toml");
+  RunOptions options;
+  options.out_dir = dir / "out";
+  options.quiet = true;
+  {
+    const Mesh mesh = load_mesh(scene);
+    const Model model = build_model(scene, mesh);
+    const double dt = stable_step(model, 1.0, std::nullopt, false, scene.file).dt;
+    scene.run.end_time = 10000 * dt;
+  }
+  const RunResult r = run_scene(scene, options);
+  ASSERT_TRUE(r.completed) << r.message;
+  EXPECT_EQ(r.steps, 10000);
+  const auto h = fdemcl::testing::read_histories_csv(options.out_dir / "histories.csv");
+  const auto& t = h.at("time");
+  const auto& ke = h.at("energy_kinetic");
+  const auto& el = h.at("energy_elastic");
+  const auto& work = h.at("energy_external_work");
+  // the pulse ends at 1e-4 s; from then on the energy put in is fixed
+  double input = 0, largest = 0;
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] > 1.2e-4) {
+      input = std::max(input, work[i]);
+      largest = std::max(largest, ke[i] + el[i]);
+    }
+  std::printf("work in %.6g J, largest mechanical energy after the pulse %.6g J\n", input, largest);
+  ASSERT_GT(input, 0);
+  EXPECT_LT(largest, 1.02 * input);
+  EXPECT_GT(ke.back() + el.back(), 0.95 * input); // nothing dissipates: no artificial decay
+}

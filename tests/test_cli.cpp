@@ -1,0 +1,360 @@
+// The fdemcl command as a user meets it: the real binary run on small scenes written into a fresh
+// folder, checking the exit code (0 success, 2 bad input; DESIGN.md "Command line") and that
+// every bad-input message names the scene file, the dotted key and what was expected
+// (DESIGN.md "Scene file").
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// A 20 m x 1 m bar of size-1 structured triangles: nx = 21, ny = 2 nodes along the sides, so
+// 42 nodes and 2 * 20 * 1 = 40 triangles; a run to 1 ms is a handful of steps.
+const std::string valid_scene = R"([run]
+name = "cli"
+end_time = 1e-3
+
+[mesh]
+file = "bar.geo"
+size = 1.0
+parameters = { L = 20.0, W = 1.0 }
+
+[[material]]
+region = "rock"
+density = 2650.0
+young = 20.008e9
+poisson = 0.25
+
+[[boundary]]
+curve = "left"
+type = "viscous"
+wave = { kind = "P", shape = "half_sine", frequency = 2000.0, amplitude = 1.0 }
+
+[[boundary]]
+curve = "right"
+type = "viscous"
+
+[[monitor]]
+name = "A"
+point = [10.0, 0.5]
+
+[output]
+history_interval = 1.0e-5
+frame_interval = 0.0
+)";
+
+constexpr int nodes = 42, triangles = 40;
+
+struct Result {
+  int code = -1;      // exit code; -1 when the process did not exit normally
+  std::string output; // stdout and stderr together
+};
+
+std::string quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s)
+    q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+std::string read_file(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void write_file(const fs::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary);
+  out << text;
+  ASSERT_TRUE(out.good()) << "cannot write " << file;
+}
+
+// `text` with `from` replaced by `to`; `from` must occur (else the test would check nothing).
+std::string edit(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "the scene has no \"" << from << "\" to replace";
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+std::vector<std::string> entries(const fs::path& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(folder))
+    names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+class CliTest : public ::testing::Test {
+protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir = fs::temp_directory_path() /
+          ("fdemcl_test_cli_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    fs::copy_file(fs::path(FDEMCL_SOURCE_DIR) / "cases/bar_wave/bar.geo", dir / "bar.geo");
+    if (!std::getenv("POCL_CACHE_DIR")) {
+      const auto cache = fs::temp_directory_path() / "fdemcl_test_cli_pocl_cache";
+      fs::create_directories(cache);
+      ::setenv("POCL_CACHE_DIR", cache.c_str(), 1);
+    }
+  }
+  void TearDown() override {
+    std::error_code ignored;
+    fs::remove_all(dir, ignored);
+  }
+
+  // Writes `text` as scene.toml in the test's folder and returns its absolute path.
+  fs::path scene(const std::string& text, const std::string& name = "scene.toml") {
+    const fs::path file = dir / name;
+    write_file(file, text);
+    return file;
+  }
+
+  // Runs fdemcl with `args` from the test's folder (so any default output lands there).
+  Result fdemcl(const std::vector<std::string>& args) {
+    std::string command = "cd " + quote(dir.string()) + " && " + quote(FDEMCL_BINARY);
+    for (const auto& a : args) {
+      command += ' ';
+      command += quote(a);
+    }
+    command += " 2>&1";
+    Result r;
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (!pipe) {
+      ADD_FAILURE() << "popen failed: " << command;
+      return r;
+    }
+    std::array<char, 4096> buffer;
+    std::size_t n;
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+      r.output.append(buffer.data(), n);
+    const int status = ::pclose(pipe);
+    if (status != -1 && WIFEXITED(status)) r.code = WEXITSTATUS(status);
+    return r;
+  }
+
+  // A bad-input run: exit code 2 and a message holding the scene file, the key and `expected`.
+  void expect_bad_input(const Result& r, const fs::path& file, const std::string& key,
+                        const std::string& expected) {
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(file.string()), std::string::npos)
+        << "the message does not name the scene file " << file << ":\n"
+        << r.output;
+    EXPECT_NE(r.output.find(key), std::string::npos)
+        << "the message does not name the key " << key << ":\n"
+        << r.output;
+    EXPECT_NE(r.output.find(expected), std::string::npos)
+        << "the message does not say \"" << expected << "\":\n"
+        << r.output;
+  }
+
+  fs::path dir;
+};
+
+TEST_F(CliTest, UnknownKey) {
+  const auto file = scene(edit(valid_scene, "name = \"cli\"\n", "name = \"cli\"\nnmae = \"x\"\n"));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "run.nmae", "unknown key");
+}
+
+TEST_F(CliTest, WrongType) {
+  const auto file = scene(edit(valid_scene, "end_time = 1e-3", "end_time = \"long\""));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "run.end_time", "expected a number");
+}
+
+TEST_F(CliTest, MissingRequiredKey) {
+  const auto file = scene(edit(valid_scene, "end_time = 1e-3\n", ""));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "run.end_time", "missing");
+}
+
+TEST_F(CliTest, RegionNotInMesh) {
+  const auto file = scene(edit(valid_scene, "region = \"rock\"", "region = \"granite\""));
+  const Result r = fdemcl({"run", file.string()});
+  expect_bad_input(r, file, "material.0.region", "physical surface");
+  EXPECT_NE(r.output.find("granite"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, CurveNotInMesh) {
+  const auto file = scene(edit(valid_scene, "curve = \"left\"", "curve = \"nowhere\""));
+  const Result r = fdemcl({"run", file.string()});
+  expect_bad_input(r, file, "boundary.0.curve", "physical curve");
+  EXPECT_NE(r.output.find("nowhere"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, NegativeDensity) {
+  const auto file = scene(edit(valid_scene, "density = 2650.0", "density = -2650.0"));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "material.0.density", "> 0");
+}
+
+TEST_F(CliTest, PoissonRatioOutOfRange) {
+  for (const std::string nu : {"0.5", "0.7"}) {
+    SCOPED_TRACE("poisson = " + nu);
+    const auto file = scene(edit(valid_scene, "poisson = 0.25", "poisson = " + nu));
+    expect_bad_input(fdemcl({"run", file.string()}), file, "material.0.poisson", "(-1, 0.5)");
+  }
+}
+
+TEST_F(CliTest, DtAboveStableStep) {
+  const auto file = scene(edit(valid_scene, "end_time = 1e-3\n", "end_time = 1e-3\ndt = 1.0\n"));
+  expect_bad_input(fdemcl({"run", file.string(), "--out", (dir / "out").string()}), file, "run.dt",
+                   "stable step");
+  const Result forced =
+      fdemcl({"run", file.string(), "--force-dt", "--quiet", "--out", (dir / "out").string()});
+  EXPECT_EQ(forced.code, 0) << forced.output;
+}
+
+TEST_F(CliTest, MissingGeometryFile) {
+  const auto file = scene(edit(valid_scene, "file = \"bar.geo\"", "file = \"missing.geo\""));
+  const Result r = fdemcl({"run", file.string()});
+  expect_bad_input(r, file, "mesh.file", "not found");
+  EXPECT_NE(r.output.find("missing.geo"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, UnreadableMesh) {
+  write_file(dir / "garbage.msh", "this is not a mesh\n1 2 3\n");
+  write_file(dir / "broken.geo", "Point(1) = {0, 0, 0;\nLine(1) = {1, 2\n");
+  for (const std::string mesh : {"garbage.msh", "broken.geo"}) {
+    SCOPED_TRACE(mesh);
+    const auto file = scene(edit(valid_scene, "file = \"bar.geo\"", "file = \"" + mesh + "\""));
+    const Result r = fdemcl({"run", file.string()});
+    expect_bad_input(r, file, "mesh.file", "cannot read");
+    EXPECT_NE(r.output.find(mesh), std::string::npos) << r.output;
+  }
+}
+
+TEST_F(CliTest, UnknownDeviceOnCommandLine) {
+  const auto file = scene(valid_scene);
+  const Result r = fdemcl({"run", file.string(), "--device", "nosuchdevice"});
+  expect_bad_input(r, file, "run.device", "nosuchdevice");
+  EXPECT_NE(r.output.find("devices seen"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, UnknownDeviceInScene) {
+  const auto file =
+      scene(edit(valid_scene, "end_time = 1e-3\n", "end_time = 1e-3\ndevice = \"nosuchdevice\"\n"));
+  const Result r = fdemcl({"run", file.string()});
+  expect_bad_input(r, file, "run.device", "nosuchdevice");
+  EXPECT_NE(r.output.find("devices seen"), std::string::npos) << r.output;
+}
+
+TEST_F(CliTest, MonitorOutsideMesh) {
+  const auto file = scene(edit(valid_scene, "point = [10.0, 0.5]", "point = [50.0, 0.5]"));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "monitor.0.point", "outside the mesh");
+}
+
+TEST_F(CliTest, BadSetOverride) {
+  const auto file = scene(valid_scene);
+  const Result no_value = fdemcl({"run", file.string(), "--set", "novalue"});
+  EXPECT_EQ(no_value.code, 2) << no_value.output;
+  EXPECT_NE(no_value.output.find("novalue"), std::string::npos) << no_value.output;
+  EXPECT_NE(no_value.output.find("KEY=VALUE"), std::string::npos) << no_value.output;
+
+  // An override is validated like the same value written in the file.
+  expect_bad_input(fdemcl({"run", file.string(), "--set", "run.end_time=long"}), file,
+                   "run.end_time", "expected a number");
+  expect_bad_input(fdemcl({"run", file.string(), "--set", "run.nmae=x"}), file, "run.nmae",
+                   "unknown key");
+}
+
+TEST_F(CliTest, BadCommandLine) {
+  const auto file = scene(valid_scene);
+  for (const std::vector<std::string>& args :
+       std::vector<std::vector<std::string>>{{"run", file.string(), "--bogus"},
+                                             {"run"},
+                                             {},
+                                             {"nosuchcommand"},
+                                             {"run", file.string(), "--precision", "quad"}}) {
+    std::string line;
+    for (const auto& a : args)
+      line += " " + a;
+    SCOPED_TRACE("fdemcl" + line);
+    const Result r = fdemcl(args);
+    EXPECT_EQ(r.code, 2) << r.output;
+  }
+}
+
+TEST_F(CliTest, MissingSceneFile) {
+  const fs::path file = dir / "no_such_scene.toml";
+  const Result r = fdemcl({"run", file.string()});
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(file.string()), std::string::npos) << r.output;
+}
+
+// A failed run must not touch what is already in the output folder, nor leave temporary files
+// or a default results/ folder behind: bad input is found before anything is written.
+TEST_F(CliTest, BadInputLosesNothingAlreadyWritten) {
+  const fs::path out = dir / "out";
+  fs::create_directories(out);
+  const std::string known = "{\"scene\": \"an earlier run\", \"steps\": 12345}\n";
+  write_file(out / "summary.json", known);
+  struct Case {
+    std::string what, from, to;
+  };
+  for (const Case& c :
+       {Case{"unknown key", "name = \"cli\"\n", "name = \"cli\"\nnmae = \"x\"\n"},
+        Case{"dt above the stable step", "end_time = 1e-3\n", "end_time = 1e-3\ndt = 1.0\n"},
+        Case{"monitor outside the mesh", "point = [10.0, 0.5]", "point = [50.0, 0.5]"},
+        Case{"unknown device", "end_time = 1e-3\n",
+             "end_time = 1e-3\ndevice = \"nosuchdevice\"\n"}}) {
+    SCOPED_TRACE(c.what);
+    const auto file = scene(edit(valid_scene, c.from, c.to));
+    const Result r = fdemcl({"run", file.string(), "--out", out.string()});
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_EQ(read_file(out / "summary.json"), known);
+    EXPECT_EQ(entries(out), std::vector<std::string>{"summary.json"});
+    for (const auto& name : entries(out))
+      EXPECT_NE(name.front(), '.') << name;
+    EXPECT_FALSE(fs::exists(dir / "results")) << "a bad run created results/";
+  }
+}
+
+TEST_F(CliTest, ValidSceneRuns) {
+  const auto file = scene(valid_scene);
+  const fs::path out = dir / "out";
+  const Result r = fdemcl({"run", file.string(), "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* name : {"summary.json", "histories.h5", "histories.csv"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / name)) << name;
+    if (fs::is_regular_file(out / name)) {
+      EXPECT_GT(fs::file_size(out / name), 0u) << name;
+    }
+  }
+  for (const auto& name : entries(out))
+    EXPECT_NE(name.front(), '.') << "temporary file " << name;
+  const std::string summary = read_file(out / "summary.json");
+  EXPECT_NE(summary.find("\"triangles\": " + std::to_string(triangles)), std::string::npos)
+      << summary;
+  EXPECT_NE(read_file(out / "histories.csv").find("monitor_A_vx"), std::string::npos);
+}
+
+TEST_F(CliTest, InfoDescribesTheScene) {
+  const auto file = scene(valid_scene);
+  const Result r = fdemcl({"info", file.string()});
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const std::string& text :
+       {std::to_string(nodes) + " nodes", std::to_string(triangles) + " triangles",
+        std::string("stable dt"), std::string("set by"), std::string("compute_triangle_forces"),
+        std::string("integrate_nodes")})
+    EXPECT_NE(r.output.find(text), std::string::npos) << "no \"" << text << "\":\n" << r.output;
+}
+
+TEST_F(CliTest, InfoRejectsBadScene) {
+  const auto file = scene(edit(valid_scene, "poisson = 0.25", "poisson = 0.7"));
+  expect_bad_input(fdemcl({"info", file.string()}), file, "material.0.poisson", "(-1, 0.5)");
+}
+
+} // namespace

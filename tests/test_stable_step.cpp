@@ -1,0 +1,97 @@
+// The stable step of SPEC 5 on an irregular mesh: Gershgorin's bound against the true critical
+// step 2 / sqrt(lambda_max(M^-1 K)), and a run at the bound that stays bounded.
+#include "mesh.hpp"
+#include "model.hpp"
+#include "scene.hpp"
+#include "solver.hpp"
+#include "stable_step.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+using namespace fdemcl;
+
+namespace {
+
+std::filesystem::path write_scene(const std::string& name, const std::string& body) {
+  const auto dir = std::filesystem::temp_directory_path() / ("fdemcl_" + name);
+  std::filesystem::create_directories(dir);
+  const auto file = dir / "scene.toml";
+  std::ofstream(file) << body;
+  return file;
+}
+
+std::string square_scene(const std::string& extra) {
+  return "[run]\nname = \"square\"\nend_time = 1.0e-3\ndt_safety = 1.0\n"
+         "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/square.geo\"\nsize = 0.08\n"
+         "[[material]]\nregion = \"rock\"\ndensity = 2650.0\nyoung = 20.0e9\npoisson = 0.25\n" +
+         extra;
+}
+
+// Largest eigenvalue of M^-1 K by power iteration on the similar symmetric M^-1/2 K M^-1/2.
+double power_iteration(const Eigen::SparseMatrix<double>& k, const Eigen::VectorXd& inv_sqrt_m,
+                       int iterations) {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> d;
+  Eigen::VectorXd x(k.rows());
+  for (Eigen::Index i = 0; i < x.size(); ++i)
+    x[i] = d(rng);
+  double lambda = 0;
+  for (int it = 0; it < iterations; ++it) {
+    x.normalize();
+    const Eigen::VectorXd y = inv_sqrt_m.asDiagonal() * (k * (inv_sqrt_m.asDiagonal() * x));
+    lambda = x.dot(y);
+    x = y;
+  }
+  return lambda;
+}
+
+} // namespace
+
+TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
+  const Scene scene = load_scene(write_scene("gershgorin", square_scene("")));
+  const Model model = build_model(scene, load_mesh(scene));
+  ASSERT_GT(model.n_triangles(), 200u);
+  const StableStep bound = stable_step(model, 1.0, std::nullopt, false, scene.file);
+  const auto k = assemble_stiffness(model);
+  Eigen::VectorXd inv_sqrt_m(k.rows());
+  for (Eigen::Index i = 0; i < k.rows(); ++i)
+    inv_sqrt_m[i] = 1 / std::sqrt(model.mass[i / 2]);
+  const double lambda = power_iteration(k, inv_sqrt_m, 20000);
+  // the dense eigensolver confirms that the power iteration converged
+  const Eigen::MatrixXd a = inv_sqrt_m.asDiagonal() * Eigen::MatrixXd(k) * inv_sqrt_m.asDiagonal();
+  const double lambda_exact =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a).eigenvalues().maxCoeff();
+  EXPECT_NEAR(lambda, lambda_exact, 1e-3 * lambda_exact);
+  const double dt_true = 2 / std::sqrt(lambda);
+  const double ratio = bound.dt_critical / dt_true;
+  std::printf("Gershgorin dt %.6g s, true critical dt %.6g s, ratio %.4f\n", bound.dt_critical,
+              dt_true, ratio);
+  EXPECT_GE(ratio, 0.7);
+  EXPECT_LE(ratio, 1.0);
+}
+
+TEST(StableStep, UserDtAboveTheBoundIsRefusedUnlessForced) {
+  const Scene scene = load_scene(write_scene("userdt", square_scene("")));
+  const Model model = build_model(scene, load_mesh(scene));
+  const double dt = stable_step(model, 1.0, std::nullopt, false, scene.file).dt_critical;
+  EXPECT_THROW(stable_step(model, 0.8, 1.01 * dt, false, scene.file), InputError);
+  EXPECT_DOUBLE_EQ(stable_step(model, 0.8, 1.01 * dt, true, scene.file).dt, 1.01 * dt);
+  EXPECT_DOUBLE_EQ(stable_step(model, 0.8, 0.5 * dt, false, scene.file).dt, 0.5 * dt);
+}
+
+TEST(StableStep, DampingShortensTheStep) {
+  const Scene scene = load_scene(write_scene("damped", square_scene("")));
+  Scene damped = scene;
+  damped.materials[0].damping = 0.2;
+  const double plain =
+      stable_step(build_model(scene, load_mesh(scene)), 1, {}, false, scene.file).dt_critical;
+  const double with =
+      stable_step(build_model(damped, load_mesh(damped)), 1, {}, false, scene.file).dt_critical;
+  EXPECT_NEAR(with / plain, std::sqrt(1 + 0.04) - 0.2, 1e-12);
+}
