@@ -10,7 +10,8 @@ add_custom_command(
   COMMENT "Embedding kernels/")
 
 add_library(fdemcl_core STATIC
-  scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp ${embedded})
+  scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp topology.cpp
+  ${embedded})
 target_include_directories(fdemcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_compile_options(fdemcl_core PUBLIC -Wall -Wextra)
 target_link_libraries(fdemcl_core PUBLIC OpenCL::OpenCL Eigen3::Eigen HDF5::HDF5

@@ -34,18 +34,30 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
   print_devices();
   if (scene_file.empty()) return 0;
   const Scene scene = load_scene(scene_file, overrides);
-  const Mesh mesh = load_mesh(scene);
-  const Model model = build_model(scene, mesh);
+  const Model model = build_model(scene);
   const StableStep step = stable_step(model, scene.run.dt_safety, scene.run.dt, true, scene.file);
   const FeaturePlan plan = plan_features(scene, model);
   const DeviceInfo device = select_device(scene.run.device, scene.file.string() + ": run.device");
   std::printf("\nscene %s (%s)\n", scene.file.c_str(), scene.run.name.c_str());
-  std::printf("  mesh: %zu nodes, %zu triangles, %zu regions, %zu boundary load edges\n",
-              model.n_nodes(), model.n_triangles(), mesh.regions.size(), model.edges.size());
+  std::printf("  mesh: %zu nodes, %zu triangles, %zu materials, %zu boundary load edges\n",
+              model.n_nodes(), model.n_triangles(), model.materials.size(), model.edges.size());
   for (const auto& m : model.materials)
     std::printf("  material: rho = %g kg/m3, E = %g Pa, nu = %g, Cp = %.6g m/s, Cs = %.6g m/s\n",
                 m.density, m.young, m.poisson, m.cp, m.cs);
-  std::printf("  joints: 0\n");
+  std::printf(
+      "  joints: %zu elements, %zu models%s\n", model.joints.size(), model.joint_models.size(),
+      model.joints.empty() ? "" : (model.joints_can_break() ? ", can break" : ", cannot break"));
+  for (const auto& jm : model.joint_models) {
+    const auto& v = jm.values;
+    if (jm.model == FractureModel::cohesive)
+      std::printf(
+          "    cohesive: p = %g Pa, ft = %g Pa, c = %g Pa, tan(phi) = %g, GI = %g, GII = %g\n",
+          v[0], v[1], v[2], v[3], v[4], v[5]);
+    else
+      std::printf("    linear: kn = %g Pa/m, ks = %g Pa/m, ft = %g Pa, c = %g Pa, tan(phi) = %g, "
+                  "tan(phi_r) = %g\n",
+                  v[0], v[1], v[2], v[3], v[4], v[5]);
+  }
   std::printf("  stable dt: %.6g s (Gershgorin bound %.6g s x safety %g), set by %s\n", step.dt,
               step.dt_critical, scene.run.dt_safety, step.limit.c_str());
   if (scene.run.dt)

@@ -29,6 +29,27 @@ bool Model::has_prescribed_velocity() const {
                      [](const auto& h) { return h[0] >= 0 || h[1] >= 0; });
 }
 
+double JointModel::normal_stiffness(double h0) const {
+  return model == FractureModel::cohesive ? values[0] / h0 : values[0];
+}
+double JointModel::shear_stiffness(double h0) const {
+  return model == FractureModel::cohesive ? values[0] / h0 : values[1];
+}
+bool JointModel::can_break() const {
+  return model == FractureModel::cohesive || std::isfinite(values[2]) || std::isfinite(values[3]);
+}
+
+bool Model::joints_can_break() const {
+  return std::any_of(joints.begin(), joints.end(), [&](const Joint4& j) {
+    return j.failed || joint_models[j.model].can_break();
+  });
+}
+
+bool Model::has_cohesive_joints() const {
+  return std::any_of(joint_models.begin(), joint_models.end(),
+                     [](const JointModel& m) { return m.model == FractureModel::cohesive; });
+}
+
 bool Model::has_viscous_boundary() const {
   return std::any_of(edges.begin(), edges.end(),
                      [](const auto& e) { return e.type == BoundaryEdge::Type::viscous; });
@@ -300,14 +321,68 @@ void add_monitors(const Scene& scene, Model& model) {
   }
 }
 
+double radians(double degrees) {
+  return degrees * 3.14159265358979323846 / 180.0;
+}
+
+JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
+  JointModel m;
+  m.model = p.model;
+  if (p.model == FractureModel::cohesive)
+    m.values = {p.penalty.value_or(10.0 * rock.young),
+                p.tensile_strength,
+                p.cohesion,
+                std::tan(radians(p.friction_angle)),
+                p.GI,
+                p.GII};
+  else
+    m.values = {p.kn,
+                p.ks,
+                p.tensile_strength,
+                p.cohesion,
+                std::tan(radians(p.friction_angle)),
+                std::tan(radians(p.residual_friction_angle))};
+  return m;
+}
+
+// Joint elements with their model: one model per (joint source, rock of triangle A), since a
+// cohesive "auto" penalty is 10 E of the rock.
+void add_joints(const Scene& scene, const Topology& topo, Model& model) {
+  std::map<std::pair<int, int>, int> model_of;
+  for (const auto& j : topo.joints) {
+    const int rock = model.material[j.triangle_a];
+    const auto key = std::pair{j.source, rock};
+    auto it = model_of.find(key);
+    if (it == model_of.end()) {
+      const JointParams& p =
+          j.source >= 0 ? scene.joints[j.source].params : scene.materials[-1 - j.source].joint;
+      model.joint_models.push_back(joint_model(p, model.materials[rock]));
+      it = model_of.emplace(key, static_cast<int>(model.joint_models.size()) - 1).first;
+    }
+    Joint4 e;
+    e.nodes = j.nodes;
+    const auto& x0 = model.X[j.nodes[0]];
+    const auto& x1 = model.X[j.nodes[1]];
+    e.ref = {x1[0] - x0[0], x1[1] - x0[1]};
+    e.model = it->second;
+    e.failed = j.source >= 0 && scene.joints[j.source].failed;
+    model.joints.push_back(e);
+  }
+}
+
 void build_gather(Model& model) {
   const int n_tri = static_cast<int>(model.triangles.size());
-  model.edge_slot_base = 3 * n_tri;
+  model.joint_slot_base = 3 * n_tri;
+  model.edge_slot_base = model.joint_slot_base + 4 * static_cast<int>(model.joints.size());
   model.n_slots = model.edge_slot_base + 2 * static_cast<int>(model.edges.size());
   std::vector<std::vector<int>> slots(model.X.size());
   for (int t = 0; t < n_tri; ++t)
     for (int k = 0; k < 3; ++k)
       slots[model.triangles[t][k]].push_back(3 * t + k);
+  for (std::size_t j = 0; j < model.joints.size(); ++j)
+    for (int k = 0; k < 4; ++k)
+      slots[model.joints[j].nodes[k]].push_back(model.joint_slot_base + 4 * static_cast<int>(j) +
+                                                k);
   for (std::size_t e = 0; e < model.edges.size(); ++e) {
     slots[model.edges[e].a].push_back(model.edge_slot_base + 2 * static_cast<int>(e));
     slots[model.edges[e].b].push_back(model.edge_slot_base + 2 * static_cast<int>(e) + 1);
@@ -321,10 +396,13 @@ void build_gather(Model& model) {
 
 } // namespace
 
-Model build_model(const Scene& scene, const Mesh& mesh) {
+Model build_model(const Scene& scene, const Topology& topology) {
+  const Mesh& mesh = topology.mesh;
   Model model;
   add_materials(scene, mesh, model);
   add_triangles(scene, mesh, model);
+  add_joints(scene, topology, model);
+  model.node_origin = topology.node_origin;
   add_boundaries(scene, mesh, model);
   add_constraints(scene, mesh, model);
   add_initial_velocities(scene, mesh, model);
@@ -332,6 +410,10 @@ Model build_model(const Scene& scene, const Mesh& mesh) {
   model.gravity = scene.gravity;
   build_gather(model);
   return model;
+}
+
+Model build_model(const Scene& scene) {
+  return build_model(scene, split_mesh(scene, load_mesh(scene)));
 }
 
 } // namespace fdemcl

@@ -5,6 +5,7 @@
 
 #include "mesh.hpp"
 #include "scene.hpp"
+#include "topology.hpp"
 
 #include <array>
 #include <optional>
@@ -32,6 +33,23 @@ struct BoundaryEdge {
   int boundary = 0;                        // index of its [[boundary]] in the scene
 };
 
+// One joint model's constants as the kernels use them (SPEC 3): linear kn, ks, ft, c,
+// tan(phi), tan(phi_r); cohesive p, ft, c, tan(phi), GI, GII.
+struct JointModel {
+  FractureModel model = FractureModel::linear;
+  std::array<double, 6> values{};
+  double normal_stiffness(double h0) const; // kn, or p / h0 (Pa/m)
+  double shear_stiffness(double h0) const;  // ks, or p / h0
+  bool can_break() const;                   // finite strength (linear) or cohesive
+};
+
+struct Joint4 {
+  std::array<int, 4> nodes{};  // a0, a1, b0, b1
+  std::array<double, 2> ref{}; // reference a0 -> a1
+  int model = 0;               // index into joint_models
+  bool failed = false;         // state = "failed": broken from the start
+};
+
 struct MonitorPoint {
   std::string name;
   std::array<double, 2> point{};
@@ -56,26 +74,37 @@ struct Model {
   std::vector<std::array<double, 3>> sigma0; // initial stress sxx, syy, sxy; empty without
   std::vector<MaterialConstants> materials;
 
+  // joints
+  std::vector<Joint4> joints;
+  std::vector<JointModel> joint_models;
+  std::vector<int> node_origin; // node copy -> node of the unsplit mesh
+
   // loads and outputs
   std::vector<BoundaryEdge> edges;
   std::vector<History> histories; // referenced by index from edges and nodes
   std::optional<Gravity> gravity;
   std::vector<MonitorPoint> monitors;
 
-  // The gather of DESIGN.md: slots 3 t + k are triangle corners, then 2 per boundary edge;
-  // node i sums slot_index[slot_offset[i] .. slot_offset[i+1]).
+  // The gather of DESIGN.md: slots 3 t + k are triangle corners, then 4 per joint (a0, a1, b0,
+  // b1), then 2 per boundary edge; node i sums slot_index[slot_offset[i] .. slot_offset[i+1]).
+  int joint_slot_base = 0;
   int edge_slot_base = 0;
   int n_slots = 0;
   std::vector<int> slot_offset, slot_index;
 
   bool has_prescribed_velocity() const;
+  bool joints_can_break() const; // any breakable or failed joint, so fracture bookkeeping
+  bool has_cohesive_joints() const;
   bool has_viscous_boundary() const;
   std::size_t n_nodes() const { return X.size(); }
   std::size_t n_triangles() const { return triangles.size(); }
 };
 
-// Resolves the scene against the mesh. Names that match no physical group, triangles without
-// a material and monitors outside the mesh are InputErrors naming the scene key.
-Model build_model(const Scene& scene, const Mesh& mesh);
+// Resolves the scene against the split mesh. Names that match no physical group, triangles
+// without a material and monitors outside the mesh are InputErrors naming the scene key.
+Model build_model(const Scene& scene, const Topology& topology);
+
+// Meshes, splits and builds in one go: scene -> mesh -> topology -> model.
+Model build_model(const Scene& scene);
 
 } // namespace fdemcl

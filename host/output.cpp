@@ -337,6 +337,14 @@ vtkSmartPointer<vtkCellArray> triangle_cells(const std::vector<std::array<std::i
   return cells;
 }
 
+// ParaView shows "TimeValue" as the time of a lone .vtu opened without the .pvd.
+void add_time(vtkUnstructuredGrid& grid, double value) {
+  vtkNew<vtkDoubleArray> time;
+  time->SetName("TimeValue");
+  time->InsertNextValue(value);
+  grid.GetFieldData()->AddArray(time);
+}
+
 vtkSmartPointer<vtkUnstructuredGrid> frame_grid(const Frame& frame) {
   // vtkPoints stores float unless told otherwise; positions need double to resolve small
   // displacements on large coordinates.
@@ -352,22 +360,76 @@ vtkSmartPointer<vtkUnstructuredGrid> frame_grid(const Frame& frame) {
   grid->GetCellData()->AddArray(stress_array(frame.stress));
   grid->GetCellData()->AddArray(int_array("material", frame.material));
   if (!frame.fragment.empty()) grid->GetCellData()->AddArray(int_array("fragment", frame.fragment));
-
-  // ParaView shows "TimeValue" as the time of a lone .vtu opened without the .pvd.
-  vtkNew<vtkDoubleArray> time;
-  time->SetName("TimeValue");
-  time->InsertNextValue(frame.time);
-  grid->GetFieldData()->AddArray(time);
+  add_time(*grid, frame.time);
   return grid;
 }
 
-} // namespace
+void check_joint_frame(const JointFrame& frame, const fs::path& file) {
+  const std::size_t joints = frame.state.size();
+  if (frame.points.size() != 4 * joints)
+    throw std::invalid_argument(fmt::format("{}: points has {} entries, expected 4 per joint ({})",
+                                            file.string(), frame.points.size(), 4 * joints));
+  check_size(frame.damage.size(), joints, "damage", "joint", file);
+  check_size(frame.opening.size(), joints, "opening", "joint", file);
+  check_size(frame.mode.size(), joints, "mode", "joint", file);
+}
 
-void write_frame(const fs::path& dir, int index, const Frame& frame) {
+vtkSmartPointer<vtkDoubleArray> opening_array(const std::vector<std::array<double, 2>>& values) {
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName("opening");
+  array->SetNumberOfComponents(2);
+  array->SetComponentName(0, "normal");
+  array->SetComponentName(1, "slip");
+  array->SetNumberOfTuples(vtkIdType(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i)
+    array->SetTypedTuple(vtkIdType(i), values[i].data());
+  return array;
+}
+
+vtkSmartPointer<vtkDoubleArray> scalar_array(const char* name, const std::vector<double>& values) {
+  auto array = vtkSmartPointer<vtkDoubleArray>::New();
+  array->SetName(name);
+  array->SetNumberOfValues(vtkIdType(values.size()));
+  for (std::size_t i = 0; i < values.size(); ++i)
+    array->SetValue(vtkIdType(i), values[i]);
+  return array;
+}
+
+// Joint j is the quad of points 4j .. 4j + 3, so the connectivity is just 0, 1, 2, ...
+vtkSmartPointer<vtkCellArray> quad_cells(std::size_t joints) {
+  vtkNew<vtkIdTypeArray> offsets, connectivity;
+  offsets->SetNumberOfValues(vtkIdType(joints + 1));
+  connectivity->SetNumberOfValues(vtkIdType(4 * joints));
+  for (std::size_t j = 0; j <= joints; ++j)
+    offsets->SetValue(vtkIdType(j), vtkIdType(4 * j));
+  for (std::size_t p = 0; p < 4 * joints; ++p)
+    connectivity->SetValue(vtkIdType(p), vtkIdType(p));
+  auto cells = vtkSmartPointer<vtkCellArray>::New();
+  cells->SetData(offsets.Get(), connectivity.Get());
+  return cells;
+}
+
+vtkSmartPointer<vtkUnstructuredGrid> joint_grid(const JointFrame& frame) {
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToDouble();
+  points->SetData(vector_array("Points", frame.points));
+
+  auto grid = vtkSmartPointer<vtkUnstructuredGrid>::New();
+  grid->SetPoints(points);
+  grid->SetCells(VTK_QUAD, quad_cells(frame.state.size()));
+  grid->GetCellData()->AddArray(int_array("state", frame.state));
+  grid->GetCellData()->AddArray(scalar_array("damage", frame.damage));
+  grid->GetCellData()->AddArray(opening_array(frame.opening));
+  grid->GetCellData()->AddArray(int_array("mode", frame.mode));
+  add_time(*grid, frame.time);
+  return grid;
+}
+
+void check_index(int index) {
   if (index < 0) throw std::invalid_argument(fmt::format("frame index {}: expected >= 0", index));
-  const fs::path file = dir / "frames" / fmt::format("triangles_{:04d}.vtu", index);
-  check_frame(frame, file);
-  const vtkSmartPointer<vtkUnstructuredGrid> grid = frame_grid(frame);
+}
+
+void write_vtu(const fs::path& file, vtkUnstructuredGrid* grid) {
   write_atomically(file, [&](const fs::path& tmp) {
     vtkNew<vtkXMLUnstructuredGridWriter> writer;
     writer->SetInputData(grid);
@@ -382,6 +444,22 @@ void write_frame(const fs::path& dir, int index, const Frame& frame) {
                                            file.string(),
                                            static_cast<unsigned long>(writer->GetErrorCode())));
   });
+}
+
+} // namespace
+
+void write_frame(const fs::path& dir, int index, const Frame& frame) {
+  check_index(index);
+  const fs::path file = dir / "frames" / fmt::format("triangles_{:04d}.vtu", index);
+  check_frame(frame, file);
+  write_vtu(file, frame_grid(frame));
+}
+
+void write_joint_frame(const fs::path& dir, int index, const JointFrame& frame) {
+  check_index(index);
+  const fs::path file = dir / "frames" / fmt::format("joints_{:04d}.vtu", index);
+  check_joint_frame(frame, file);
+  write_vtu(file, joint_grid(frame));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -415,18 +493,31 @@ std::string xml_attribute(std::string_view text) {
 } // namespace
 
 void write_pvd(const fs::path& dir, const std::vector<std::pair<double, std::string>>& frames) {
+  std::vector<std::pair<double, std::vector<std::string>>> parts;
+  parts.reserve(frames.size());
+  for (const auto& [time, name] : frames)
+    parts.emplace_back(time, std::vector<std::string>{name});
+  write_pvd(dir, parts);
+}
+
+void write_pvd(const fs::path& dir,
+               const std::vector<std::pair<double, std::vector<std::string>>>& frames) {
   const fs::path file = dir / "frames.pvd";
   fmt::memory_buffer buffer;
   auto text = std::back_inserter(buffer);
   fmt::format_to(text, "<?xml version=\"1.0\"?>\n"
                        "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n"
                        "  <Collection>\n");
-  for (const auto& [time, name] : frames) {
+  for (const auto& [time, names] : frames) {
+    if (names.empty())
+      throw std::invalid_argument(
+          fmt::format("{}: the frame at time {} lists no files", file.string(), time));
     if (!std::isfinite(time))
       throw std::invalid_argument(
-          fmt::format("{}: frame '{}' has time {}", file.string(), name, time));
-    fmt::format_to(text, "    <DataSet timestep=\"{}\" group=\"\" part=\"0\" file=\"{}\"/>\n", time,
-                   xml_attribute(name));
+          fmt::format("{}: frame '{}' has time {}", file.string(), names.front(), time));
+    for (std::size_t part = 0; part < names.size(); ++part)
+      fmt::format_to(text, "    <DataSet timestep=\"{}\" group=\"\" part=\"{}\" file=\"{}\"/>\n",
+                     time, part, xml_attribute(names[part]));
   }
   fmt::format_to(text, "  </Collection>\n</VTKFile>\n");
   write_text_file(file, {buffer.data(), buffer.size()});

@@ -127,6 +127,7 @@ const std::string missing = "required key is missing";
 struct Range {
   double lo = -inf, hi = inf;
   bool lo_closed = false, hi_closed = false;
+  bool infinity_allowed = false; // `inf` is meaningful (an unbreakable strength)
 
   bool contains(double x) const {
     return (lo_closed ? x >= lo : x > lo) && (hi_closed ? x <= hi : x < hi);
@@ -143,8 +144,9 @@ struct Range {
 constexpr Range any_number{};
 constexpr Range positive{0.0, inf, false, false};
 constexpr Range non_negative{0.0, inf, true, false};
-constexpr Range angle{0.0, 90.0, true, false};     // degrees; tan(90) is infinite
-constexpr Range above_one{1.0, inf, false, false}; // adiabatic exponents
+constexpr Range angle{0.0, 90.0, true, false};        // degrees; tan(90) is infinite
+constexpr Range strength{0.0, inf, true, true, true}; // Pa; inf = never fails
+constexpr Range above_one{1.0, inf, false, false};    // adiabatic exponents
 
 // Checks one node as a number; integers are accepted where a float is expected, because
 // "density = 2650" is what people write. NaN and infinities are never physical input.
@@ -153,7 +155,8 @@ double number_at(const fs::path& file, const std::string& key, const toml::node&
   if (auto v = n.as_floating_point()) x = v->get();
   if (auto v = n.as_integer()) x = static_cast<double>(v->get());
   if (!x) input_error(file, key, fmt::format("expected a number{}, got {}", r.text(), describe(n)));
-  if (!std::isfinite(*x) || !r.contains(*x))
+  const bool allowed_infinity = r.infinity_allowed && *x == inf;
+  if (!allowed_infinity && (!std::isfinite(*x) || !r.contains(*x)))
     input_error(file, key,
                 fmt::format("expected a {}number{}, got {}", std::isfinite(*x) ? "" : "finite ",
                             r.text(), value_text(n)));
@@ -475,8 +478,8 @@ JointParams read_joint_params(const Reader& r, FractureModel model, std::string_
   if (model == FractureModel::linear) { // SPEC 3.1
     p.kn = r.number("kn", positive);
     p.ks = r.number("ks", positive);
-    p.tensile_strength = r.number_or("tensile_strength", 0.0, non_negative);
-    p.cohesion = r.number_or("cohesion", 0.0, non_negative);
+    p.tensile_strength = r.number_or("tensile_strength", 0.0, strength);
+    p.cohesion = r.number_or("cohesion", 0.0, strength);
     p.friction_angle = r.number_or("friction_angle", 0.0, angle);
     p.residual_friction_angle = r.number_or("residual_friction_angle", p.friction_angle, angle);
   } else { // SPEC 3.2: o_t = GI / (I_z ft) and s_t = GII / (I_z fs) divide by both strengths

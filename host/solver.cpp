@@ -15,7 +15,7 @@
 
 namespace fdemcl {
 
-static_assert(sizeof(StatusBlock) == 16, "StatusBlock layout shared with the kernels");
+static_assert(sizeof(StatusBlock) == 32, "StatusBlock layout shared with the kernels");
 
 FeaturePlan plan_features(const Scene& scene, const Model& model) {
   FeaturePlan p;
@@ -38,10 +38,24 @@ FeaturePlan plan_features(const Scene& scene, const Model& model) {
   note("prescribed velocity", p.prescribed_velocity,
        p.prescribed_velocity ? "a velocity boundary" : "no velocity boundary");
   note("gravity", p.gravity, p.gravity ? "[gravity] is set" : "no [gravity]");
-  note("joints", false, "no [[joint]] and no fracture region (not in this build)");
-  note("contact", false, "one continuous body: nothing can touch");
+  p.joints = !model.joints.empty();
+  p.fracture = model.joints_can_break();
+  p.cohesive = model.has_cohesive_joints();
+  note("joints", p.joints,
+       p.joints ? fmt::format("{} joint elements", model.joints.size())
+                : "no [[joint]] curve and no fracture region");
+  note("fracture", p.fracture,
+       p.fracture ? "joints can break (finite strengths, cohesive, or state = \"failed\")"
+       : p.joints ? "no joint can break (infinite strengths) and no fracture region: no failure "
+                    "checks, no fracture counters"
+                  : "no joints");
+  note("contact", false,
+       p.fracture ? "broken joints keep their faces through the joint element (contact of free "
+                    "faces is not in this build)"
+                  : "one continuous body and no joint can break: nothing can touch");
   note("gas / chambers", false, scene.boreholes.empty() ? "no [[borehole]]" : "not in this build");
   p.step_kernels.push_back("compute_triangle_forces");
+  if (p.joints) p.step_kernels.push_back("compute_joint_forces");
   if (p.boundary_loads) p.step_kernels.push_back("apply_boundary_loads");
   p.step_kernels.push_back("integrate_nodes");
   return p;
@@ -52,9 +66,10 @@ std::string build_options(const FeaturePlan& plan, Precision precision, bool fp6
   const char* real = dbl ? "double" : "float";
   const char* acc = fp64 ? "double" : "float";
   return fmt::format("-cl-std=CL1.2 -DREAL={0} -DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
-                     "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4}",
+                     "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4} "
+                     "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6}",
                      real, acc, int(plan.damping), int(plan.initial_stress),
-                     int(plan.prescribed_velocity));
+                     int(plan.prescribed_velocity), int(plan.fracture), int(plan.cohesive));
 }
 
 namespace {
@@ -126,7 +141,9 @@ public:
     const bool dbl = std::is_same_v<Real, double>;
     const std::string options =
         build_options(plan, dbl ? Precision::double_ : Precision::single, device.info().fp64);
-    cl_program program = dev_.build({"triangles.cl", "nodes.cl"}, options);
+    std::vector<std::string> files{"triangles.cl", "nodes.cl"};
+    if (plan.joints) files.push_back("joints.cl");
+    cl_program program = dev_.build(files, options);
     acc_bytes_ = device.info().fp64 ? 8 : 4;
     upload();
     make_kernels(program);
@@ -146,6 +163,7 @@ private:
   double acc_at(const std::vector<unsigned char>& raw, std::size_t i) const;
   std::string check_status(long step, double t);
   void progress(double t, long step, double wall, bool final, bool quiet);
+  JsonObject fracture_summary() const;
   void write_results(const std::filesystem::path& dir, const RunResult& r, long steps,
                      const std::vector<std::string>& warnings);
 
@@ -162,9 +180,12 @@ private:
   Buffer hist_int_, hist_real_, hist_table_;
   Buffer status_, monitor_tri_, monitor_w_, monitor_ring_, node_ring_, tri_ring_, edge_ring_;
   Buffer stress_;
+  Buffer joint_nodes_, joint_ref_, joint_param_, joint_params_, joint_flags_, joint_state_;
+  Buffer joint_work_, joint_ring_, status_ring_;
   Kernel k_tri_, k_edges_, k_nodes_, k_reduce_nodes_, k_reduce_tri_, k_monitors_, k_stress_;
+  Kernel k_joints_, k_reduce_joints_;
 
-  std::size_t node_groups_ = 0, tri_groups_ = 0;
+  std::size_t node_groups_ = 0, tri_groups_ = 0, joint_groups_ = 0;
   int ring_rows_ = 0;  // history samples kept on the device between status reads, + the status row
   int status_row_ = 0; // the last row: node sums for the status check
 
@@ -172,6 +193,7 @@ private:
   std::vector<double> pending_times_;
   std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
   double energy_in0_ = 0; // kinetic energy at t = 0 (initial velocities)
+  int fractures_ = 0;     // at the latest sample
   double max_speed_ = 0;  // from the latest status read
   double last_mechanical_ = 0, last_input_ = 0;
   std::vector<double> peak_speed_; // per monitor
@@ -232,7 +254,30 @@ template <class Real> void Simulation<Real>::upload() {
   hist_real_ = dev_.buffer(to_real<Real>(h.reals));
   hist_table_ = dev_.buffer(to_real<Real>(h.table));
 
-  const StatusBlock clean{FDEM_NONE, FDEM_NONE, {0, 0}};
+  std::vector<int> jn, jp, jf;
+  std::vector<double> jr, params;
+  for (const auto& j : m.joints) {
+    jn.insert(jn.end(), j.nodes.begin(), j.nodes.end());
+    jr.insert(jr.end(), j.ref.begin(), j.ref.end());
+    jp.push_back(j.model);
+    int flags = m.joint_models[j.model].model == FractureModel::cohesive ? JOINT_COHESIVE : 0;
+    if (j.failed) flags |= 7 | JOINT_BROKEN | (MODE_INITIAL << JOINT_MODE_SHIFT);
+    jf.push_back(flags);
+  }
+  for (const auto& jm : m.joint_models)
+    params.insert(params.end(), jm.values.begin(), jm.values.end());
+  const std::size_t nj = m.joints.size();
+  joint_nodes_ = dev_.buffer(jn);
+  joint_ref_ = dev_.buffer(to_real<Real>(jr));
+  joint_param_ = dev_.buffer(jp);
+  joint_params_ = dev_.buffer(to_real<Real>(params));
+  joint_flags_ = dev_.buffer(jf);
+  joint_state_ = dev_.buffer(plan_.fracture ? nj * 4 * sizeof(Real) : 0);
+  dev_.fill_zero(joint_state_);
+  joint_work_ = dev_.buffer(nj * acc_bytes_);
+  dev_.fill_zero(joint_work_);
+
+  const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, {0, 0, 0}};
   status_ = dev_.buffer(sizeof(StatusBlock), &clean);
 
   std::vector<int> mt;
@@ -248,12 +293,15 @@ template <class Real> void Simulation<Real>::upload() {
   const std::size_t wg = dev_.work_group_size();
   node_groups_ = (nn + wg - 1) / wg;
   tri_groups_ = (nt + wg - 1) / wg;
+  joint_groups_ = (nj + wg - 1) / wg;
   ring_rows_ = scene_.run.status_interval + 2;
   status_row_ = ring_rows_ - 1;
   monitor_ring_ = dev_.buffer(ring_rows_ * m.monitors.size() * MONITOR_VALUES * sizeof(Real));
   node_ring_ = dev_.buffer(ring_rows_ * node_groups_ * NODE_SUMS * acc_bytes_);
   tri_ring_ = dev_.buffer(ring_rows_ * tri_groups_ * TRIANGLE_SUMS * acc_bytes_);
   edge_ring_ = dev_.buffer(ring_rows_ * ne * EDGE_ENERGIES * acc_bytes_);
+  joint_ring_ = dev_.buffer(ring_rows_ * joint_groups_ * JOINT_SUMS * acc_bytes_);
+  status_ring_ = dev_.buffer(ring_rows_ * sizeof(StatusBlock));
   stress_ = dev_.buffer(nt * 4 * sizeof(Real));
 }
 
@@ -280,6 +328,17 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
   k_monitors_ = Kernel(program, "sample_monitors");
   k_monitors_.args(static_cast<int>(model_.monitors.size()), monitor_tri_, monitor_w_, tri_nodes_,
                    tri_f0inv_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_, 0, monitor_ring_);
+  if (plan_.joints) {
+    const int nj = static_cast<int>(model_.joints.size());
+    k_joints_ = Kernel(program, "compute_joint_forces");
+    k_joints_.args(nj, model_.joint_slot_base, joint_nodes_, joint_ref_, joint_param_,
+                   joint_params_, joint_flags_, joint_state_, joint_work_, u_, v_, Real(step_.dt),
+                   slot_force_, status_);
+    k_reduce_joints_ = Kernel(program, "reduce_joints");
+    k_reduce_joints_.args(nj, joint_nodes_, joint_ref_, joint_param_, joint_params_, joint_flags_,
+                          joint_state_, joint_work_, u_,
+                          Kernel::Local{JOINT_SUMS * wg * acc_bytes_}, 0, joint_ring_);
+  }
   k_stress_ = Kernel(program, "compute_triangle_stress");
   k_stress_.args(nt, tri_nodes_, tri_f0inv_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_, stress_);
 }
@@ -302,6 +361,11 @@ template <class Real> void Simulation<Real>::sample_before_update(int row, doubl
   }
   k_reduce_tri_.arg(8, row);
   dev_.launch(k_reduce_tri_, model_.n_triangles());
+  if (plan_.joints) {
+    k_reduce_joints_.arg(10, row);
+    dev_.launch(k_reduce_joints_, model_.joints.size());
+  }
+  copy(status_, status_ring_, sizeof(StatusBlock), row);
   copy(edge_energy_, edge_ring_, model_.edges.size() * EDGE_ENERGIES * acc_bytes_, row);
   copy(v_, v_prev_, model_.n_nodes() * sizeof(Real2), 0);
   pending_times_.push_back(t);
@@ -341,6 +405,10 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
   std::vector<unsigned char> nodes(rows * node_groups_ * NODE_SUMS * acc_bytes_);
   std::vector<unsigned char> tris(rows * tri_groups_ * TRIANGLE_SUMS * acc_bytes_);
   std::vector<unsigned char> edges(rows * ne * EDGE_ENERGIES * acc_bytes_);
+  std::vector<unsigned char> joints(rows * joint_groups_ * JOINT_SUMS * acc_bytes_);
+  std::vector<StatusBlock> statuses(rows);
+  dev_.read(joint_ring_, joints.data(), joints.size());
+  dev_.read(status_ring_, statuses.data(), rows * sizeof(StatusBlock));
   dev_.read(monitor_ring_, mon.data(), mon.size() * sizeof(Real));
   dev_.read(node_ring_, nodes.data(), nodes.size());
   dev_.read(tri_ring_, tris.data(), tris.size());
@@ -457,9 +525,9 @@ void Simulation<Real>::progress(double t, long step, double wall, bool final, bo
   static thread_local int last_decile = -1;
   if (isatty(fileno(stderr))) {
     const int width = 30, filled = static_cast<int>(frac * width);
-    std::fprintf(stderr, "\r[%s%s] t = %.4g / %.4g s  %.0f steps/s  ETA %s  fractures 0 ",
+    std::fprintf(stderr, "\r[%s%s] t = %.4g / %.4g s  %.0f steps/s  ETA %s  fractures %d ",
                  std::string(filled, '#').c_str(), std::string(width - filled, '.').c_str(), t, end,
-                 rate, format_duration(eta).c_str());
+                 rate, format_duration(eta).c_str(), fractures_);
     if (final) std::fprintf(stderr, "\n");
   } else if (const int decile = static_cast<int>(frac * 10); decile != last_decile || final) {
     last_decile = decile;
@@ -467,6 +535,17 @@ void Simulation<Real>::progress(double t, long step, double wall, bool final, bo
                  "t = %.4g / %.4g s (%3.0f%%), %ld steps, %.0f steps/s, max speed %.3g m/s\n", t,
                  end, 100 * frac, step, rate, max_speed_);
   }
+}
+
+template <class Real> JsonObject Simulation<Real>::fracture_summary() const {
+  const auto last = [&](std::size_t k) {
+    const auto& v = histories_.series[col_fracture_ + k].second;
+    return v.empty() ? 0.0 : v.back();
+  };
+  return {{"total", static_cast<std::int64_t>(last(0))},
+          {"tensile", static_cast<std::int64_t>(last(1))},
+          {"shear", static_cast<std::int64_t>(last(2))},
+          {"length", last(3)}};
 }
 
 template <class Real>
@@ -500,7 +579,7 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
       {"precision", precision},
       {"nodes", static_cast<std::int64_t>(model_.n_nodes())},
       {"triangles", static_cast<std::int64_t>(model_.n_triangles())},
-      {"joints", 0},
+      {"joints", static_cast<std::int64_t>(model_.joints.size())},
       {"dt", step_.dt},
       {"dt_critical", step_.dt_critical},
       {"dt_limit", step_.limit},
@@ -509,7 +588,7 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
       {"wall_time", r.wall_seconds},
       {"steps_per_second", r.wall_seconds > 0 ? steps / r.wall_seconds : 0.0},
       {"element_updates_per_second", r.element_updates_per_second},
-      {"fractures", JsonObject{{"total", 0}, {"tensile", 0}, {"shear", 0}, {"length", 0.0}}},
+      {"fractures", fracture_summary()},
       {"energy_balance_error", balance},
       {"energy_balance_error_relative", balance / std::max(std::abs(last_input_), 1e-300)},
       {"monitors", monitors},
@@ -558,6 +637,7 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       next_frame = (std::floor(t / frame_dt + 1e-9) + 1) * frame_dt;
     }
     dev_.launch(k_tri_, model_.n_triangles());
+    if (plan_.joints) dev_.launch(k_joints_, model_.joints.size());
     if (plan_.boundary_loads) {
       k_edges_.arg(9, Real(t));
       dev_.launch(k_edges_, model_.edges.size());
@@ -588,7 +668,9 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
   result.steps = step;
   result.wall_seconds = elapsed();
   result.element_updates_per_second =
-      result.wall_seconds > 0 ? double(model_.n_triangles()) * step / result.wall_seconds : 0;
+      result.wall_seconds > 0
+          ? double(model_.n_triangles() + model_.joints.size()) * step / result.wall_seconds
+          : 0;
   if (std::abs(last_input_) > 0 &&
       std::abs(histories_.series[col_energy_ + 8].second.back()) > 0.05 * std::abs(last_input_))
     warnings.push_back("energy balance error above 5% of the energy put in");
@@ -599,8 +681,7 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
 } // namespace
 
 RunResult run_scene(const Scene& scene, const RunOptions& options) {
-  const Mesh mesh = load_mesh(scene);
-  const Model model = build_model(scene, mesh);
+  const Model model = build_model(scene);
   const StableStep step =
       stable_step(model, scene.run.dt_safety, scene.run.dt, options.force_dt, scene.file);
   const FeaturePlan plan = plan_features(scene, model);

@@ -3,13 +3,16 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace fdemcl {
 
-Eigen::SparseMatrix<double> assemble_stiffness(const Model& model) {
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(36 * model.n_triangles());
+namespace {
+
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+void add_triangles(const Model& model, Triplets& triplets) {
   for (std::size_t t = 0; t < model.n_triangles(); ++t) {
     const auto& m = model.materials[model.material[t]];
     const auto& g = model.f0inv[t];
@@ -32,38 +35,113 @@ Eigen::SparseMatrix<double> assemble_stiffness(const Model& model) {
         triplets.emplace_back(2 * ni + 1, 2 * nj + 1, kyy);
       }
   }
+}
+
+// Joint stiffness (SPEC 3, 5): with C = kn n n^T + ks t t^T and the Simpson points, the force
+// on a0 is -h C (d0 / 3 + d1 / 6) for face separations d_k = u_ak - u_bk, so the 8 x 8 matrix
+// over (a0, a1, b0, b1) is h C times [[1/3, 1/6, -1/3, -1/6], [1/6, 1/3, -1/6, -1/3], ...].
+void add_joints(const Model& model, Triplets& triplets) {
+  for (const auto& j : model.joints) {
+    const double h = std::hypot(j.ref[0], j.ref[1]);
+    const double tx = j.ref[0] / h, ty = j.ref[1] / h, nx = -ty, ny = tx;
+    const auto& m = model.joint_models[j.model];
+    const double kn = m.normal_stiffness(h), ks = m.shear_stiffness(h);
+    const double c[2][2] = {{kn * nx * nx + ks * tx * tx, kn * nx * ny + ks * tx * ty},
+                            {kn * ny * nx + ks * ty * tx, kn * ny * ny + ks * ty * ty}};
+    const double w[2][2] = {{1.0 / 3, 1.0 / 6}, {1.0 / 6, 1.0 / 3}};
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) {
+        const double sign = (a < 2) == (b < 2) ? 1.0 : -1.0;
+        const double weight = sign * h * w[a % 2][b % 2];
+        for (int r = 0; r < 2; ++r)
+          for (int s = 0; s < 2; ++s)
+            triplets.emplace_back(2 * j.nodes[a] + r, 2 * j.nodes[b] + s, weight * c[r][s]);
+      }
+  }
+}
+
+Eigen::SparseMatrix<double> assemble(const Model& model, const Triplets& triplets) {
   const auto n = static_cast<Eigen::Index>(2 * model.n_nodes());
   Eigen::SparseMatrix<double> k(n, n);
   k.setFromTriplets(triplets.begin(), triplets.end());
   return k;
 }
 
-StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
-                       const std::filesystem::path& scene_file) {
-  const auto k = assemble_stiffness(model);
-  // Gershgorin: every eigenvalue of M^-1 K lies within max_i sum_j |K_ij| / m_i. Fixed dofs
-  // are kept: constraining only lowers the eigenvalues.
+Eigen::VectorXd absolute_row_sums(const Eigen::SparseMatrix<double>& k) {
   Eigen::VectorXd row_sum = Eigen::VectorXd::Zero(k.rows());
   for (Eigen::Index col = 0; col < k.outerSize(); ++col)
     for (Eigen::SparseMatrix<double>::InnerIterator it(k, col); it; ++it)
       row_sum[it.row()] += std::abs(it.value());
-  double lambda_max = 0;
+  return row_sum;
+}
+
+} // namespace
+
+Eigen::SparseMatrix<double> assemble_stiffness(const Model& model) {
+  Triplets triplets;
+  triplets.reserve(36 * model.n_triangles() + 64 * model.joints.size());
+  add_triangles(model, triplets);
+  add_joints(model, triplets);
+  return assemble(model, triplets);
+}
+
+// Dashpot coefficient (N s/m) of each node's viscous boundary edges, lumped by half lengths.
+std::vector<double> dashpots(const Model& model) {
+  std::vector<double> c(model.n_nodes(), 0.0);
+  for (const auto& e : model.edges)
+    if (e.type == BoundaryEdge::Type::viscous) {
+      const double half = 0.5 * std::hypot(e.normal[0], e.normal[1]);
+      c[e.a] += half * std::max(e.zp, e.zs);
+      c[e.b] += half * std::max(e.zp, e.zs);
+    }
+  return c;
+}
+
+StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
+                       const std::filesystem::path& scene_file) {
+  // Gershgorin: the eigenvalues of M^-1 K lie within the discs of its rows, so row i bounds
+  // omega_i^2 = sum_j |K_ij| / m_i. Fixed dofs are kept: constraining only lowers them.
+  // Damping (SPEC 5) multiplies a row's step 2 / omega_i by sqrt(1 + xi^2) - xi, with xi the
+  // material's damping plus the node's dashpots, c / (2 m omega), which the explicit velocity
+  // of the viscous boundary needs (a run at the undamped bound with dashpots diverges).
+  const Eigen::VectorXd row_sum = absolute_row_sums(assemble_stiffness(model));
+  const std::vector<double> c = dashpots(model);
+  double xi_material = 0;
+  for (const auto& m : model.materials)
+    xi_material = std::max(xi_material, m.damping);
+  StableStep s;
+  s.dt_critical = std::numeric_limits<double>::infinity();
   Eigen::Index worst = 0;
+  double worst_xi_dashpot = 0;
   for (Eigen::Index r = 0; r < row_sum.size(); ++r) {
-    const double l = row_sum[r] / model.mass[r / 2];
-    if (l > lambda_max) {
-      lambda_max = l;
+    const double m = model.mass[r / 2];
+    const double omega = std::sqrt(row_sum[r] / m);
+    if (!(omega > 0)) continue;
+    const double xi_dashpot = c[r / 2] / (2 * m * omega);
+    const double xi = xi_material + xi_dashpot;
+    const double factor = std::sqrt(1 + xi * xi) - xi;
+    const double dt = 2 / omega * factor;
+    if (dt < s.dt_critical) {
+      s.dt_critical = dt;
+      s.damping_factor = factor;
       worst = r;
+      worst_xi_dashpot = xi_dashpot;
     }
   }
-  StableStep s;
-  for (const auto& m : model.materials)
-    s.damping_factor = std::min(s.damping_factor, std::sqrt(1 + m.damping * m.damping) - m.damping);
-  s.dt_critical = 2.0 / std::sqrt(lambda_max) * s.damping_factor;
+  // which part sets it: the larger share of the limiting row
+  Triplets joint_triplets;
+  add_joints(model, joint_triplets);
+  const double joint_share =
+      model.joints.empty() ? 0.0 : absolute_row_sums(assemble(model, joint_triplets))[worst];
+  const bool joints_limit = joint_share > 0.5 * row_sum[worst];
   const auto& x = model.X[worst / 2];
-  s.limit = fmt::format("triangles at node {} ({:.6g}, {:.6g})", worst / 2, x[0], x[1]);
+  s.limit = fmt::format("{} at node {} ({:.6g}, {:.6g})", joints_limit ? "joints" : "triangles",
+                        worst / 2, x[0], x[1]);
   if (s.damping_factor < 1)
-    s.limit += fmt::format(", reduced by damping to {:.3f} of it", s.damping_factor);
+    s.limit += fmt::format(", reduced to {:.3f} of it by {}", s.damping_factor,
+                           worst_xi_dashpot > 0 && xi_material > 0 ? "damping and dashpots"
+                           : worst_xi_dashpot > 0                  ? "viscous-boundary dashpots"
+                                                                   : "damping");
   s.dt = safety * s.dt_critical;
   if (user_dt) {
     if (*user_dt > s.dt_critical && !force)

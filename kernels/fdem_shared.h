@@ -46,13 +46,40 @@ typedef int32_t fdem_int;
 #define EDGE_ENERGIES 2
 
 /* The status block, written by kernels and read by the host every status_interval steps.
- * Indices of the first offending element; FDEM_NONE when there is none. */
+ * Indices of the first offending element (FDEM_NONE when there is none) and fracture counts
+ * (joints broken during the run; joints that start failed are not fractures). */
 #define FDEM_NONE 0x7fffffff
 typedef struct {
   fdem_int inverted_triangle; /* smallest triangle index with J <= 0 */
   fdem_int nonfinite_node;    /* smallest node index with a NaN or infinite velocity */
-  fdem_int reserved[2];
+  fdem_int fractures_total;
+  fdem_int fractures_tensile;
+  fdem_int fractures_shear;
+  fdem_int reserved[3];
 } StatusBlock;
+
+/* Joint elements (SPEC 3). Failure modes of a point or an element. */
+#define MODE_NONE 0
+#define MODE_TENSILE 1
+#define MODE_SHEAR 2
+#define MODE_INITIAL 3 /* state = "failed" in the scene: broken from the start */
+
+/* joint_flags bits: failed points (linear: failed; cohesive: D >= 1), broken element, mode. */
+#define JOINT_POINT0 1
+#define JOINT_POINT_MID 2
+#define JOINT_POINT1 4
+#define JOINT_BROKEN 8
+#define JOINT_MODE_SHIFT 4 /* mode in bits 4-5 */
+#define JOINT_COHESIVE 64  /* the element's model; linear otherwise */
+
+/* Parameters of one joint model in the device's table (JOINT_PARAMS reals each):
+ * linear: kn, ks, ft, c, tan(phi), tan(phi_r); cohesive: p, ft, c, tan(phi), GI, GII. */
+#define JOINT_PARAMS 6
+
+/* Per work-group sums of reduce_joints (JOINT_SUMS per group): stored energy of linear and of
+ * cohesive joints, energy absorbed (work done on them) by linear and by cohesive joints, length
+ * of the joints broken during the run. */
+#define JOINT_SUMS 5
 
 /* Values per work-group in the reductions' rows: reduce_nodes (kinetic energy, gravity work,
  * largest speed squared) and reduce_triangles (elastic energy, damping work). */

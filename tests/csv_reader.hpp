@@ -1,6 +1,7 @@
 // Reads histories.csv (DESIGN.md "Outputs") into named columns, for validation tests.
 #pragma once
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -28,7 +29,7 @@ read_histories_csv(const std::filesystem::path& f) {
       continue;
     }
     for (std::size_t i = 0; std::getline(s, cell, ','); ++i)
-      columns[names.at(i)].push_back(std::stod(cell));
+      columns[names.at(i)].push_back(std::strtod(cell.c_str(), nullptr)); // strtod: denormals too
   }
   return columns;
 }

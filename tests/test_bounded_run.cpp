@@ -27,8 +27,7 @@ TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
   options.out_dir = dir / "out";
   options.quiet = true;
   {
-    const Mesh mesh = load_mesh(scene);
-    const Model model = build_model(scene, mesh);
+    const Model model = build_model(scene);
     const double dt = stable_step(model, 1.0, std::nullopt, false, scene.file).dt;
     scene.run.end_time = 10000 * dt;
   }

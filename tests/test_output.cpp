@@ -9,8 +9,10 @@
 #include <vtkCellData.h>
 #include <vtkCellType.h>
 #include <vtkDataArray.h>
+#include <vtkFieldData.h>
 #include <vtkNew.h>
 #include <vtkPointData.h>
+#include <vtkType.h>
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridReader.h>
 
@@ -323,6 +325,116 @@ TEST_F(OutputTest, FrameRejectsMismatchedSizes) {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Joint frames
+
+// Two joints: one closed (zero thickness, a and b sides on the same line), one opened.
+JointFrame sample_joint_frame() {
+  JointFrame f;
+  f.time = 7.5e-4;
+  f.points = {{0.0, 0.0}, {0.1 + 1e-12, 0.0}, {0.1 + 1e-12, 0.0}, {0.0, 0.0},
+              {1.0, 0.0}, {1.0, 1.0},         {1.0 + 2e-6, 1.0},  {1.0 + 1e-6, 0.0}};
+  f.state = {0, 2};
+  f.damage = {0.25, 1.0};
+  f.opening = {{0.0, 1.0 / 3.0}, {1.5e-6, -2e-7}};
+  f.mode = {0, 1};
+  return f;
+}
+
+TEST_F(OutputTest, JointFrameReadsBackWithVtk) {
+  const JointFrame f = sample_joint_frame();
+  write_joint_frame(dir, 4, f);
+  const fs::path file = dir / "frames" / "joints_0004.vtu";
+  ASSERT_TRUE(fs::exists(file));
+  EXPECT_EQ(entries(dir / "frames"), std::vector<std::string>{"joints_0004.vtu"});
+
+  const auto grid = read_vtu(file);
+  ASSERT_EQ(grid->GetNumberOfPoints(), 8);
+  ASSERT_EQ(grid->GetNumberOfCells(), 2);
+  ASSERT_NE(static_cast<double>(static_cast<float>(f.points[1][0])), f.points[1][0]);
+  for (vtkIdType p = 0; p < 8; ++p) {
+    double point[3];
+    grid->GetPoint(p, point);
+    EXPECT_EQ(point[0], f.points[std::size_t(p)][0]) << p;
+    EXPECT_EQ(point[1], f.points[std::size_t(p)][1]) << p;
+    EXPECT_EQ(point[2], 0.0) << p;
+  }
+  for (vtkIdType j = 0; j < 2; ++j) {
+    EXPECT_EQ(grid->GetCellType(j), VTK_QUAD);
+    vtkIdType count = 0;
+    const vtkIdType* ids = nullptr;
+    grid->GetCellPoints(j, count, ids);
+    ASSERT_EQ(count, 4);
+    for (vtkIdType k = 0; k < 4; ++k)
+      EXPECT_EQ(ids[k], 4 * j + k); // a0, a1, b1, b0
+  }
+
+  vtkDataArray* state = grid->GetCellData()->GetArray("state");
+  vtkDataArray* damage = grid->GetCellData()->GetArray("damage");
+  vtkDataArray* opening = grid->GetCellData()->GetArray("opening");
+  vtkDataArray* mode = grid->GetCellData()->GetArray("mode");
+  ASSERT_NE(state, nullptr);
+  ASSERT_NE(damage, nullptr);
+  ASSERT_NE(opening, nullptr);
+  ASSERT_NE(mode, nullptr);
+  EXPECT_EQ(state->GetDataType(), VTK_INT);
+  EXPECT_EQ(mode->GetDataType(), VTK_INT);
+  EXPECT_EQ(damage->GetDataType(), VTK_DOUBLE);
+  EXPECT_EQ(opening->GetDataType(), VTK_DOUBLE);
+  ASSERT_EQ(opening->GetNumberOfComponents(), 2);
+  EXPECT_STREQ(opening->GetComponentName(0), "normal");
+  EXPECT_STREQ(opening->GetComponentName(1), "slip");
+  for (vtkIdType j = 0; j < 2; ++j) {
+    const auto i = std::size_t(j);
+    EXPECT_EQ(state->GetComponent(j, 0), f.state[i]);
+    EXPECT_EQ(damage->GetComponent(j, 0), f.damage[i]);
+    EXPECT_EQ(opening->GetComponent(j, 0), f.opening[i][0]);
+    EXPECT_EQ(opening->GetComponent(j, 1), f.opening[i][1]);
+    EXPECT_EQ(mode->GetComponent(j, 0), f.mode[i]);
+  }
+  vtkDataArray* time = grid->GetFieldData()->GetArray("TimeValue");
+  ASSERT_NE(time, nullptr);
+  EXPECT_EQ(time->GetComponent(0, 0), f.time);
+}
+
+TEST_F(OutputTest, JointFrameWithoutJointsIsValid) {
+  write_joint_frame(dir, 0, JointFrame{});
+  const fs::path file = dir / "frames" / "joints_0000.vtu";
+  ASSERT_TRUE(fs::exists(file));
+  vtkNew<vtkXMLUnstructuredGridReader> reader;
+  reader->SetFileName(file.c_str());
+  reader->Update();
+  EXPECT_EQ(reader->GetErrorCode(), 0u);
+  vtkUnstructuredGrid* grid = reader->GetOutput();
+  EXPECT_EQ(grid->GetNumberOfPoints(), 0);
+  EXPECT_EQ(grid->GetNumberOfCells(), 0);
+  for (const char* name : {"state", "damage", "opening", "mode"}) {
+    vtkDataArray* array = grid->GetCellData()->GetArray(name);
+    ASSERT_NE(array, nullptr) << name;
+    EXPECT_EQ(array->GetNumberOfTuples(), 0) << name;
+  }
+}
+
+TEST_F(OutputTest, JointFrameRejectsMismatchedSizes) {
+  JointFrame f = sample_joint_frame();
+  f.points.pop_back(); // 7 points for 2 joints
+  EXPECT_THROW(write_joint_frame(dir, 0, f), std::invalid_argument);
+  f = sample_joint_frame();
+  f.damage.pop_back();
+  EXPECT_THROW(write_joint_frame(dir, 0, f), std::invalid_argument);
+  f = sample_joint_frame();
+  f.opening.push_back({0.0, 0.0});
+  EXPECT_THROW(write_joint_frame(dir, 0, f), std::invalid_argument);
+  f = sample_joint_frame();
+  f.mode = {};
+  EXPECT_THROW(write_joint_frame(dir, 0, f), std::invalid_argument);
+  f = sample_joint_frame();
+  f.state.pop_back(); // 8 points now say 2 joints, the state 1
+  EXPECT_THROW(write_joint_frame(dir, 0, f), std::invalid_argument);
+  EXPECT_THROW(write_joint_frame(dir, -1, sample_joint_frame()), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir / "frames"));
+}
+
+// ---------------------------------------------------------------------------------------------
 // frames.pvd
 
 TEST_F(OutputTest, PvdListsFiles) {
@@ -338,6 +450,46 @@ TEST_F(OutputTest, PvdListsFiles) {
             std::string::npos)
       << text;
   EXPECT_NE(text.find("</Collection>\n</VTKFile>"), std::string::npos);
+}
+
+TEST_F(OutputTest, PvdListsSeveralPartsPerTime) {
+  const std::vector<std::pair<double, std::vector<std::string>>> frames = {
+      {0.0, {"frames/triangles_0000.vtu", "frames/joints_0000.vtu"}},
+      {2.5e-4, {"frames/triangles_0001.vtu", "frames/joints_0001.vtu"}},
+  };
+  write_pvd(dir, frames);
+  const std::vector<std::string> lines = read_lines(dir / "frames.pvd");
+  const std::vector<std::string> expected = {
+      "<?xml version=\"1.0\"?>",
+      "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">",
+      "  <Collection>",
+      "    <DataSet timestep=\"0\" group=\"\" part=\"0\" file=\"frames/triangles_0000.vtu\"/>",
+      "    <DataSet timestep=\"0\" group=\"\" part=\"1\" file=\"frames/joints_0000.vtu\"/>",
+      "    <DataSet timestep=\"0.00025\" group=\"\" part=\"0\" "
+      "file=\"frames/triangles_0001.vtu\"/>",
+      "    <DataSet timestep=\"0.00025\" group=\"\" part=\"1\" file=\"frames/joints_0001.vtu\"/>",
+      "  </Collection>",
+      "</VTKFile>",
+  };
+  EXPECT_EQ(lines, expected);
+
+  // The single-file overload writes what one part per time does.
+  write_pvd(dir, {{0.0, "frames/triangles_0000.vtu"}});
+  const std::string single = read_text(dir / "frames.pvd");
+  const std::vector<std::pair<double, std::vector<std::string>>> one = {
+      {0.0, {"frames/triangles_0000.vtu"}}};
+  write_pvd(dir, one);
+  EXPECT_EQ(read_text(dir / "frames.pvd"), single);
+  EXPECT_EQ(entries(dir), std::vector<std::string>{"frames.pvd"});
+}
+
+TEST_F(OutputTest, PvdRejectsTimeWithoutFilesOrNonFiniteTime) {
+  const std::vector<std::pair<double, std::vector<std::string>>> empty = {{0.0, {}}};
+  EXPECT_THROW(write_pvd(dir, empty), std::invalid_argument);
+  const std::vector<std::pair<double, std::vector<std::string>>> nan = {
+      {std::numeric_limits<double>::quiet_NaN(), {"a.vtu", "b.vtu"}}};
+  EXPECT_THROW(write_pvd(dir, nan), std::invalid_argument);
+  EXPECT_TRUE(entries(dir).empty());
 }
 
 // ---------------------------------------------------------------------------------------------

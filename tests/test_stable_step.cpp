@@ -55,7 +55,7 @@ double power_iteration(const Eigen::SparseMatrix<double>& k, const Eigen::Vector
 
 TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
   const Scene scene = load_scene(write_scene("gershgorin", square_scene("")));
-  const Model model = build_model(scene, load_mesh(scene));
+  const Model model = build_model(scene);
   ASSERT_GT(model.n_triangles(), 200u);
   const StableStep bound = stable_step(model, 1.0, std::nullopt, false, scene.file);
   const auto k = assemble_stiffness(model);
@@ -78,7 +78,7 @@ TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
 
 TEST(StableStep, UserDtAboveTheBoundIsRefusedUnlessForced) {
   const Scene scene = load_scene(write_scene("userdt", square_scene("")));
-  const Model model = build_model(scene, load_mesh(scene));
+  const Model model = build_model(scene);
   const double dt = stable_step(model, 1.0, std::nullopt, false, scene.file).dt_critical;
   EXPECT_THROW(stable_step(model, 0.8, 1.01 * dt, false, scene.file), InputError);
   EXPECT_DOUBLE_EQ(stable_step(model, 0.8, 1.01 * dt, true, scene.file).dt, 1.01 * dt);
@@ -89,9 +89,7 @@ TEST(StableStep, DampingShortensTheStep) {
   const Scene scene = load_scene(write_scene("damped", square_scene("")));
   Scene damped = scene;
   damped.materials[0].damping = 0.2;
-  const double plain =
-      stable_step(build_model(scene, load_mesh(scene)), 1, {}, false, scene.file).dt_critical;
-  const double with =
-      stable_step(build_model(damped, load_mesh(damped)), 1, {}, false, scene.file).dt_critical;
+  const double plain = stable_step(build_model(scene), 1, {}, false, scene.file).dt_critical;
+  const double with = stable_step(build_model(damped), 1, {}, false, scene.file).dt_critical;
   EXPECT_NEAR(with / plain, std::sqrt(1 + 0.04) - 0.2, 1e-12);
 }

@@ -1,0 +1,84 @@
+/* Joint constitutive laws of SPEC 3 at one integration point: the linear ("realistic") joint
+ * with stress-based Mohr-Coulomb failure and Coulomb slip (3.1), and Munjiza's cohesive joint
+ * with energy-consistent softening (3.2). Plain C99 / OpenCL C, tested on the host. */
+#ifndef JOINT_PHYSICS_H
+#define JOINT_PHYSICS_H
+
+#include "fdem_shared.h"
+
+typedef struct {
+  REAL sigma, tau; /* normal (tension > 0) and shear traction, Pa */
+} Traction;
+
+/* Integral of z from 0 to 1 (SPEC 3.2), so the softening branch dissipates exactly GI. */
+#define SOFTENING_IZ ((REAL)0.3863)
+
+/* Munjiza's softening curve z(D), z(0) = 1, z(1) = 0, decreasing (SPEC 3.2). */
+FDEM_FN REAL softening_z(REAL d) {
+  const REAL a = (REAL)0.63, b = (REAL)1.8, cc = (REAL)6.0;
+  if (d >= 1) return 0;
+  const REAL e = exp(d * (a + cc * b) / ((a + b) * (1 - a - b)));
+  return (1 - (a + b - 1) / (a + b) * e) * (a * (1 - d) + b * pow(1 - d, cc));
+}
+
+/* Linear joint point (SPEC 3.1). `failed` and `slip_p` (plastic slip) are the point's state,
+ * updated here; `new_mode` is set to MODE_TENSILE or MODE_SHEAR when the point fails now. */
+FDEM_FN Traction linear_joint_point(REAL o, REAL s, REAL kn, REAL ks, REAL ft, REAL c,
+                                    REAL tan_phi, REAL tan_phi_r, int* failed, REAL* slip_p,
+                                    int* new_mode) {
+  Traction q;
+  if (!*failed) {
+    q.sigma = kn * o;
+    q.tau = ks * s;
+    const REAL shear_strength = c + tan_phi * fmax(-q.sigma, (REAL)0);
+    if (q.sigma > ft) *new_mode = MODE_TENSILE;
+    else if (fabs(q.tau) > shear_strength) *new_mode = MODE_SHEAR;
+    else return q;
+    *failed = 1;
+  }
+  /* failed: no tension; Coulomb friction with plastic slip memory (return mapping) */
+  q.sigma = kn * fmin(o, (REAL)0);
+  q.tau = ks * (s - *slip_p);
+  const REAL limit = tan_phi_r * fmax(-q.sigma, (REAL)0);
+  if (fabs(q.tau) > limit) {
+    q.tau = copysign(limit, q.tau);
+    *slip_p = s - q.tau / ks;
+  }
+  return q;
+}
+
+/* Cohesive joint point (SPEC 3.2) for a joint of reference length h0 and penalty p.
+ * `damage` (D) never decreases; `new_mode` is set when D reaches 1 now: tensile when opening
+ * drove it ((o - o_p)/o_t >= (|s| - s_p)/s_t), shear otherwise. */
+FDEM_FN Traction cohesive_joint_point(REAL o, REAL s, REAL h0, REAL p, REAL ft, REAL c,
+                                      REAL tan_phi, REAL gi, REAL gii, REAL* damage,
+                                      int* new_mode) {
+  const REAL stiffness = p / h0;
+  const REAL o_p = 2 * h0 * ft / p;
+  const REAL compression = o < 0 ? -stiffness * o : 0;
+  const REAL fs = c + tan_phi * compression;
+  const REAL s_p = 2 * h0 * fs / p;
+  const REAL dn = (o - o_p) / (gi / (SOFTENING_IZ * ft));
+  const REAL ds = (fabs(s) - s_p) / (gii / (SOFTENING_IZ * fs));
+  REAL d = 0;
+  if (dn > 0 && ds > 0) d = sqrt(dn * dn + ds * ds);
+  else if (dn > 0) d = dn;
+  else if (ds > 0) d = ds;
+  d = fmin(d, (REAL)1);
+  if (d > *damage) {
+    if (d >= 1) *new_mode = dn >= ds ? MODE_TENSILE : MODE_SHEAR;
+    *damage = d;
+  }
+  const REAL z = softening_z(*damage);
+  Traction q;
+  if (o < 0) q.sigma = stiffness * o;
+  else if (o <= o_p) {
+    const REAL x = o / o_p;
+    q.sigma = (2 * x - x * x) * z * ft;
+  } else q.sigma = z * ft;
+  const REAL y = fabs(s) / s_p;
+  q.tau = copysign((y <= 1 ? 2 * y - y * y : (REAL)1) * z * fs, s);
+  return q;
+}
+
+#endif

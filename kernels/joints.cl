@@ -1,0 +1,158 @@
+/* Joint elements (SPEC 3): 4-node zero-thickness elements between triangle faces, three
+ * Simpson points (end 0, midpoint, end 1). Each joint writes its four node forces into its own
+ * slots (no atomics); with WITH_FRACTURE the points fail or soften and elements break. */
+#include "joint_physics.h"
+
+typedef struct {
+  REAL2 t, n;     /* unit tangent and normal (towards triangle A) */
+  REAL h;         /* current length */
+  REAL2 d[3];     /* face separation x_a - x_b at end 0, midpoint, end 1 */
+} JointGeometry;
+
+FDEM_FN JointGeometry joint_geometry(int4 nodes, REAL2 ref, __global const REAL2* u) {
+  const REAL2 ua0 = u[nodes.x], ua1 = u[nodes.y], ub0 = u[nodes.z], ub1 = u[nodes.w];
+  JointGeometry g;
+  /* reference part of x_a1 - x_a0 (= x_b1 - x_b0) precomputed: SPEC 1 */
+  const REAL2 e = ref + (REAL)0.5 * ((ua1 - ua0) + (ub1 - ub0));
+  g.h = length(e);
+  g.t = e / g.h;
+  g.n = (REAL2)(-g.t.y, g.t.x);
+  g.d[0] = ua0 - ub0;
+  g.d[2] = ua1 - ub1;
+  g.d[1] = (REAL)0.5 * (g.d[0] + g.d[2]);
+  return g;
+}
+
+/* Stored (recoverable) energy per unit length of one point of a pre-peak-shaped cohesive
+ * branch: integral of (2x - x^2) z f from 0 to x, then z f beyond the peak. */
+FDEM_FN REAL cohesive_branch_energy(REAL x, REAL peak, REAL zf) {
+  if (x <= 0) return 0;
+  if (x <= 1) return zf * peak * (x * x - x * x * x / 3);
+  return zf * peak * ((REAL)2 / 3 + (x - 1));
+}
+
+__kernel void compute_joint_forces(const int n_joints, const int slot_base,
+                                   __global const int4* joint_nodes,
+                                   __global const REAL2* joint_ref,
+                                   __global const fdem_int* joint_param,
+                                   __global const REAL* params, __global fdem_int* joint_flags,
+                                   __global REAL4* joint_state, __global ACC* joint_work,
+                                   __global const REAL2* u, __global const REAL2* v,
+                                   const REAL dt, __global REAL2* slot_force,
+                                   __global StatusBlock* status) {
+  const int j = get_global_id(0);
+  if (j >= n_joints) return;
+  const int4 nodes = joint_nodes[j];
+  const REAL2 ref = joint_ref[j];
+  const JointGeometry g = joint_geometry(nodes, ref, u);
+  __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
+  Traction q[3];
+#if WITH_FRACTURE
+  int flags = joint_flags[j];
+  REAL4 st = joint_state[j];
+  REAL state[3] = {st.x, st.y, st.z};
+  const int before = popcount(flags & 7);
+  int mode = MODE_NONE;
+  for (int k = 0; k < 3; ++k) {
+    const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
+    int new_mode = MODE_NONE;
+#if WITH_COHESIVE
+    if (flags & JOINT_COHESIVE) {
+      q[k] = cohesive_joint_point(o, s, length(ref), pr[0], pr[1], pr[2], pr[3], pr[4], pr[5],
+                                  &state[k], &new_mode);
+      if (state[k] >= 1) flags |= 1 << k;
+    } else
+#endif
+    {
+      int failed = (flags >> k) & 1;
+      q[k] = linear_joint_point(o, s, pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], &failed,
+                                &state[k], &new_mode);
+      flags |= failed << k;
+    }
+    if (new_mode != MODE_NONE) mode = new_mode;
+  }
+  if (before < 2 && popcount(flags & 7) >= 2) { /* broken now: 2 of 3 points (SPEC 3) */
+    flags |= JOINT_BROKEN | (mode << JOINT_MODE_SHIFT);
+    atomic_inc(&status->fractures_total);
+    atomic_inc(mode == MODE_TENSILE ? &status->fractures_tensile : &status->fractures_shear);
+  }
+  joint_flags[j] = flags;
+  joint_state[j] = (REAL4)(state[0], state[1], state[2], 0);
+#else
+  for (int k = 0; k < 3; ++k)
+    q[k] = (Traction){pr[0] * dot(g.d[k], g.n), pr[1] * dot(g.d[k], g.t)}; /* intact linear */
+#endif
+  /* f_ak -= (h/6) q_k + (h/3) q_mid, f_bk = -f_ak (SPEC 3) */
+  const REAL2 qv0 = q[0].sigma * g.n + q[0].tau * g.t;
+  const REAL2 qvm = q[1].sigma * g.n + q[1].tau * g.t;
+  const REAL2 qv1 = q[2].sigma * g.n + q[2].tau * g.t;
+  const REAL2 fa0 = -g.h * (qv0 / 6 + qvm / 3);
+  const REAL2 fa1 = -g.h * (qv1 / 6 + qvm / 3);
+  __global REAL2* slot = slot_force + slot_base + 4 * j;
+  /* work done on the joint, trapezoidal as for the boundary edges (nodes.cl) */
+  const REAL2 rel0 = v[nodes.x] - v[nodes.z], rel1 = v[nodes.y] - v[nodes.w];
+  joint_work[j] -= (ACC)((REAL)0.5 * dt * (dot(rel0, slot[0] + fa0) + dot(rel1, slot[1] + fa1)));
+  slot[0] = fa0;
+  slot[1] = fa1;
+  slot[2] = -fa0;
+  slot[3] = -fa1;
+}
+
+/* Per work-group sums for row `row` (JOINT_SUMS per group, see fdem_shared.h); stored energy
+ * by Simpson over the three points. Any power-of-two work-group size. */
+__kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes,
+                            __global const REAL2* joint_ref, __global const fdem_int* joint_param,
+                            __global const REAL* params, __global const fdem_int* joint_flags,
+                            __global const REAL4* joint_state, __global const ACC* joint_work,
+                            __global const REAL2* u, __local ACC* scratch, const int row,
+                            __global ACC* partial) {
+  const int j = get_global_id(0);
+  const int l = get_local_id(0);
+  const int nl = get_local_size(0);
+  ACC sums[JOINT_SUMS] = {0, 0, 0, 0, 0};
+  if (j < n_joints) {
+    const REAL2 ref = joint_ref[j];
+    const JointGeometry g = joint_geometry(joint_nodes[j], ref, u);
+    __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
+#if WITH_FRACTURE
+    const int flags = joint_flags[j];
+    const REAL4 st = joint_state[j];
+    const REAL state[3] = {st.x, st.y, st.z};
+#else
+    const int flags = 0;
+    const REAL state[3] = {0, 0, 0};
+#endif
+    REAL e[3];
+    for (int k = 0; k < 3; ++k) {
+      const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
+      if (flags & JOINT_COHESIVE) {
+        const REAL h0 = length(ref), p = pr[0], ft = pr[1];
+        const REAL z = softening_z(state[k]);
+        const REAL fs = pr[2] + pr[3] * (o < 0 ? -p / h0 * o : 0);
+        e[k] = o < 0 ? (REAL)0.5 * p / h0 * o * o
+                     : cohesive_branch_energy(o / (2 * h0 * ft / p), 2 * h0 * ft / p, z * ft);
+        e[k] += cohesive_branch_energy(fabs(s) / (2 * h0 * fs / p), 2 * h0 * fs / p, z * fs);
+      } else {
+        const bool failed = (flags >> k) & 1;
+        const REAL on = failed ? fmin(o, (REAL)0) : o;
+        const REAL ds = s - (failed ? state[k] : 0);
+        e[k] = (REAL)0.5 * (pr[0] * on * on + pr[1] * ds * ds);
+      }
+    }
+    const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
+    sums[cohesive] = (ACC)(g.h * (e[0] + 4 * e[1] + e[2]) / 6);
+    sums[2 + cohesive] = joint_work[j];
+    const int mode = (flags >> JOINT_MODE_SHIFT) & 3;
+    if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL) sums[4] = (ACC)length(ref);
+  }
+  for (int k = 0; k < JOINT_SUMS; ++k) scratch[k * nl + l] = sums[k];
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int s = nl / 2; s > 0; s >>= 1) {
+    if (l < s)
+      for (int k = 0; k < JOINT_SUMS; ++k) scratch[k * nl + l] += scratch[k * nl + l + s];
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (l == 0)
+    for (int k = 0; k < JOINT_SUMS; ++k)
+      partial[JOINT_SUMS * (row * get_num_groups(0) + get_group_id(0)) + k] = scratch[k * nl];
+}

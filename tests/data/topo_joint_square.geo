@@ -1,0 +1,27 @@
+// A 1 m square cut in two by a straight vertical joint at x = 0.5 (two surfaces sharing the
+// line, both in "rock"): a through-going joint for the topology tests.
+If (!Exists(size)) size = 0.1; EndIf
+Point(1) = {0, 0, 0, size};
+Point(2) = {0.5, 0, 0, size};
+Point(3) = {1, 0, 0, size};
+Point(4) = {1, 1, 0, size};
+Point(5) = {0.5, 1, 0, size};
+Point(6) = {0, 1, 0, size};
+Line(1) = {1, 2};
+Line(2) = {2, 3};
+Line(3) = {3, 4};
+Line(4) = {4, 5};
+Line(5) = {5, 6};
+Line(6) = {6, 1};
+Line(7) = {2, 5};
+Curve Loop(1) = {1, 7, 5, 6};
+Plane Surface(1) = {1};
+Curve Loop(2) = {2, 3, 4, -7};
+Plane Surface(2) = {2};
+Mesh.Algorithm = 6;
+Physical Surface("rock") = {1, 2};
+Physical Curve("joint") = {7};
+Physical Curve("bottom") = {1, 2};
+Physical Curve("right") = {3};
+Physical Curve("top") = {4, 5};
+Physical Curve("left") = {6};

@@ -1,0 +1,464 @@
+// Node splitting and joint insertion (SPEC 1): joint curves (through-going, with a tip,
+// crossing), fracture regions, the two together, curves rewritten, and the invariants every
+// joint element must satisfy (coincident ends, triangle A on the left).
+#include "mesh.hpp"
+#include "model.hpp"
+#include "scene.hpp"
+#include "topology.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <set>
+
+using namespace fdemcl;
+
+namespace {
+
+const std::string data_dir = FDEMCL_SOURCE_DIR "/tests/data/";
+
+Material rock(const std::string& region) {
+  Material m;
+  m.region = region;
+  m.density = 2650.0;
+  m.young = 20.0e9;
+  m.poisson = 0.25;
+  return m;
+}
+
+Material fractured(const std::string& region) {
+  Material m = rock(region);
+  m.fracture = FractureModel::linear;
+  m.joint.model = FractureModel::linear;
+  m.joint.kn = 6.0e9;
+  m.joint.ks = 3.0e9;
+  return m;
+}
+
+Joint joint_on(const std::string& curve) {
+  Joint j;
+  j.curve = curve;
+  j.params.kn = 1.0e10;
+  j.params.ks = 5.0e9;
+  return j;
+}
+
+Scene scene_for(const std::string& geo, double size = 0.1) {
+  Scene s;
+  s.file = "topology.toml";
+  s.mesh.file = data_dir + geo;
+  s.mesh.size = size;
+  s.materials.push_back(rock("rock"));
+  return s;
+}
+
+using Edge = std::pair<int, int>;
+Edge key(int a, int b) {
+  return {std::min(a, b), std::max(a, b)};
+}
+
+// Mesh edge -> triangles beside it.
+std::map<Edge, std::vector<int>> edge_triangles(const Mesh& mesh) {
+  std::map<Edge, std::vector<int>> e;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k)
+      e[key(mesh.triangles[t][k], mesh.triangles[t][(k + 1) % 3])].push_back(static_cast<int>(t));
+  return e;
+}
+
+std::set<int> curve_nodes(const Mesh& mesh, const std::string& curve) {
+  std::set<int> nodes;
+  for (const auto& e : mesh.curves.at(curve))
+    nodes.insert(e.begin(), e.end());
+  return nodes;
+}
+
+double cross(const std::array<double, 2>& o, const std::array<double, 2>& a,
+             const std::array<double, 2>& b) {
+  return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+}
+
+std::array<double, 2> centroid(const Mesh& mesh, int t) {
+  std::array<double, 2> c{};
+  for (int n : mesh.triangles[t])
+    for (int d = 0; d < 2; ++d)
+      c[d] += mesh.nodes[n][d] / 3.0;
+  return c;
+}
+
+double total_area(const Mesh& mesh) {
+  double a = 0;
+  for (const auto& t : mesh.triangles)
+    a += 0.5 * cross(mesh.nodes[t[0]], mesh.nodes[t[1]], mesh.nodes[t[2]]);
+  return a;
+}
+
+// Pieces of the mesh held together by shared nodes.
+int components(const Mesh& mesh) {
+  std::vector<int> parent(mesh.nodes.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  const std::function<int(int)> find = [&](int x) {
+    return parent[x] == x ? x : parent[x] = find(parent[x]);
+  };
+  for (const auto& t : mesh.triangles)
+    for (int k = 1; k < 3; ++k)
+      parent[find(t[k])] = find(t[0]);
+  std::set<int> roots;
+  for (const auto& t : mesh.triangles)
+    roots.insert(find(t[0]));
+  return static_cast<int>(roots.size());
+}
+
+// True when triangle t runs a -> b counter-clockwise.
+bool runs(const Mesh& mesh, int t, int a, int b) {
+  const auto& n = mesh.triangles[t];
+  for (int k = 0; k < 3; ++k)
+    if (n[k] == a && n[(k + 1) % 3] == b) return true;
+  return false;
+}
+
+int copies_of(const Topology& topo, int node) {
+  return static_cast<int>(std::count(topo.node_origin.begin(), topo.node_origin.end(), node));
+}
+
+int node_at(const Mesh& mesh, double x, double y) {
+  for (std::size_t i = 0; i < mesh.nodes.size(); ++i)
+    if (std::hypot(mesh.nodes[i][0] - x, mesh.nodes[i][1] - y) < 1e-9) return static_cast<int>(i);
+  return -1;
+}
+
+// What every split must satisfy: copies where their origins are, triangles on the copies of
+// their own nodes (so still counter-clockwise), every copy used, and joint elements whose ends
+// coincide, with A on the left of a0 -> a1 and B on the right.
+void expect_consistent(const Mesh& in, const Topology& topo) {
+  const Mesh& out = topo.mesh;
+  ASSERT_EQ(topo.node_origin.size(), out.nodes.size());
+  EXPECT_TRUE(std::is_sorted(topo.node_origin.begin(), topo.node_origin.end()));
+  for (std::size_t i = 0; i < out.nodes.size(); ++i)
+    EXPECT_EQ(out.nodes[i], in.nodes[topo.node_origin[i]]);
+  ASSERT_EQ(out.triangles.size(), in.triangles.size());
+  EXPECT_EQ(out.triangle_region, in.triangle_region);
+  EXPECT_EQ(out.regions, in.regions);
+  std::vector<int> used(out.nodes.size(), 0);
+  for (std::size_t t = 0; t < in.triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_EQ(topo.node_origin[out.triangles[t][k]], in.triangles[t][k]);
+      ++used[out.triangles[t][k]];
+    }
+  EXPECT_EQ(std::count(used.begin(), used.end(), 0), 0);
+  EXPECT_NEAR(total_area(out), total_area(in), 1e-12);
+  for (const auto& j : topo.joints) {
+    const auto [a0, a1, b0, b1] = j.nodes;
+    EXPECT_EQ(out.nodes[a0], out.nodes[b0]);
+    EXPECT_EQ(out.nodes[a1], out.nodes[b1]);
+    EXPECT_NE(out.nodes[a0], out.nodes[a1]);
+    EXPECT_NE(j.triangle_a, j.triangle_b);
+    EXPECT_TRUE(runs(out, j.triangle_a, a0, a1));
+    EXPECT_TRUE(runs(out, j.triangle_b, b1, b0));
+    EXPECT_GT(cross(out.nodes[a0], out.nodes[a1], centroid(out, j.triangle_a)), 0);
+    EXPECT_LT(cross(out.nodes[a0], out.nodes[a1], centroid(out, j.triangle_b)), 0);
+  }
+}
+
+// A structured mesh of nx x ny squares of side h, each cut into two counter-clockwise
+// triangles; region_of(column) gives each column's region. Curves "bottom", "right", "top",
+// "left" and "row<j>" (the horizontal grid line j).
+Mesh grid(int nx, int ny, double h, std::vector<std::string> regions,
+          const std::function<int(int)>& region_of) {
+  Mesh m;
+  const auto id = [&](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i)
+      m.nodes.push_back({i * h, j * h});
+  m.triangles.reserve(2 * nx * ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      m.triangle_region.insert(m.triangle_region.end(), 2, region_of(i));
+    }
+  m.regions = std::move(regions);
+  for (int i = 0; i < nx; ++i) {
+    m.curves["bottom"].push_back({id(i, 0), id(i + 1, 0)});
+    m.curves["top"].push_back({id(i + 1, ny), id(i, ny)});
+  }
+  for (int j = 0; j < ny; ++j) {
+    m.curves["right"].push_back({id(nx, j), id(nx, j + 1)});
+    m.curves["left"].push_back({id(0, j + 1), id(0, j)});
+  }
+  for (int j = 1; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      m.curves["row" + std::to_string(j)].push_back({id(i, j), id(i + 1, j)});
+  return m;
+}
+
+} // namespace
+
+TEST(Topology, WithoutJointsOrFractureRegionsTheMeshIsUnchanged) {
+  const Scene scene = scene_for("square.geo");
+  const Mesh mesh = load_mesh(scene);
+  const Topology topo = split_mesh(scene, mesh);
+  EXPECT_EQ(topo.mesh.nodes, mesh.nodes);
+  EXPECT_EQ(topo.mesh.triangles, mesh.triangles);
+  EXPECT_EQ(topo.mesh.curves, mesh.curves);
+  EXPECT_TRUE(topo.joints.empty());
+  std::vector<int> identity(mesh.nodes.size());
+  std::iota(identity.begin(), identity.end(), 0);
+  EXPECT_EQ(topo.node_origin, identity);
+}
+
+TEST(Topology, ThroughGoingJointSplitsEveryNodeOnItAndCutsTheBodyInTwo) {
+  Scene scene = scene_for("topo_joint_square.geo");
+  scene.joints.push_back(joint_on("joint"));
+  const Mesh mesh = load_mesh(scene);
+  const Topology topo = split_mesh(scene, mesh);
+  expect_consistent(mesh, topo);
+  const auto& line = mesh.curves.at("joint");
+  const auto line_nodes = curve_nodes(mesh, "joint");
+  ASSERT_GE(line.size(), 8u);
+  EXPECT_EQ(line_nodes.size(), line.size() + 1); // an open line
+  // every node of the line, its two ends on the outer boundary included, gets a second copy
+  EXPECT_EQ(topo.mesh.nodes.size(), mesh.nodes.size() + line_nodes.size());
+  for (int n : line_nodes)
+    EXPECT_EQ(copies_of(topo, n), 2);
+  ASSERT_EQ(topo.joints.size(), line.size());
+  std::set<Edge> joint_edges, line_edges;
+  for (const auto& e : line)
+    line_edges.insert(key(e[0], e[1]));
+  for (const auto& j : topo.joints) {
+    EXPECT_EQ(j.source, 0);
+    joint_edges.insert(key(topo.node_origin[j.nodes[0]], topo.node_origin[j.nodes[1]]));
+    // A is on one side of the line all along: the curve runs from y = 0 to y = 1 (Line(7)),
+    // so A, on its left, is the half x < 0.5
+    EXPECT_LT(centroid(topo.mesh, j.triangle_a)[0], 0.5);
+    EXPECT_GT(centroid(topo.mesh, j.triangle_b)[0], 0.5);
+    for (int k : {0, 2})
+      EXPECT_LT(topo.mesh.nodes[j.nodes[k]][1], topo.mesh.nodes[j.nodes[k + 1]][1]);
+  }
+  EXPECT_EQ(joint_edges, line_edges);
+  EXPECT_EQ(components(mesh), 1);
+  EXPECT_EQ(components(topo.mesh), 2); // only the joints hold the halves together
+  // lumped mass is conserved: rho times the square's area
+  const Model model = build_model(scene, topo);
+  const double mass = std::accumulate(model.mass.begin(), model.mass.end(), 0.0);
+  EXPECT_NEAR(mass, 2650.0 * 1.0, 1e-9 * 2650.0);
+}
+
+TEST(Topology, JointTipInsideTheRockIsNotSplit) {
+  Scene scene = scene_for("topo_edge_crack.geo");
+  scene.joints.push_back(joint_on("crack"));
+  const Mesh mesh = load_mesh(scene);
+  const Topology topo = split_mesh(scene, mesh);
+  expect_consistent(mesh, topo);
+  const auto& crack = mesh.curves.at("crack");
+  ASSERT_GE(crack.size(), 5u);
+  const int tip = node_at(mesh, 0.6, 0.5), mouth = node_at(mesh, 0.0, 0.5);
+  ASSERT_GE(tip, 0);
+  ASSERT_GE(mouth, 0);
+  EXPECT_EQ(copies_of(topo, tip), 1);
+  EXPECT_EQ(copies_of(topo, mouth), 2); // opens at the free surface
+  for (int n : curve_nodes(mesh, "crack"))
+    EXPECT_EQ(copies_of(topo, n), n == tip ? 1 : 2);
+  EXPECT_EQ(topo.mesh.nodes.size(), mesh.nodes.size() + crack.size());
+  ASSERT_EQ(topo.joints.size(), crack.size());
+  int at_tip = 0;
+  for (const auto& j : topo.joints) {
+    const auto [a0, a1, b0, b1] = j.nodes;
+    const bool tip_joint = topo.node_origin[a0] == tip || topo.node_origin[a1] == tip;
+    EXPECT_EQ(a0 == b0 || a1 == b1, tip_joint);
+    if (tip_joint) {
+      ++at_tip;
+      EXPECT_EQ(topo.node_origin[a0] == tip ? a0 == b0 : a1 == b1, true);
+    }
+  }
+  EXPECT_EQ(at_tip, 1);
+  EXPECT_EQ(components(topo.mesh), 1); // the rock beyond the tip holds together
+}
+
+TEST(Topology, CrossingJointsGiveTheCrossingNodeFourCopies) {
+  Scene scene = scene_for("topo_cross.geo");
+  scene.joints.push_back(joint_on("joint1"));
+  scene.joints.push_back(joint_on("joint2"));
+  const Mesh mesh = load_mesh(scene);
+  const Topology topo = split_mesh(scene, mesh);
+  expect_consistent(mesh, topo);
+  const std::size_t e1 = mesh.curves.at("joint1").size(), e2 = mesh.curves.at("joint2").size();
+  ASSERT_GE(e1, 4u);
+  ASSERT_GE(e2, 4u);
+  const int crossing = node_at(mesh, 0.5, 0.5);
+  ASSERT_GE(crossing, 0);
+  EXPECT_EQ(copies_of(topo, crossing), 4);
+  for (auto [x, y] : {std::pair{0.2, 0.2}, {0.8, 0.8}, {0.8, 0.2}, {0.2, 0.8}})
+    EXPECT_EQ(copies_of(topo, node_at(mesh, x, y)), 1) << x << ", " << y;
+  // crossing +3, four tips +0, every other node of the lines +1
+  EXPECT_EQ(topo.mesh.nodes.size(), mesh.nodes.size() + e1 + e2 - 1);
+  ASSERT_EQ(topo.joints.size(), e1 + e2);
+  for (std::size_t i = 0; i < topo.joints.size(); ++i)
+    EXPECT_EQ(topo.joints[i].source, i < e1 ? 0 : 1); // in scene order
+  // the four joints at the crossing use four different copies on each side
+  std::set<int> at_crossing;
+  for (const auto& j : topo.joints)
+    for (int n : j.nodes)
+      if (topo.node_origin[n] == crossing) at_crossing.insert(n);
+  EXPECT_EQ(at_crossing.size(), 4u);
+  EXPECT_EQ(components(topo.mesh), 1);
+}
+
+TEST(Topology, FractureRegionGivesEveryTriangleItsOwnNodes) {
+  Scene scene = scene_for("square.geo");
+  scene.materials[0] = fractured("rock");
+  const Mesh mesh = load_mesh(scene);
+  const Topology topo = split_mesh(scene, mesh);
+  expect_consistent(mesh, topo);
+  const std::size_t n_tri = mesh.triangles.size();
+  std::size_t boundary = 0;
+  for (const char* c : {"bottom", "right", "top", "left"})
+    boundary += mesh.curves.at(c).size();
+  EXPECT_EQ(topo.mesh.nodes.size(), 3 * n_tri);
+  EXPECT_EQ(topo.joints.size(), (3 * n_tri - boundary) / 2);
+  EXPECT_EQ(static_cast<int>(n_tri), components(topo.mesh));
+  for (const auto& j : topo.joints) {
+    EXPECT_EQ(j.source, -1); // -1 - material index 0
+    EXPECT_LT(j.triangle_a, j.triangle_b);
+  }
+}
+
+TEST(Topology, FractureRegionNextToContinuumCutsTheirInterface) {
+  // columns 0-3 continuum rock, 4-7 a fracture region
+  const Mesh mesh = grid(8, 6, 0.1, {"rock", "frac"}, [](int i) { return i < 4 ? 0 : 1; });
+  Scene scene;
+  scene.file = "topology.toml";
+  scene.materials = {rock("rock"), fractured("frac")};
+  const Topology topo = split_mesh(scene, mesh);
+  expect_consistent(mesh, topo);
+  // the continuum keeps its 5 x 7 shared nodes; each of the 48 fracture triangles has its own
+  EXPECT_EQ(topo.mesh.nodes.size(), 5u * 7u + 3u * 48u);
+  std::size_t expected = 0; // interior edges beside at least one fracture triangle
+  for (const auto& [e, t] : edge_triangles(mesh))
+    if (t.size() == 2 && (mesh.triangle_region[t[0]] == 1 || mesh.triangle_region[t[1]] == 1))
+      ++expected;
+  EXPECT_EQ(topo.joints.size(), expected);
+  EXPECT_EQ(components(topo.mesh), 1 + 48);
+  for (const auto& j : topo.joints)
+    EXPECT_EQ(j.source, -2); // -1 - material index 1
+}
+
+TEST(Topology, JointCurveWinsOverTheFractureRegionOnItsEdges) {
+  const Mesh mesh = grid(8, 6, 0.1, {"rock", "frac"}, [](int i) { return i < 4 ? 0 : 1; });
+  Scene scene;
+  scene.file = "topology.toml";
+  scene.materials = {rock("rock"), fractured("frac")};
+  scene.joints.push_back(joint_on("row3")); // y = 0.3, across both regions
+  const Topology topo = split_mesh(scene, mesh);
+  expect_consistent(mesh, topo);
+  std::set<Edge> row;
+  for (const auto& e : mesh.curves.at("row3"))
+    row.insert(key(e[0], e[1]));
+  std::size_t fracture_edges = 0; // interior edges beside a fracture triangle, off the curve
+  for (const auto& [e, t] : edge_triangles(mesh))
+    if (t.size() == 2 && !row.count(e) &&
+        (mesh.triangle_region[t[0]] == 1 || mesh.triangle_region[t[1]] == 1))
+      ++fracture_edges;
+  std::set<Edge> joint_edges;
+  std::size_t from_region = 0;
+  for (const auto& j : topo.joints) {
+    const Edge e = key(topo.node_origin[j.nodes[0]], topo.node_origin[j.nodes[1]]);
+    EXPECT_EQ(j.source, row.count(e) ? 0 : -2);
+    if (j.source == 0) joint_edges.insert(e);
+    if (j.source == -2) ++from_region;
+  }
+  EXPECT_EQ(joint_edges, row);
+  EXPECT_EQ(from_region, fracture_edges);
+  EXPECT_EQ(topo.joints.size(), row.size() + fracture_edges);
+  // the continuum's 35 nodes, the 5 nodes of y = 0.3 in it split once more (x = 0 opens at the
+  // boundary, x = 0.4 is also on the interface), and 3 nodes for each fracture triangle
+  EXPECT_EQ(topo.mesh.nodes.size(), 35u + 5u + 3u * 48u);
+  EXPECT_EQ(components(topo.mesh), 2 + 48); // the continuum is cut in two
+}
+
+TEST(Topology, CurvesAreRewrittenOntoTheCopies) {
+  Scene scene = scene_for("topo_joint_square.geo");
+  scene.joints.push_back(joint_on("joint"));
+  const Mesh mesh = load_mesh(scene);
+  const Topology topo = split_mesh(scene, mesh);
+  const Mesh& out = topo.mesh;
+  const auto sides = edge_triangles(out);
+  // outer boundary curves: one edge each, still on the boundary, the outward normal (right of
+  // a -> b once a -> b runs the way its triangle does, as model.cpp orients them) pointing out
+  const std::map<std::string, std::array<double, 2>> outward = {
+      {"bottom", {0, -1}}, {"right", {1, 0}}, {"top", {0, 1}}, {"left", {-1, 0}}};
+  for (const auto& [name, n] : outward) {
+    const auto& edges = out.curves.at(name);
+    EXPECT_EQ(edges.size(), mesh.curves.at(name).size()) << name;
+    double length = 0;
+    for (const auto& e : edges) {
+      const auto it = sides.find(key(e[0], e[1]));
+      ASSERT_NE(it, sides.end());
+      ASSERT_EQ(it->second.size(), 1u) << name;
+      const int t = it->second[0];
+      const int a = runs(out, t, e[0], e[1]) ? e[0] : e[1], b = a == e[0] ? e[1] : e[0];
+      const auto& xa = out.nodes[a];
+      const auto& xb = out.nodes[b];
+      const double len = std::hypot(xb[0] - xa[0], xb[1] - xa[1]);
+      EXPECT_NEAR(((xb[1] - xa[1]) * n[0] - (xb[0] - xa[0]) * n[1]) / len, 1.0, 1e-12) << name;
+      length += len;
+    }
+    EXPECT_NEAR(length, 1.0, 1e-12) << name;
+  }
+  // the joint curve now has both faces, each a free surface of the split mesh
+  const auto& faces = out.curves.at("joint");
+  EXPECT_EQ(faces.size(), 2 * mesh.curves.at("joint").size());
+  int left = 0, right = 0;
+  for (const auto& e : faces) {
+    const auto it = sides.find(key(e[0], e[1]));
+    ASSERT_NE(it, sides.end());
+    ASSERT_EQ(it->second.size(), 1u);
+    (centroid(out, it->second[0])[0] < 0.5 ? left : right)++;
+  }
+  EXPECT_EQ(left, right);
+}
+
+TEST(Topology, JointCurveMustExistAndCrossTheRock) {
+  Scene scene = scene_for("topo_joint_square.geo");
+  const Mesh mesh = load_mesh(scene);
+  scene.joints.push_back(joint_on("fault"));
+  try {
+    split_mesh(scene, mesh);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("topology.toml"), std::string::npos) << what;
+    EXPECT_NE(what.find("joint.0.curve"), std::string::npos) << what;
+    EXPECT_NE(what.find("\"fault\""), std::string::npos) << what;
+    EXPECT_NE(what.find("\"bottom\""), std::string::npos) << what; // lists the mesh's curves
+  }
+  scene.joints[0] = joint_on("joint");
+  scene.joints.push_back(joint_on("bottom")); // only on the outer boundary
+  try {
+    split_mesh(scene, mesh);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("joint.1.curve"), std::string::npos) << what;
+    EXPECT_NE(what.find("no interior edge"), std::string::npos) << what;
+  }
+}
+
+// Timing on 10^6 triangles, all in a fracture region: run with --gtest_also_run_disabled_tests.
+TEST(Topology, DISABLED_MillionTriangleFractureRegion) {
+  const int nx = 1000, ny = 500;
+  const Mesh mesh = grid(nx, ny, 0.01, {"rock"}, [](int) { return 0; });
+  Scene scene;
+  scene.materials = {fractured("rock")};
+  const auto start = std::chrono::steady_clock::now();
+  const Topology topo = split_mesh(scene, mesh);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("split_mesh: %zu triangles, %zu node copies, %zu joints in %.3f s\n",
+              mesh.triangles.size(), topo.mesh.nodes.size(), topo.joints.size(), s);
+  EXPECT_EQ(topo.mesh.nodes.size(), 3 * mesh.triangles.size());
+  EXPECT_EQ(topo.joints.size(), (3 * mesh.triangles.size() - 2 * (nx + ny)) / 2);
+}
