@@ -11,6 +11,8 @@ add_custom_command(
 
 add_library(fdemcl_core STATIC
   scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp topology.cpp
+  fragments.cpp
+  contact.cpp
   ${embedded})
 target_include_directories(fdemcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_compile_options(fdemcl_core PUBLIC -Wall -Wextra)

@@ -34,9 +34,10 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
   print_devices();
   if (scene_file.empty()) return 0;
   const Scene scene = load_scene(scene_file, overrides);
-  const Model model = build_model(scene);
-  const StableStep step = stable_step(model, scene.run.dt_safety, scene.run.dt, true, scene.file);
-  const FeaturePlan plan = plan_features(scene, model);
+  const auto setup = prepare_run(scene, true);
+  const Model& model = setup->model;
+  const StableStep& step = setup->step;
+  const FeaturePlan& plan = setup->plan;
   const DeviceInfo device = select_device(scene.run.device, scene.file.string() + ": run.device");
   std::printf("\nscene %s (%s)\n", scene.file.c_str(), scene.run.name.c_str());
   std::printf("  mesh: %zu nodes, %zu triangles, %zu materials, %zu boundary load edges\n",
@@ -69,6 +70,11 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
   std::printf("  features:\n");
   for (const auto& [what, why] : plan.notes)
     std::printf("    %-20s %s\n", what.c_str(), why.c_str());
+  if (plan.contact)
+    std::printf("  contact: %zu candidate triangles, penalty %g Pa, tangential %g Pa, friction %g, "
+                "buffer %g m\n",
+                setup->broad->n_candidate_triangles(), setup->contact.penalty,
+                setup->contact.tangential_penalty, setup->contact.friction, setup->contact.buffer);
   std::string kernels;
   for (const auto& k : plan.step_kernels)
     kernels += (kernels.empty() ? "" : " -> ") + k;

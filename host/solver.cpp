@@ -1,6 +1,7 @@
 #include "solver.hpp"
 
 #include "../kernels/fdem_shared.h"
+#include "contact.hpp"
 #include "mesh.hpp"
 #include "output.hpp"
 
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <unistd.h>
 
 namespace fdemcl {
@@ -49,13 +51,16 @@ FeaturePlan plan_features(const Scene& scene, const Model& model) {
        : p.joints ? "no joint can break (infinite strengths) and no fracture region: no failure "
                     "checks, no fracture counters"
                   : "no joints");
-  note("contact", false,
-       p.fracture ? "broken joints keep their faces through the joint element (contact of free "
-                    "faces is not in this build)"
-                  : "one continuous body and no joint can break: nothing can touch");
+  p.contact = contact_possible(model);
+  note("contact", p.contact,
+       p.contact ? (p.fracture ? "joints can break or start failed: broken faces go to contact"
+                               : "the mesh has several bodies")
+                 : "one continuous body and no joint can break: nothing can touch, no contact "
+                   "lists are built");
   note("gas / chambers", false, scene.boreholes.empty() ? "no [[borehole]]" : "not in this build");
   p.step_kernels.push_back("compute_triangle_forces");
   if (p.joints) p.step_kernels.push_back("compute_joint_forces");
+  if (p.contact) p.step_kernels.push_back("compute_contact_forces");
   if (p.boundary_loads) p.step_kernels.push_back("apply_boundary_loads");
   p.step_kernels.push_back("integrate_nodes");
   return p;
@@ -67,9 +72,10 @@ std::string build_options(const FeaturePlan& plan, Precision precision, bool fp6
   const char* acc = fp64 ? "double" : "float";
   return fmt::format("-cl-std=CL1.2 -DREAL={0} -DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
                      "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4} "
-                     "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6}",
+                     "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6} -DWITH_CONTACT={7}",
                      real, acc, int(plan.damping), int(plan.initial_stress),
-                     int(plan.prescribed_velocity), int(plan.fracture), int(plan.cohesive));
+                     int(plan.prescribed_velocity), int(plan.fracture), int(plan.cohesive),
+                     int(plan.contact));
 }
 
 namespace {
@@ -136,17 +142,21 @@ public:
   using Real2 = std::array<Real, 2>;
 
   Simulation(const Scene& scene, const Model& model, const StableStep& step,
-             const FeaturePlan& plan, Device& device)
-      : scene_(scene), model_(model), step_(step), plan_(plan), dev_(device) {
+             const FeaturePlan& plan, Device& device, const BroadPhase* broad,
+             const ContactParameters& contact)
+      : scene_(scene), model_(model), step_(step), plan_(plan), dev_(device), broad_(broad),
+        contact_(contact) {
     const bool dbl = std::is_same_v<Real, double>;
     const std::string options =
         build_options(plan, dbl ? Precision::double_ : Precision::single, device.info().fp64);
     std::vector<std::string> files{"triangles.cl", "nodes.cl"};
     if (plan.joints) files.push_back("joints.cl");
+    if (plan.contact) files.push_back("contact.cl");
     cl_program program = dev_.build(files, options);
     acc_bytes_ = device.info().fp64 ? 8 : 4;
     upload();
     make_kernels(program);
+    if (plan.contact) rebuild_contacts();
   }
 
   RunResult run(const std::filesystem::path& out_dir, bool quiet);
@@ -154,6 +164,9 @@ public:
 private:
   void upload();
   void make_kernels(cl_program program);
+  void rebuild_contacts();
+  void launch_step_kernel(const Kernel& k, std::size_t n, bool profile);
+  void collect_profile();
   Real2 gravity_at(double t) const;
   void sample_before_update(int row, double t);
   void sample_after_update(int row, double t);
@@ -164,6 +177,8 @@ private:
   std::string check_status(long step, double t);
   void progress(double t, long step, double wall, bool final, bool quiet);
   JsonObject fracture_summary() const;
+  JsonObject kernel_shares() const;
+  JsonObject contact_summary() const;
   void write_results(const std::filesystem::path& dir, const RunResult& r, long steps,
                      const std::vector<std::string>& warnings);
 
@@ -185,6 +200,20 @@ private:
   Kernel k_tri_, k_edges_, k_nodes_, k_reduce_nodes_, k_reduce_tri_, k_monitors_, k_stress_;
   Kernel k_joints_, k_reduce_joints_;
 
+  // contact (SPEC 4): candidate pairs from the host's broad phase, rebuilt as bodies move
+  const BroadPhase* broad_;
+  ContactParameters contact_;
+  ContactPairs pairs_;
+  Buffer X_, pairs_buf_, pair_joint_, friction_, contact_force_, contact_work_;
+  Buffer contact_offset_, contact_index_, contact_ring_;
+  Kernel k_contact_, k_reduce_contact_;
+  std::size_t contact_groups_ = 0, max_pairs_ = 0;
+  double contact_work_dropped_ = 0; // work of pairs that left the list at rebuilds
+  double travel_since_build_ = 0;   // bound on the largest displacement since the last build
+  int rebuilds_ = 0;
+  std::vector<std::pair<std::string, cl_event>> events_; // one profiled step per status read
+  std::map<std::string, double> kernel_seconds_;
+
   std::size_t node_groups_ = 0, tri_groups_ = 0, joint_groups_ = 0;
   int ring_rows_ = 0;  // history samples kept on the device between status reads, + the status row
   int status_row_ = 0; // the last row: node sums for the status check
@@ -192,6 +221,7 @@ private:
   Histories histories_;
   std::vector<double> pending_times_;
   std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
+  std::size_t col_contact_ = 0;
   double energy_in0_ = 0; // kinetic energy at t = 0 (initial velocities)
   int fractures_ = 0;     // at the latest sample
   double max_speed_ = 0;  // from the latest status read
@@ -277,6 +307,8 @@ template <class Real> void Simulation<Real>::upload() {
   joint_work_ = dev_.buffer(nj * acc_bytes_);
   dev_.fill_zero(joint_work_);
 
+  if (plan_.contact) X_ = dev_.buffer(to_real<Real>(m.X));
+
   const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, {0, 0, 0}};
   status_ = dev_.buffer(sizeof(StatusBlock), &clean);
 
@@ -317,7 +349,8 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
                 slot_force_);
   k_nodes_ = Kernel(program, "integrate_nodes");
   k_nodes_.args(nn, slot_offset_, slot_index_, slot_force_, inv_mass_, node_fix_, Real2{0, 0},
-                Real(step_.dt), Real(0), node_vhist_, hist_int_, hist_real_, hist_table_, u_, v_);
+                Real(step_.dt), Real(0), node_vhist_, hist_int_, hist_real_, hist_table_, u_, v_,
+                contact_offset_, contact_index_, contact_force_);
   const std::size_t wg = dev_.work_group_size();
   k_reduce_nodes_ = Kernel(program, "reduce_nodes");
   k_reduce_nodes_.args(nn, inv_mass_, u_, v_, v_prev_, Real(step_.dt), Real2{0, 0},
@@ -339,8 +372,109 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
                           joint_state_, joint_work_, u_,
                           Kernel::Local{JOINT_SUMS * wg * acc_bytes_}, 0, joint_ring_);
   }
+  if (plan_.contact) {
+    k_contact_ = Kernel(program, "compute_contact_forces");
+    k_reduce_contact_ = Kernel(program, "reduce_sum");
+  }
   k_stress_ = Kernel(program, "compute_triangle_stress");
   k_stress_.args(nt, tri_nodes_, tri_f0inv_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_, stress_);
+}
+
+// Broad phase on the host from the current positions; the friction springs, last forces and
+// accumulated work of pairs that stay in the list are carried over (so friction remembers and
+// the energy bookkeeping stays continuous), the work of pairs that leave is kept on the host.
+template <class Real> void Simulation<Real>::rebuild_contacts() {
+  const std::size_t nn = model_.n_nodes(), old_n = pairs_.pairs.size();
+  std::vector<Real> u(2 * nn);
+  dev_.read(u_, u);
+  std::vector<std::array<double, 2>> x(nn);
+  for (std::size_t i = 0; i < nn; ++i)
+    x[i] = {model_.X[i][0] + u[2 * i], model_.X[i][1] + u[2 * i + 1]};
+  ContactPairs next = broad_->find(x);
+  const std::size_t n = next.pairs.size();
+
+  std::vector<Real> old_friction(6 * old_n), old_force(12 * old_n);
+  std::vector<unsigned char> old_work(old_n * acc_bytes_);
+  if (old_n) {
+    dev_.read(friction_, old_friction);
+    dev_.read(contact_force_, old_force);
+    dev_.read(contact_work_, old_work.data(), old_work.size());
+  }
+  std::map<std::array<int, 2>, std::size_t> old_index;
+  for (std::size_t p = 0; p < old_n; ++p)
+    old_index[pairs_.pairs[p]] = p;
+  std::vector<Real> friction(6 * n, Real(0)), force(12 * n, Real(0));
+  std::vector<unsigned char> work(n * acc_bytes_, 0);
+  std::vector<bool> carried(old_n, false);
+  for (std::size_t p = 0; p < n; ++p) {
+    const auto it = old_index.find(next.pairs[p]);
+    if (it == old_index.end()) continue;
+    const std::size_t q = it->second;
+    carried[q] = true;
+    std::copy_n(&old_friction[6 * q], 6, &friction[6 * p]);
+    std::copy_n(&old_force[12 * q], 12, &force[12 * p]);
+    std::copy_n(&old_work[q * acc_bytes_], acc_bytes_, &work[p * acc_bytes_]);
+  }
+  for (std::size_t q = 0; q < old_n; ++q)
+    if (!carried[q]) contact_work_dropped_ += acc_at(old_work, q);
+
+  // node -> contact slots: pair p writes 6 p + k for the nodes of its first triangle and
+  // 6 p + 3 + k for those of its second
+  std::vector<std::vector<int>> slots(nn);
+  std::vector<int> flat_pairs;
+  for (std::size_t p = 0; p < n; ++p) {
+    flat_pairs.insert(flat_pairs.end(), {next.pairs[p][0], next.pairs[p][1]});
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < 3; ++k)
+        slots[model_.triangles[next.pairs[p][side]][k]].push_back(
+            static_cast<int>(6 * p + 3 * side + k));
+  }
+  std::vector<int> offset{0}, index;
+  for (const auto& sl : slots) {
+    index.insert(index.end(), sl.begin(), sl.end());
+    offset.push_back(static_cast<int>(index.size()));
+  }
+  pairs_buf_ = dev_.buffer(flat_pairs);
+  pair_joint_ = dev_.buffer(next.joint);
+  friction_ = dev_.buffer(friction);
+  contact_force_ = dev_.buffer(force);
+  contact_work_ = dev_.buffer(work.size(), work.empty() ? nullptr : work.data());
+  contact_offset_ = dev_.buffer(offset);
+  contact_index_ = dev_.buffer(index);
+  const std::size_t wg = dev_.work_group_size();
+  contact_groups_ = (n + wg - 1) / wg;
+  contact_ring_ = dev_.buffer(ring_rows_ * contact_groups_ * acc_bytes_);
+  k_contact_.args(static_cast<int>(n), pairs_buf_, pair_joint_, joint_flags_, tri_nodes_, X_, u_,
+                  v_, Real(contact_.penalty), Real(contact_.tangential_penalty),
+                  Real(contact_.friction), Real(step_.dt), friction_, contact_force_,
+                  contact_work_);
+  k_reduce_contact_.args(static_cast<int>(n), contact_work_, Kernel::Local{wg * acc_bytes_}, 0,
+                         contact_ring_);
+  k_nodes_.arg(15, contact_offset_).arg(16, contact_index_).arg(17, contact_force_);
+  pairs_ = std::move(next);
+  max_pairs_ = std::max(max_pairs_, n);
+  travel_since_build_ = 0;
+  ++rebuilds_;
+}
+
+// Launches a step kernel, with a profiling event on the step measured at each status read.
+template <class Real>
+void Simulation<Real>::launch_step_kernel(const Kernel& k, std::size_t n, bool profile) {
+  if (!profile) return dev_.launch(k, n);
+  cl_event e = nullptr;
+  dev_.launch(k, n, &e);
+  if (e) events_.emplace_back(k.name(), e);
+}
+
+template <class Real> void Simulation<Real>::collect_profile() {
+  for (auto& [name, e] : events_) {
+    cl_ulong start = 0, end = 0;
+    clGetEventProfilingInfo(e, CL_PROFILING_COMMAND_START, sizeof start, &start, nullptr);
+    clGetEventProfilingInfo(e, CL_PROFILING_COMMAND_END, sizeof end, &end, nullptr);
+    kernel_seconds_[name] += 1e-9 * double(end - start);
+    clReleaseEvent(e);
+  }
+  events_.clear();
 }
 
 template <class Real>
@@ -364,6 +498,10 @@ template <class Real> void Simulation<Real>::sample_before_update(int row, doubl
   if (plan_.joints) {
     k_reduce_joints_.arg(10, row);
     dev_.launch(k_reduce_joints_, model_.joints.size());
+  }
+  if (plan_.contact && !pairs_.pairs.empty()) {
+    k_reduce_contact_.arg(3, row);
+    dev_.launch(k_reduce_contact_, pairs_.pairs.size());
   }
   copy(status_, status_ring_, sizeof(StatusBlock), row);
   copy(edge_energy_, edge_ring_, model_.edges.size() * EDGE_ENERGIES * acc_bytes_, row);
@@ -407,6 +545,8 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
   std::vector<unsigned char> edges(rows * ne * EDGE_ENERGIES * acc_bytes_);
   std::vector<unsigned char> joints(rows * joint_groups_ * JOINT_SUMS * acc_bytes_);
   std::vector<StatusBlock> statuses(rows);
+  std::vector<unsigned char> contact(rows * contact_groups_ * acc_bytes_);
+  if (plan_.contact) dev_.read(contact_ring_, contact.data(), contact.size());
   dev_.read(joint_ring_, joints.data(), joints.size());
   dev_.read(status_ring_, statuses.data(), rows * sizeof(StatusBlock));
   dev_.read(monitor_ring_, mon.data(), mon.size() * sizeof(Real));
@@ -439,14 +579,33 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
       external += acc_at(edges, (r * ne + e) * EDGE_ENERGIES);
       radiated += acc_at(edges, (r * ne + e) * EDGE_ENERGIES + 1);
     }
+    double joint[JOINT_SUMS] = {};
+    for (std::size_t g = 0; g < joint_groups_; ++g)
+      for (int k = 0; k < JOINT_SUMS; ++k)
+        joint[k] += acc_at(joints, (r * joint_groups_ + g) * JOINT_SUMS + k);
+    // joints: stored energy is elastic; what they absorbed beyond it was dissipated, by
+    // friction in linear joints and by softening in cohesive ones (SPEC 3, 8)
+    elastic += joint[0] + joint[1];
+    const double friction = joint[2] - joint[0];
+    const double fracture = joint[3] - joint[1];
+    double contact_work = contact_work_dropped_;
+    for (std::size_t g = 0; g < contact_groups_; ++g)
+      contact_work += acc_at(contact, r * contact_groups_ + g);
+    s[col_contact_].second.push_back(contact_work);
     if (histories_.time.size() == 1) energy_in0_ = kinetic + elastic;
     external += gravity_work;
-    const double balance = energy_in0_ + external - kinetic - elastic - damping - radiated;
-    const double values[] = {kinetic, elastic, external, 0.0, radiated, damping, 0.0, 0.0, balance};
+    const double balance = energy_in0_ + external - kinetic - elastic - damping - friction -
+                           fracture - radiated - contact_work;
+    const double values[] = {kinetic, elastic,  external, 0.0,    radiated,
+                             damping, friction, fracture, balance};
     for (std::size_t k = 0; k < std::size(values); ++k)
       s[col_energy_ + k].second.push_back(values[k]);
-    for (std::size_t k = 0; k < 4; ++k)
-      s[col_fracture_ + k].second.push_back(0.0);
+    const StatusBlock& st = statuses[r];
+    const double counts[] = {double(st.fractures_total), double(st.fractures_tensile),
+                             double(st.fractures_shear), joint[4]};
+    for (std::size_t k = 0; k < std::size(counts); ++k)
+      s[col_fracture_ + k].second.push_back(counts[k]);
+    fractures_ = st.fractures_total;
     last_mechanical_ = kinetic + elastic;
     last_input_ = energy_in0_ + external;
   }
@@ -548,6 +707,36 @@ template <class Real> JsonObject Simulation<Real>::fracture_summary() const {
           {"length", last(3)}};
 }
 
+// Each step kernel's share of the step time, from the profiled steps.
+template <class Real> JsonObject Simulation<Real>::kernel_shares() const {
+  double total = 0;
+  for (const auto& [name, sec] : kernel_seconds_)
+    total += sec;
+  JsonObject o;
+  for (const auto& [name, sec] : kernel_seconds_)
+    o.emplace_back(name, total > 0 ? sec / total : 0.0);
+  return o;
+}
+
+template <class Real> JsonObject Simulation<Real>::contact_summary() const {
+  if (!plan_.contact) return {{"active", false}};
+  double total = 0;
+  for (const auto& [name, sec] : kernel_seconds_)
+    total += sec;
+  const auto it = kernel_seconds_.find("compute_contact_forces");
+  const double share = it != kernel_seconds_.end() && total > 0 ? it->second / total : 0.0;
+  return {{"active", true},
+          {"candidate_triangles", static_cast<std::int64_t>(broad_->n_candidate_triangles())},
+          {"candidate_pairs", static_cast<std::int64_t>(pairs_.pairs.size())},
+          {"candidate_pairs_max", static_cast<std::int64_t>(max_pairs_)},
+          {"rebuilds", rebuilds_},
+          {"share_of_step_time", share},
+          {"penalty", contact_.penalty},
+          {"tangential_penalty", contact_.tangential_penalty},
+          {"friction", contact_.friction},
+          {"buffer", contact_.buffer}};
+}
+
 template <class Real>
 void Simulation<Real>::write_results(const std::filesystem::path& dir, const RunResult& r,
                                      long steps, const std::vector<std::string>& warnings) {
@@ -592,6 +781,8 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
       {"energy_balance_error", balance},
       {"energy_balance_error_relative", balance / std::max(std::abs(last_input_), 1e-300)},
       {"monitors", monitors},
+      {"kernel_time_share", kernel_shares()},
+      {"contact", contact_summary()},
       {"warnings", warnings}};
   write_summary(dir, summary);
 }
@@ -611,6 +802,8 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
   for (const char* q : {"total", "tensile", "shear", "length"})
     histories_.add(fmt::format("fracture/{}", q));
   col_max_speed_ = histories_.add("max_speed"); // largest node speed anywhere (m/s)
+  // work done on the contact penalties: stored while pressed, friction once released
+  col_contact_ = histories_.add("energy/contact");
   peak_speed_.assign(model_.monitors.size(), 0.0);
 
   const double dt = step_.dt;
@@ -636,11 +829,14 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       write_frame(out_dir, frame_index++, t);
       next_frame = (std::floor(t / frame_dt + 1e-9) + 1) * frame_dt;
     }
-    dev_.launch(k_tri_, model_.n_triangles());
-    if (plan_.joints) dev_.launch(k_joints_, model_.joints.size());
+    const bool profile = step % status_every == 0;
+    launch_step_kernel(k_tri_, model_.n_triangles(), profile);
+    if (plan_.joints) launch_step_kernel(k_joints_, model_.joints.size(), profile);
+    if (plan_.contact && !pairs_.pairs.empty())
+      launch_step_kernel(k_contact_, pairs_.pairs.size(), profile);
     if (plan_.boundary_loads) {
       k_edges_.arg(9, Real(t));
-      dev_.launch(k_edges_, model_.edges.size());
+      launch_step_kernel(k_edges_, model_.edges.size(), profile);
     }
     const bool sample_due = hist_dt <= 0 || t >= next_sample - 1e-9 * dt || last;
     const int row = static_cast<int>(pending_times_.size());
@@ -649,7 +845,7 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       next_sample = hist_dt > 0 ? (std::floor(t / hist_dt + 1e-9) + 1) * hist_dt : 0;
     }
     k_nodes_.arg(6, gravity_at(t)).arg(8, Real(t + 0.5 * dt));
-    dev_.launch(k_nodes_, model_.n_nodes());
+    launch_step_kernel(k_nodes_, model_.n_nodes(), profile);
     if (sample_due) sample_after_update(row, t);
     const bool status_due =
         step % status_every == 0 || last || static_cast<int>(pending_times_.size()) >= status_row_;
@@ -658,8 +854,14 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       dev_.launch(k_reduce_nodes_, model_.n_nodes());
       read_samples(static_cast<int>(pending_times_.size()));
       result.message = check_status(step, t);
+      collect_profile();
       progress(t, step, elapsed(), last || !result.message.empty(), quiet);
       if (!result.message.empty()) break;
+      if (plan_.contact) {
+        // the largest speed bounds how far anything moved since the last read
+        travel_since_build_ += max_speed_ * dt * status_every;
+        if (travel_since_build_ > 0.5 * contact_.buffer) rebuild_contacts();
+      }
     }
     if (last) break;
   }
@@ -680,11 +882,30 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
 
 } // namespace
 
+std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt) {
+  auto setup = std::make_unique<RunSetup>();
+  setup->model = build_model(scene);
+  const Model& model = setup->model;
+  setup->plan = plan_features(scene, model);
+  setup->contact = contact_parameters(scene, model);
+  ContactStiffness contact_stiffness;
+  if (setup->plan.contact) {
+    setup->broad.emplace(model, setup->contact.buffer);
+    contact_stiffness.penalty = setup->contact.penalty;
+    for (int t : setup->broad->triangles())
+      for (int n : model.triangles[t])
+        contact_stiffness.nodes.push_back(n);
+  }
+  setup->step = stable_step(model, scene.run.dt_safety, scene.run.dt, force_dt, scene.file,
+                            contact_stiffness);
+  return setup;
+}
+
 RunResult run_scene(const Scene& scene, const RunOptions& options) {
-  const Model model = build_model(scene);
-  const StableStep step =
-      stable_step(model, scene.run.dt_safety, scene.run.dt, options.force_dt, scene.file);
-  const FeaturePlan plan = plan_features(scene, model);
+  const auto setup = prepare_run(scene, options.force_dt);
+  const Model& model = setup->model;
+  const StableStep& step = setup->step;
+  const FeaturePlan& plan = setup->plan;
   const DeviceInfo info = select_device(scene.run.device, scene.file.string() + ": run.device");
   if (scene.run.precision == Precision::double_ && !info.fp64)
     throw InputError(fmt::format("{}: run.precision: \"double\" needs cl_khr_fp64, which {} lacks: "
@@ -698,9 +919,12 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
                  scene.run.name.c_str(), info.describe().c_str(),
                  scene.run.precision == Precision::double_ ? "double" : "float", model.n_nodes(),
                  model.n_triangles(), step.dt, step.limit.c_str());
+  const BroadPhase* broad = setup->broad ? &*setup->broad : nullptr;
   if (scene.run.precision == Precision::double_)
-    return Simulation<double>(scene, model, step, plan, device).run(out_dir, options.quiet);
-  return Simulation<float>(scene, model, step, plan, device).run(out_dir, options.quiet);
+    return Simulation<double>(scene, model, step, plan, device, broad, setup->contact)
+        .run(out_dir, options.quiet);
+  return Simulation<float>(scene, model, step, plan, device, broad, setup->contact)
+      .run(out_dir, options.quiet);
 }
 
 } // namespace fdemcl

@@ -2,12 +2,15 @@
 // buffers a scene needs (DESIGN.md "Leave out what a scene does not need").
 #pragma once
 
+#include "contact.hpp"
 #include "device.hpp"
 #include "model.hpp"
 #include "scene.hpp"
 #include "stable_step.hpp"
 
 #include <filesystem>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,7 +19,7 @@ namespace fdemcl {
 struct FeaturePlan {
   bool damping = false, initial_stress = false, prescribed_velocity = false;
   bool boundary_loads = false, gravity = false;
-  bool joints = false, fracture = false, cohesive = false;
+  bool joints = false, fracture = false, cohesive = false, contact = false;
   std::vector<std::string> step_kernels;                  // launched every step, in order
   std::vector<std::pair<std::string, std::string>> notes; // feature -> "on/off: why"
 };
@@ -24,6 +27,18 @@ FeaturePlan plan_features(const Scene& scene, const Model& model);
 
 // The -D option string for a plan and precision (STYLE 5); logged by `fdemcl info`.
 std::string build_options(const FeaturePlan& plan, Precision precision, bool fp64);
+
+// Everything a run decides before it touches a device: scene -> model -> feature plan ->
+// contact parameters and broad phase -> stable step. Shared by `run` and `info`. Held by
+// pointer because the broad phase refers to the model.
+struct RunSetup {
+  Model model;
+  FeaturePlan plan;
+  ContactParameters contact;
+  std::optional<BroadPhase> broad;
+  StableStep step;
+};
+std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt);
 
 struct RunOptions {
   std::filesystem::path out_dir; // empty: the scene's output.dir

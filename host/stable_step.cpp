@@ -98,13 +98,17 @@ std::vector<double> dashpots(const Model& model) {
 }
 
 StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
-                       const std::filesystem::path& scene_file) {
+                       const std::filesystem::path& scene_file, const ContactStiffness& contact) {
   // Gershgorin: the eigenvalues of M^-1 K lie within the discs of its rows, so row i bounds
   // omega_i^2 = sum_j |K_ij| / m_i. Fixed dofs are kept: constraining only lowers them.
   // Damping (SPEC 5) multiplies a row's step 2 / omega_i by sqrt(1 + xi^2) - xi, with xi the
   // material's damping plus the node's dashpots, c / (2 m omega), which the explicit velocity
   // of the viscous boundary needs (a run at the undamped bound with dashpots diverges).
-  const Eigen::VectorXd row_sum = absolute_row_sums(assemble_stiffness(model));
+  Eigen::VectorXd row_sum = absolute_row_sums(assemble_stiffness(model));
+  Eigen::VectorXd contact_rows = Eigen::VectorXd::Zero(row_sum.size());
+  for (int n : contact.nodes)
+    contact_rows[2 * n] = contact_rows[2 * n + 1] = 6 * contact.penalty;
+  row_sum += contact_rows;
   const std::vector<double> c = dashpots(model);
   double xi_material = 0;
   for (const auto& m : model.materials)
@@ -133,10 +137,11 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
   add_joints(model, joint_triplets);
   const double joint_share =
       model.joints.empty() ? 0.0 : absolute_row_sums(assemble(model, joint_triplets))[worst];
-  const bool joints_limit = joint_share > 0.5 * row_sum[worst];
+  const char* part = contact_rows[worst] > 0.5 * row_sum[worst] ? "contact"
+                     : joint_share > 0.5 * row_sum[worst]       ? "joints"
+                                                                : "triangles";
   const auto& x = model.X[worst / 2];
-  s.limit = fmt::format("{} at node {} ({:.6g}, {:.6g})", joints_limit ? "joints" : "triangles",
-                        worst / 2, x[0], x[1]);
+  s.limit = fmt::format("{} at node {} ({:.6g}, {:.6g})", part, worst / 2, x[0], x[1]);
   if (s.damping_factor < 1)
     s.limit += fmt::format(", reduced to {:.3f} of it by {}", s.damping_factor,
                            worst_xi_dashpot > 0 && xi_material > 0 ? "damping and dashpots"

@@ -6,6 +6,7 @@
 #include <Eigen/SparseCore>
 
 #include <string>
+#include <vector>
 
 namespace fdemcl {
 
@@ -19,9 +20,18 @@ struct StableStep {
 // The assembled initial (small-strain) stiffness of the triangles, 2 dofs per node (x, y).
 Eigen::SparseMatrix<double> assemble_stiffness(const Model& model);
 
+// Contact's share of the stiffness (SPEC 5: it enters when contact is possible): a node of a
+// contact-capable triangle pressed face to face gets about 3 p_c from each direction of the
+// pair; its Gershgorin row is taken as 6 p_c.
+struct ContactStiffness {
+  double penalty = 0;     // p_c (Pa)
+  std::vector<int> nodes; // nodes of the triangles that take part
+};
+
 // Gershgorin bound and its limiting part. `user_dt` (if set) above dt_critical is an InputError
 // naming run.dt unless `force`.
 StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
-                       const std::filesystem::path& scene_file);
+                       const std::filesystem::path& scene_file,
+                       const ContactStiffness& contact = {});
 
 } // namespace fdemcl

@@ -71,6 +71,7 @@ typedef struct {
 #define JOINT_BROKEN 8
 #define JOINT_MODE_SHIFT 4 /* mode in bits 4-5 */
 #define JOINT_COHESIVE 64  /* the element's model; linear otherwise */
+#define JOINT_HANDED 128   /* broken and separated: its faces belong to contact now (SPEC 3.1) */
 
 /* Parameters of one joint model in the device's table (JOINT_PARAMS reals each):
  * linear: kn, ks, ft, c, tan(phi), tan(phi_r); cohesive: p, ft, c, tan(phi), GI, GII. */

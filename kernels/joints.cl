@@ -76,6 +76,18 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
     atomic_inc(&status->fractures_total);
     atomic_inc(mode == MODE_TENSILE ? &status->fractures_tensile : &status->fractures_shear);
   }
+#if WITH_CONTACT
+  /* A broken joint acts until its faces separate (opening above h/10 at both ends) or slide
+   * past each other (slip above h/2); then contact takes over and the joint stops (SPEC 3.1). */
+  if ((flags & JOINT_BROKEN) && !(flags & JOINT_HANDED)) {
+    const REAL o0 = dot(g.d[0], g.n), o1 = dot(g.d[2], g.n);
+    const REAL s0 = dot(g.d[0], g.t), s1 = dot(g.d[2], g.t);
+    const REAL h0 = length(ref);
+    if ((o0 > h0 / 10 && o1 > h0 / 10) || fabs(s0) > h0 / 2 || fabs(s1) > h0 / 2)
+      flags |= JOINT_HANDED;
+  }
+  if (flags & JOINT_HANDED) q[0].sigma = q[0].tau = q[1].sigma = q[1].tau = q[2].sigma = q[2].tau = 0;
+#endif
   joint_flags[j] = flags;
   joint_state[j] = (REAL4)(state[0], state[1], state[2], 0);
 #else

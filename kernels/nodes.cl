@@ -93,12 +93,20 @@ __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_o
                               __global const fdem_int* node_velocity_hist,
                               __global const fdem_int* hist_int,
                               __global const REAL* hist_real, __global const REAL* hist_table,
-                              __global REAL2* u, __global REAL2* v) {
+                              __global REAL2* u, __global REAL2* v,
+                              __global const fdem_int* contact_offset,
+                              __global const fdem_int* contact_index,
+                              __global const REAL2* contact_force) {
   const int i = get_global_id(0);
   if (i >= n_nodes) return;
   REAL2 f = (REAL2)(0, 0);
   const int end = slot_offset[i + 1];
   for (int k = slot_offset[i]; k < end; ++k) f += slot_force[slot_index[k]];
+#if WITH_CONTACT
+  /* contact pairs change at each broad-phase rebuild, so they have their own node -> slots */
+  const int contact_end = contact_offset[i + 1];
+  for (int k = contact_offset[i]; k < contact_end; ++k) f += contact_force[contact_index[k]];
+#endif
   REAL2 vi = v[i] + (f * inv_mass[i] + gravity) * dt;
   const int fix = node_fix[i];
   if (fix & FIX_X) vi.x = 0;
@@ -156,4 +164,18 @@ __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
     p[1] = scratch[nl];
     p[2] = scratch[2 * nl];
   }
+}
+
+/* Per work-group sums of an ACC array into row `row` of `partial` (one value per group). */
+__kernel void reduce_sum(const int n, __global const ACC* values, __local ACC* scratch,
+                         const int row, __global ACC* partial) {
+  const int i = get_global_id(0);
+  const int l = get_local_id(0);
+  scratch[l] = i < n ? values[i] : 0;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int k = get_local_size(0) / 2; k > 0; k >>= 1) {
+    if (l < k) scratch[l] += scratch[l + k];
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (l == 0) partial[row * get_num_groups(0) + get_group_id(0)] = scratch[0];
 }

@@ -1,0 +1,159 @@
+#include "contact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+namespace fdemcl {
+
+namespace {
+
+int find_root(std::vector<int>& parent, int i) {
+  while (parent[i] != i)
+    i = parent[i] = parent[parent[i]];
+  return i;
+}
+
+} // namespace
+
+bool contact_possible(const Model& model) {
+  if (model.joints_can_break()) return true;
+  // bodies: triangles connected through shared nodes and (unbreakable) joints
+  std::vector<int> parent(model.n_nodes());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto unite = [&](int a, int b) { parent[find_root(parent, a)] = find_root(parent, b); };
+  for (const auto& t : model.triangles) {
+    unite(t[0], t[1]);
+    unite(t[1], t[2]);
+  }
+  for (const auto& j : model.joints)
+    unite(j.nodes[0], j.nodes[2]);
+  const int root = find_root(parent, model.triangles[0][0]);
+  return std::any_of(model.triangles.begin(), model.triangles.end(),
+                     [&](const auto& t) { return find_root(parent, t[0]) != root; });
+}
+
+ContactParameters contact_parameters(const Scene& scene, const Model& model) {
+  const ContactSettings settings = scene.contact.value_or(ContactSettings{});
+  double young = 0;
+  for (const auto& m : model.materials)
+    young = std::max(young, m.young);
+  const double mean_area =
+      std::accumulate(model.area.begin(), model.area.end(), 0.0) / double(model.n_triangles());
+  ContactParameters p;
+  p.penalty = settings.penalty.value_or(10.0 * young);
+  p.tangential_penalty = settings.tangential_penalty.value_or(0.1 * p.penalty);
+  p.friction = settings.friction;
+  p.buffer = settings.buffer.value_or(0.2 * std::sqrt(mean_area));
+  return p;
+}
+
+BroadPhase::BroadPhase(const Model& model, double buffer)
+    : model_(model), buffer_(buffer), joints_of_(model.n_triangles()) {
+  // a face is free when no other triangle has the same two nodes
+  std::unordered_map<long long, int> edge_count;
+  auto key = [](int a, int b) {
+    return (static_cast<long long>(std::min(a, b)) << 32) | static_cast<unsigned>(std::max(a, b));
+  };
+  for (const auto& t : model.triangles)
+    for (int k = 0; k < 3; ++k)
+      ++edge_count[key(t[k], t[(k + 1) % 3])];
+  for (std::size_t t = 0; t < model.n_triangles(); ++t) {
+    const auto& n = model.triangles[t];
+    for (int k = 0; k < 3; ++k)
+      if (edge_count[key(n[k], n[(k + 1) % 3])] == 1) {
+        candidates_.push_back(static_cast<int>(t));
+        break;
+      }
+  }
+  // the triangles each joint joins, found through its a0 and b0 node copies
+  std::vector<std::vector<int>> triangles_of(model.n_nodes());
+  for (std::size_t t = 0; t < model.n_triangles(); ++t)
+    for (int n : model.triangles[t])
+      triangles_of[n].push_back(static_cast<int>(t));
+  auto owner = [&](int n0, int n1) {
+    for (int t : triangles_of[n0]) {
+      const auto& tri = model.triangles[t];
+      if (std::find(tri.begin(), tri.end(), n1) != tri.end()) return t;
+    }
+    return -1;
+  };
+  for (std::size_t j = 0; j < model.joints.size(); ++j) {
+    const auto& nd = model.joints[j].nodes;
+    const int a = owner(nd[0], nd[1]), b = owner(nd[2], nd[3]);
+    if (a < 0 || b < 0) continue;
+    joints_of_[a].emplace_back(b, static_cast<int>(j));
+    joints_of_[b].emplace_back(a, static_cast<int>(j));
+  }
+}
+
+ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x) const {
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  const auto& tris = model_.triangles;
+  std::vector<Box> boxes(candidates_.size());
+  double largest = 0;
+  for (std::size_t c = 0; c < candidates_.size(); ++c) {
+    const auto& n = tris[candidates_[c]];
+    Box b{1e300, 1e300, -1e300, -1e300};
+    for (int k : n) {
+      b.x0 = std::min(b.x0, x[k][0]);
+      b.y0 = std::min(b.y0, x[k][1]);
+      b.x1 = std::max(b.x1, x[k][0]);
+      b.y1 = std::max(b.y1, x[k][1]);
+    }
+    b = {b.x0 - 0.5 * buffer_, b.y0 - 0.5 * buffer_, b.x1 + 0.5 * buffer_, b.y1 + 0.5 * buffer_};
+    boxes[c] = b;
+    largest = std::max({largest, b.x1 - b.x0, b.y1 - b.y0});
+  }
+  ContactPairs out;
+  if (candidates_.empty()) return out;
+  // cells as large as the largest grown box: overlapping boxes lie in neighbouring cells
+  const double cell = largest;
+  std::unordered_map<long long, std::vector<int>> grid;
+  auto cell_of = [&](double v) { return static_cast<long long>(std::floor(v / cell)); };
+  auto cell_key = [](long long i, long long j) { return (i << 32) ^ (j & 0xffffffffLL); };
+  for (std::size_t c = 0; c < boxes.size(); ++c)
+    grid[cell_key(cell_of(boxes[c].x0), cell_of(boxes[c].y0))].push_back(static_cast<int>(c));
+  for (std::size_t c = 0; c < boxes.size(); ++c) {
+    const long long ci = cell_of(boxes[c].x0), cj = cell_of(boxes[c].y0);
+    for (long long di = -1; di <= 1; ++di)
+      for (long long dj = -1; dj <= 1; ++dj) {
+        const auto it = grid.find(cell_key(ci + di, cj + dj));
+        if (it == grid.end()) continue;
+        for (int d : it->second) {
+          if (d <= static_cast<int>(c)) continue;
+          const Box &p = boxes[c], &q = boxes[d];
+          if (p.x1 < q.x0 || q.x1 < p.x0 || p.y1 < q.y0 || q.y1 < p.y0) continue;
+          const int ta = candidates_[c], tb = candidates_[d];
+          const auto& na = tris[ta];
+          const auto& nb = tris[tb];
+          bool shared = false;
+          for (int u : na)
+            for (int w : nb)
+              shared |= u == w;
+          if (shared) continue;
+          int joint = -1;
+          for (const auto& [other, j] : joints_of_[ta])
+            if (other == tb) joint = j;
+          out.pairs.push_back({std::min(ta, tb), std::max(ta, tb)});
+          out.joint.push_back(joint);
+        }
+      }
+  }
+  // a fixed order, so runs are reproducible whatever the hash map did
+  std::vector<std::size_t> order(out.pairs.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](auto a, auto b) { return out.pairs[a] < out.pairs[b]; });
+  ContactPairs sorted;
+  for (auto i : order) {
+    sorted.pairs.push_back(out.pairs[i]);
+    sorted.joint.push_back(out.joint[i]);
+  }
+  return sorted;
+}
+
+} // namespace fdemcl

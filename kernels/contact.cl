@@ -1,0 +1,106 @@
+/* Contact between triangles (SPEC 4): Munjiza's potential force on each contactor edge clipped
+ * to the target (kernels/contact_physics.h), every pair both ways, Coulomb friction with a
+ * tangential spring per contactor edge. Each pair writes its six node forces into its own slots
+ * (no atomics); integrate_nodes gathers them through the contact node -> slot list. */
+#include "contact_physics.h"
+
+FDEM_FN Vec2 vec2(REAL2 a) {
+  Vec2 r;
+  r.x = a.x;
+  r.y = a.y;
+  return r;
+}
+
+/* Area coordinates of p in triangle (a, b, c). */
+FDEM_FN void area_coordinates(Vec2 p, Vec2 a, Vec2 b, Vec2 c, REAL l[3]) {
+  const REAL det = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+  const REAL l1 = ((p.x - a.x) * (c.y - a.y) - (c.x - a.x) * (p.y - a.y)) / det;
+  const REAL l2 = ((b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y)) / det;
+  l[0] = 1 - l1 - l2;
+  l[1] = l1;
+  l[2] = l2;
+}
+
+__kernel void compute_contact_forces(const int n_pairs, __global const int2* pairs,
+                                     __global const fdem_int* pair_joint,
+                                     __global const fdem_int* joint_flags,
+                                     __global const int4* tri_nodes, __global const REAL2* X,
+                                     __global const REAL2* u, __global const REAL2* v,
+                                     const REAL pc, const REAL pt, const REAL mu, const REAL dt,
+                                     __global REAL* friction, __global REAL2* contact_force,
+                                     __global ACC* contact_work) {
+  const int p = get_global_id(0);
+  if (p >= n_pairs) return;
+  __global REAL2* slot = contact_force + 6 * p;
+  __global REAL* spring = friction + 6 * p;
+  const int joint = pair_joint[p];
+  REAL2 f[6] = {(REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0),
+                (REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0)};
+  int node[6];
+  const int2 pr = pairs[p];
+  const int4 na = tri_nodes[pr.x], nb = tri_nodes[pr.y];
+  node[0] = na.x;
+  node[1] = na.y;
+  node[2] = na.z;
+  node[3] = nb.x;
+  node[4] = nb.y;
+  node[5] = nb.z;
+  /* a joint that still acts keeps the pair out of contact (SPEC 4) */
+  const bool acting_joint = joint >= 0 && !(joint_flags[joint] & JOINT_HANDED);
+  if (!acting_joint) {
+    /* positions relative to the pair's first node: differences keep float usable (SPEC 1) */
+    const REAL2 x0 = X[node[0]], u0 = u[node[0]];
+    Vec2 x[6];
+    REAL2 vel[6];
+    for (int k = 0; k < 6; ++k) {
+      x[k] = vec2((X[node[k]] - x0) + (u[node[k]] - u0));
+      vel[k] = v[node[k]];
+    }
+    for (int dir = 0; dir < 2; ++dir) {
+      const int c = 3 * dir, t = 3 - c; /* contactor and target offsets */
+      for (int e = 0; e < 3; ++e) {
+        const int i0 = c + e, i1 = c + (e + 1) % 3;
+        const EdgeContact ec =
+            edge_contact(x[i0], x[i1], x[t], x[t + 1], x[t + 2], pc);
+        REAL s = spring[3 * dir + e];
+        if (ec.magnitude > 0) {
+          f[i0] += (REAL2)(ec.f_edge[0].x, ec.f_edge[0].y);
+          f[i1] += (REAL2)(ec.f_edge[1].x, ec.f_edge[1].y);
+          for (int k = 0; k < 3; ++k) f[t + k] += (REAL2)(ec.f_target[k].x, ec.f_target[k].y);
+          /* tangential spring at the point of application: slip of the contactor edge's point
+           * against the target's material point there; capped by Coulomb (SPEC 4) */
+          const REAL2 d = (REAL2)(x[i1].x - x[i0].x, x[i1].y - x[i0].y);
+          const REAL len2 = dot(d, d);
+          const REAL2 tg = d / sqrt(len2);
+          const REAL a = clamp(((ec.point.x - x[i0].x) * d.x + (ec.point.y - x[i0].y) * d.y) / len2,
+                               (REAL)0, (REAL)1);
+          REAL l[3];
+          area_coordinates(ec.point, x[t], x[t + 1], x[t + 2], l);
+          const REAL2 v_edge = (1 - a) * vel[i0] + a * vel[i1];
+          const REAL2 v_target = l[0] * vel[t] + l[1] * vel[t + 1] + l[2] * vel[t + 2];
+          s += dot(v_edge - v_target, tg) * dt;
+          REAL ft = -pt * s;
+          const REAL cap = mu * ec.magnitude;
+          if (fabs(ft) > cap) {
+            ft = copysign(cap, ft);
+            s = -ft / pt;
+          }
+          const REAL2 fv = ft * tg;
+          f[i0] += (1 - a) * fv;
+          f[i1] += a * fv;
+          for (int k = 0; k < 3; ++k) f[t + k] -= l[k] * fv;
+        } else {
+          s = 0;
+        }
+        spring[3 * dir + e] = s;
+      }
+    }
+  } else {
+    for (int k = 0; k < 6; ++k) spring[k] = 0;
+  }
+  /* work done on the contact, trapezoidal with last step's forces (as in nodes.cl) */
+  ACC w = 0;
+  for (int k = 0; k < 6; ++k) w += (ACC)dot(v[node[k]], slot[k] + f[k]);
+  contact_work[p] -= (ACC)0.5 * (ACC)dt * w;
+  for (int k = 0; k < 6; ++k) slot[k] = f[k];
+}
