@@ -191,7 +191,7 @@ private:
 
   Buffer tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_eta_, tri_sigma0_, tri_damping_work_;
   Buffer u_, v_, inv_mass_, node_fix_, node_vhist_, slot_force_, slot_offset_, slot_index_;
-  Buffer edge_int_, edge_real_, edge_energy_, v_prev_;
+  Buffer edge_int_, edge_real_, edge_energy_, v_prev_, reaction_work_;
   Buffer hist_int_, hist_real_, hist_table_;
   Buffer status_, monitor_tri_, monitor_w_, monitor_ring_, node_ring_, tri_ring_, edge_ring_;
   Buffer stress_;
@@ -221,7 +221,7 @@ private:
   Histories histories_;
   std::vector<double> pending_times_;
   std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
-  std::size_t col_contact_ = 0;
+  std::size_t col_contact_ = 0, col_momentum_ = 0;
   double energy_in0_ = 0; // kinetic energy at t = 0 (initial velocities)
   int fractures_ = 0;     // at the latest sample
   double max_speed_ = 0;  // from the latest status read
@@ -276,6 +276,8 @@ template <class Real> void Simulation<Real>::upload() {
   edge_int_ = dev_.buffer(ei);
   edge_real_ = dev_.buffer(to_real<Real>(er));
   v_prev_ = dev_.buffer(nn * sizeof(Real2));
+  reaction_work_ = dev_.buffer(nn * acc_bytes_);
+  dev_.fill_zero(reaction_work_);
   edge_energy_ = dev_.buffer(ne * EDGE_ENERGIES * acc_bytes_);
   dev_.fill_zero(edge_energy_);
 
@@ -350,10 +352,10 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
   k_nodes_ = Kernel(program, "integrate_nodes");
   k_nodes_.args(nn, slot_offset_, slot_index_, slot_force_, inv_mass_, node_fix_, Real2{0, 0},
                 Real(step_.dt), Real(0), node_vhist_, hist_int_, hist_real_, hist_table_, u_, v_,
-                contact_offset_, contact_index_, contact_force_);
+                contact_offset_, contact_index_, contact_force_, reaction_work_);
   const std::size_t wg = dev_.work_group_size();
   k_reduce_nodes_ = Kernel(program, "reduce_nodes");
-  k_reduce_nodes_.args(nn, inv_mass_, u_, v_, v_prev_, Real(step_.dt), Real2{0, 0},
+  k_reduce_nodes_.args(nn, inv_mass_, u_, v_, v_prev_, reaction_work_, Real(step_.dt), Real2{0, 0},
                        Kernel::Local{NODE_SUMS * wg * acc_bytes_}, 0, node_ring_, status_);
   k_reduce_tri_ = Kernel(program, "reduce_triangles");
   k_reduce_tri_.args(nt, tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_damping_work_, u_,
@@ -510,7 +512,7 @@ template <class Real> void Simulation<Real>::sample_before_update(int row, doubl
 }
 
 template <class Real> void Simulation<Real>::sample_after_update(int row, double t) {
-  k_reduce_nodes_.arg(6, gravity_at(t)).arg(8, row);
+  k_reduce_nodes_.arg(7, gravity_at(t)).arg(9, row);
   dev_.launch(k_reduce_nodes_, model_.n_nodes());
 }
 
@@ -564,13 +566,19 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
       peak_speed_[m] = std::max(peak_speed_[m], std::hypot(vx, vy));
     }
     double kinetic = 0, gravity_work = 0, elastic = 0, damping = 0, external = 0, radiated = 0;
-    double speed2 = 0;
+    double speed2 = 0, momentum[3] = {0, 0, 0}, reaction_work = 0;
     for (std::size_t g = 0; g < node_groups_; ++g) {
-      kinetic += acc_at(nodes, (r * node_groups_ + g) * NODE_SUMS);
-      gravity_work += acc_at(nodes, (r * node_groups_ + g) * NODE_SUMS + 1);
-      speed2 = std::max(speed2, acc_at(nodes, (r * node_groups_ + g) * NODE_SUMS + 2));
+      const std::size_t at = (r * node_groups_ + g) * NODE_SUMS;
+      kinetic += acc_at(nodes, at);
+      gravity_work += acc_at(nodes, at + 1);
+      speed2 = std::max(speed2, acc_at(nodes, at + 2));
+      for (int k = 0; k < 3; ++k)
+        momentum[k] += acc_at(nodes, at + 3 + k);
+      reaction_work += acc_at(nodes, at + 6);
     }
     s[col_max_speed_].second.push_back(std::sqrt(speed2));
+    for (int k = 0; k < 3; ++k)
+      s[col_momentum_ + k].second.push_back(momentum[k]);
     for (std::size_t g = 0; g < tri_groups_; ++g) {
       elastic += acc_at(tris, (r * tri_groups_ + g) * TRIANGLE_SUMS);
       damping += acc_at(tris, (r * tri_groups_ + g) * TRIANGLE_SUMS + 1);
@@ -593,7 +601,7 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
       contact_work += acc_at(contact, r * contact_groups_ + g);
     s[col_contact_].second.push_back(contact_work);
     if (histories_.time.size() == 1) energy_in0_ = kinetic + elastic;
-    external += gravity_work;
+    external += gravity_work + reaction_work;
     const double balance = energy_in0_ + external - kinetic - elastic - damping - friction -
                            fracture - radiated - contact_work;
     const double values[] = {kinetic, elastic,  external, 0.0,    radiated,
@@ -804,6 +812,10 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
   col_max_speed_ = histories_.add("max_speed"); // largest node speed anywhere (m/s)
   // work done on the contact penalties: stored while pressed, friction once released
   col_contact_ = histories_.add("energy/contact");
+  // total momentum (N s per m of thickness) and the sum of |m v| that scales its round-off
+  col_momentum_ = histories_.add("momentum/x");
+  histories_.add("momentum/y");
+  histories_.add("momentum/magnitude_sum");
   peak_speed_.assign(model_.monitors.size(), 0.0);
 
   const double dt = step_.dt;
@@ -850,7 +862,7 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
     const bool status_due =
         step % status_every == 0 || last || static_cast<int>(pending_times_.size()) >= status_row_;
     if (status_due) {
-      k_reduce_nodes_.arg(6, gravity_at(t)).arg(8, status_row_);
+      k_reduce_nodes_.arg(7, gravity_at(t)).arg(9, status_row_);
       dev_.launch(k_reduce_nodes_, model_.n_nodes());
       read_samples(static_cast<int>(pending_times_.size()));
       result.message = check_status(step, t);
@@ -888,16 +900,13 @@ std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt) {
   const Model& model = setup->model;
   setup->plan = plan_features(scene, model);
   setup->contact = contact_parameters(scene, model);
-  ContactStiffness contact_stiffness;
+  ContactStiffness contact;
   if (setup->plan.contact) {
     setup->broad.emplace(model, setup->contact.buffer);
-    contact_stiffness.penalty = setup->contact.penalty;
-    for (int t : setup->broad->triangles())
-      for (int n : model.triangles[t])
-        contact_stiffness.nodes.push_back(n);
+    contact = contact_stiffness(model, setup->broad->triangles(), setup->contact.penalty);
   }
-  setup->step = stable_step(model, scene.run.dt_safety, scene.run.dt, force_dt, scene.file,
-                            contact_stiffness);
+  setup->step =
+      stable_step(model, scene.run.dt_safety, scene.run.dt, force_dt, scene.file, contact);
   return setup;
 }
 

@@ -1,5 +1,7 @@
 #include "stable_step.hpp"
 
+#include "../kernels/fdem_shared.h"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -85,6 +87,24 @@ Eigen::SparseMatrix<double> assemble_stiffness(const Model& model) {
   return assemble(model, triplets);
 }
 
+ContactStiffness contact_stiffness(const Model& model, const std::vector<int>& triangles,
+                                   double penalty) {
+  ContactStiffness rows(model.n_nodes(), 0.0);
+  for (int t : triangles) {
+    const auto& n = model.triangles[t];
+    double longest = 0;
+    for (int k = 0; k < 3; ++k) {
+      const auto& a = model.X[n[k]];
+      const auto& b = model.X[n[(k + 1) % 3]];
+      longest = std::max(longest, std::hypot(b[0] - a[0], b[1] - a[1]));
+    }
+    const double smallest_altitude = 2 * model.area[t] / longest;
+    for (int k : n)
+      rows[k] = std::max(rows[k], 48 * penalty * longest / smallest_altitude);
+  }
+  return rows;
+}
+
 // Dashpot coefficient (N s/m) of each node's viscous boundary edges, lumped by half lengths.
 std::vector<double> dashpots(const Model& model) {
   std::vector<double> c(model.n_nodes(), 0.0);
@@ -106,8 +126,8 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
   // of the viscous boundary needs (a run at the undamped bound with dashpots diverges).
   Eigen::VectorXd row_sum = absolute_row_sums(assemble_stiffness(model));
   Eigen::VectorXd contact_rows = Eigen::VectorXd::Zero(row_sum.size());
-  for (int n : contact.nodes)
-    contact_rows[2 * n] = contact_rows[2 * n + 1] = 6 * contact.penalty;
+  for (std::size_t n = 0; n < contact.size(); ++n)
+    contact_rows[2 * n] = contact_rows[2 * n + 1] = contact[n];
   row_sum += contact_rows;
   const std::vector<double> c = dashpots(model);
   double xi_material = 0;
@@ -118,6 +138,8 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
   Eigen::Index worst = 0;
   double worst_xi_dashpot = 0;
   for (Eigen::Index r = 0; r < row_sum.size(); ++r) {
+    // a fixed dof has no row in the constrained system, whose rows here only bound it further
+    if (model.fix[r / 2] & (r % 2 ? FIX_Y : FIX_X)) continue;
     const double m = model.mass[r / 2];
     const double omega = std::sqrt(row_sum[r] / m);
     if (!(omega > 0)) continue;

@@ -20,13 +20,18 @@ struct StableStep {
 // The assembled initial (small-strain) stiffness of the triangles, 2 dofs per node (x, y).
 Eigen::SparseMatrix<double> assemble_stiffness(const Model& model);
 
-// Contact's share of the stiffness (SPEC 5: it enters when contact is possible): a node of a
-// contact-capable triangle pressed face to face gets about 3 p_c from each direction of the
-// pair; its Gershgorin row is taken as 6 p_c.
-struct ContactStiffness {
-  double penalty = 0;     // p_c (Pa)
-  std::vector<int> nodes; // nodes of the triangles that take part
-};
+// Contact's share of the stiffness (SPEC 5: it enters when contact is possible), per node.
+using ContactStiffness = std::vector<double>;
+
+// An edge of length L pressed flat into a target of altitude h at depth d carries
+// p_c 3 L d / h (phi = 3 d / h along it) from each side of the pair, so about 3 p_c L / h per
+// node and a Gershgorin row, with the couplings to the edge's other node and to the target,
+// of 12 p_c L / h. Measured on a head-on impact of two blocks (tests/test_contact.cpp), that
+// row at dt_safety 0.8 gained 4.4% energy, at 0.4 0.6%, at 0.2 0.02%: contact that starts
+// within a step needs margin, so the row is taken as 48 p_c L / h (the step halved), with L the
+// longest edge and h the smallest altitude of the node's contact triangles.
+ContactStiffness contact_stiffness(const Model& model, const std::vector<int>& triangles,
+                                   double penalty);
 
 // Gershgorin bound and its limiting part. `user_dt` (if set) above dt_critical is an InputError
 // naming run.dt unless `force`.

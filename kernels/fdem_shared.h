@@ -83,8 +83,9 @@ typedef struct {
 #define JOINT_SUMS 5
 
 /* Values per work-group in the reductions' rows: reduce_nodes (kinetic energy, gravity work,
- * largest speed squared) and reduce_triangles (elastic energy, damping work). */
-#define NODE_SUMS 3
+ * largest speed squared, momentum x and y, sum of |m v|, work of the supports' reactions) and
+ * reduce_triangles (elastic energy, damping work). */
+#define NODE_SUMS 7
 #define TRIANGLE_SUMS 2
 
 /* Values sampled at a monitor: ux, uy, vx, vy, sxx, syy, sxy. */

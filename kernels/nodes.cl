@@ -96,7 +96,8 @@ __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_o
                               __global REAL2* u, __global REAL2* v,
                               __global const fdem_int* contact_offset,
                               __global const fdem_int* contact_index,
-                              __global const REAL2* contact_force) {
+                              __global const REAL2* contact_force,
+                              __global ACC* reaction_work) {
   const int i = get_global_id(0);
   if (i >= n_nodes) return;
   REAL2 f = (REAL2)(0, 0);
@@ -107,16 +108,25 @@ __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_o
   const int contact_end = contact_offset[i + 1];
   for (int k = contact_offset[i]; k < contact_end; ++k) f += contact_force[contact_index[k]];
 #endif
-  REAL2 vi = v[i] + (f * inv_mass[i] + gravity) * dt;
+  const REAL2 v_old = v[i];
+  const REAL2 v_free = v_old + (f * inv_mass[i] + gravity) * dt;
+  REAL2 vi = v_free;
   const int fix = node_fix[i];
   if (fix & FIX_X) vi.x = 0;
   if (fix & FIX_Y) vi.y = 0;
+  bool constrained = fix != 0;
 #if WITH_PRESCRIBED_VELOCITY
   /* velocity histories at the mid-step time t + dt/2 that this velocity belongs to */
   const int hx = node_velocity_hist[2 * i], hy = node_velocity_hist[2 * i + 1];
   if (hx >= 0) vi.x = eval_history(hist_int, hist_real, hist_table, hx, t_next);
   if (hy >= 0) vi.y = eval_history(hist_int, hist_real, hist_table, hy, t_next);
+  constrained = constrained || hx >= 0 || hy >= 0;
 #endif
+  if (constrained) {
+    /* work of the support's reaction m (v - v_free) / dt over the step, for the energy balance */
+    const REAL2 reaction = (vi - v_free) / (inv_mass[i] * dt);
+    reaction_work[i] += (ACC)(dot(reaction, (REAL)0.5 * (v_old + vi)) * dt);
+  }
   v[i] = vi;
   u[i] += vi * dt;
 }
@@ -127,13 +137,16 @@ __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_o
  * first non-finite node. Any power-of-two work-group size. */
 __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
                            __global const REAL2* u, __global const REAL2* v,
-                           __global const REAL2* v_prev, const REAL dt, const REAL2 gravity,
+                           __global const REAL2* v_prev, __global const ACC* reaction_work,
+                           const REAL dt, const REAL2 gravity,
                            __local ACC* scratch, const int row, __global ACC* partial,
                            __global StatusBlock* status) {
   const int i = get_global_id(0);
   const int l = get_local_id(0);
   const int nl = get_local_size(0);
-  ACC e = 0, w = 0, s = 0;
+  /* kinetic energy, gravity work, speed squared (max), momentum x, y, sum of |m v|, work of
+   * the supports' reactions */
+  ACC q[NODE_SUMS] = {0, 0, 0, 0, 0, 0, 0};
   if (i < n_nodes) {
     const REAL2 vi = v[i];
     const REAL s2 = dot(vi, vi);
@@ -141,29 +154,27 @@ __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
       atomic_min(&status->nonfinite_node, i);
     } else {
       const ACC m = (ACC)1 / (ACC)inv_mass[i];
-      s = s2;
-      e = (ACC)0.5 * m * (ACC)dot(v_prev[i], vi);
-      w = m * (ACC)dot(gravity, u[i] - vi * dt);
+      q[0] = (ACC)0.5 * m * (ACC)dot(v_prev[i], vi);
+      q[1] = m * (ACC)dot(gravity, u[i] - vi * dt);
+      q[2] = s2;
+      q[3] = m * (ACC)vi.x;
+      q[4] = m * (ACC)vi.y;
+      q[5] = m * (ACC)sqrt(s2);
+      q[6] = reaction_work[i];
     }
   }
-  scratch[l] = e;
-  scratch[nl + l] = w;
-  scratch[2 * nl + l] = s;
+  for (int k = 0; k < NODE_SUMS; ++k) scratch[k * nl + l] = q[k];
   barrier(CLK_LOCAL_MEM_FENCE);
-  for (int k = nl / 2; k > 0; k >>= 1) {
-    if (l < k) {
-      scratch[l] += scratch[l + k];
-      scratch[nl + l] += scratch[nl + l + k];
-      scratch[2 * nl + l] = fmax(scratch[2 * nl + l], scratch[2 * nl + l + k]);
-    }
+  for (int s = nl / 2; s > 0; s >>= 1) {
+    if (l < s)
+      for (int k = 0; k < NODE_SUMS; ++k)
+        scratch[k * nl + l] = k == 2 ? fmax(scratch[k * nl + l], scratch[k * nl + l + s])
+                                     : scratch[k * nl + l] + scratch[k * nl + l + s];
     barrier(CLK_LOCAL_MEM_FENCE);
   }
-  if (l == 0) {
-    __global ACC* p = partial + NODE_SUMS * (row * get_num_groups(0) + get_group_id(0));
-    p[0] = scratch[0];
-    p[1] = scratch[nl];
-    p[2] = scratch[2 * nl];
-  }
+  if (l == 0)
+    for (int k = 0; k < NODE_SUMS; ++k)
+      partial[NODE_SUMS * (row * get_num_groups(0) + get_group_id(0)) + k] = scratch[k * nl];
 }
 
 /* Per work-group sums of an ACC array into row `row` of `partial` (one value per group). */

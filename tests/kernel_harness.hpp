@@ -110,7 +110,7 @@ template <class Real> struct KernelRunner {
   void integrate(Real dt) {
     Kernel k(program, "integrate_nodes");
     k.args(int(model.n_nodes()), offset, index, slots, inv_mass, fix, Real2{0, 0}, dt, Real(0),
-           vhist, hist, hist, hist, u, v, hist, hist, hist);
+           vhist, hist, hist, hist, u, v, hist, hist, hist, hist);
     device->launch(k, model.n_nodes());
   }
 

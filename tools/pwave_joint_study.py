@@ -101,15 +101,18 @@ MARKERS = {s: ("<!-- %s start -->" % s, "<!-- %s end -->" % s)
 # ---------------------------------------------------------------------------------------------
 # runs
 
-def num_tag(x):
-    """5e+07 -> 5e7, 0.125 -> 0p125."""
-    s = "%g" % x
-    s = re.sub(r"e\+?0*(\d)", r"e\1", s).replace("e-0", "e-")
-    return s.replace(".", "p")
+def kn_tag(kn):
+    """5e+07 -> 5e7, 1e+14 -> 1e14."""
+    return re.sub(r"e\+?0*(\d)", r"e\1", "%.0e" % kn)
+
+
+def h_tag(h):
+    """0.125 -> 0p125, 2 -> 2."""
+    return ("%g" % h).replace(".", "p")
 
 
 def tag(study, kn, h, precision):
-    return "%s_kn%s_h%s_%s" % (study, num_tag(kn), num_tag(h), precision)
+    return "%s_kn%s_h%s_%s" % (study, kn_tag(kn), h_tag(h), precision)
 
 
 def run_case(fdemcl, study, kn, h, precision):
@@ -154,6 +157,7 @@ def measure(t, va, vb):
     e_r = integral_v2(t[ref], va[ref])
     e_t = integral_v2(t, vb)
     return {"peak_i": peak_i, "T": peak_t / peak_i, "R": peak_r / peak_i,
+            "R_pos": float(np.max(va[ref])) / peak_i, "R_neg": -float(np.min(va[ref])) / peak_i,
             "E_i": e_i, "E_r": e_r, "E_t": e_t, "energy_ratio": (e_t + e_r) / e_i}
 
 
@@ -207,7 +211,7 @@ def exact_td(kn, n=200001):
     # after the pulse v_t decays from v_t(pi/w) with tau and v_r = -v_t: no larger extremes
     i = int(np.argmax(np.abs(vr)))
     return {"T": float(np.max(vt)) / AMP, "R": float(np.abs(vr[i])) / AMP, "t_R": float(t[i]),
-            "tau": tau}
+            "R_pos": float(np.max(vr)) / AMP, "R_neg": -float(np.min(vr)) / AMP, "tau": tau}
 
 
 def harmonic(kn):
@@ -306,10 +310,23 @@ def meta_path(study):
     return os.path.join(ROOT, STUDY, "%s_meta.json" % study)
 
 
+def binary_id(path):
+    """sha256 (12 digits) and modification time of the fdemcl binary."""
+    import hashlib
+    try:
+        with open(path, "rb") as f:
+            digest = hashlib.sha256(f.read()).hexdigest()[:12]
+        mtime = datetime.datetime.fromtimestamp(os.path.getmtime(path)).isoformat(
+            sep=" ", timespec="seconds")
+        return "sha256 %s, file dated %s" % (digest, mtime)
+    except OSError:
+        return "unreadable"
+
+
 def save_meta(study, fdemcl):
     meta = {"date": datetime.datetime.now().isoformat(timespec="seconds"),
             "command": this_command(), "revision": revision(), "fdemcl": fdemcl,
-            "loadavg": list(os.getloadavg())}
+            "fdemcl_id": binary_id(fdemcl), "loadavg": list(os.getloadavg())}
     os.makedirs(os.path.dirname(meta_path(study)), exist_ok=True)
     with open(meta_path(study), "w") as f:
         json.dump(meta, f, indent=1)
@@ -329,10 +346,12 @@ def header(results, meta, what):
                   "unknown device")
     lines = []
     if meta:
-        lines.append("%s: runs of %s by `%s` (source %s; fdemcl `%s`; load average %.2f "
-                     "before the runs)." % (what, meta["date"].replace("T", " "),
-                                             meta["command"], meta["revision"],
-                                             meta["fdemcl"], meta["loadavg"][0]))
+        lines.append("%s: runs of %s by `%s` (source tree at %s; fdemcl `%s`, %s; load "
+                     "average %.2f before the runs, %s after)."
+                     % (what, meta["date"].replace("T", " "), meta["command"],
+                        meta["revision"], meta["fdemcl"], meta.get("fdemcl_id", "?"),
+                        meta["loadavg"][0],
+                        "%.2f" % meta["loadavg_after"][0] if "loadavg_after" in meta else "?"))
         cmd = this_command()
         if cmd != meta["command"]:
             lines[-1] += " Table rebuilt %s by `%s`." % (datetime.date.today().isoformat(), cmd)
@@ -413,6 +432,24 @@ def sweep_table(results, meta):
                  + "; ".join("Kn = %.3f: T %s, R %s" % (r["Kn"], pct(rel(r["chain"]["T"], r["exact"]["T"])),
                                                        pct(rel(r["chain"]["R"], r["exact"]["R"])))
                              for r in results if r["chain"]) + ".")
+    lines.append("")
+    lines.append("The two lobes of the reflected pulse at A over the incident peak (R is the "
+                 "larger): the first (+) lobe while the pulse crosses the joint, the second "
+                 "(-) lobe, whose exact extreme for Kn >= 0.5 is the corner at the end of the "
+                 "half sine.")
+    lines.append("")
+    lines.append("| Kn | + lobe num | + lobe chain | + lobe exact | err + | - lobe num "
+                 "| - lobe chain | - lobe exact | err - |")
+    lines.append("|---|---|---|---|---|---|---|---|---|")
+    for r in results:
+        num, ch, ex = r["num"], r["chain"], r["exact"]
+        if num is None:
+            continue
+        lines.append("| %.3f | %.4f | %s | %.4f | %s | %.4f | %s | %.4f | %s |"
+                     % (r["Kn"], num["R_pos"], fmt_or_dash("%.4f", ch and ch["R_pos"]),
+                        ex["R_pos"], pct(rel(num["R_pos"], ex["R_pos"])), num["R_neg"],
+                        fmt_or_dash("%.4f", ch and ch["R_neg"]), ex["R_neg"],
+                        pct(rel(num["R_neg"], ex["R_neg"]))))
     return "\n".join(lines)
 
 
@@ -474,7 +511,33 @@ def conv_table(results, meta):
                      "in %.2f s." % (pct(rel(d05["num"]["T"], ex["T"])),
                                      pct(rel(d05["num"]["R"], ex["R"])),
                                      d05["summary"]["wall_time"]))
+        lines.append("")
+        lines.extend(chain_refinement(d05["summary"]["dt"]))
     return "\n".join(lines)
+
+
+CHAIN_KN = [5e8, 1e9, 2e9, 5e9]
+CHAIN_H = [0.5, 0.25, 0.125, 0.0625]
+
+
+def chain_refinement(dt05):
+    """err R of the 1D chain alone against exact, for the Kn where R misses at h = 0.5 m."""
+    lines = ["The 1D chain alone (no fdemcl run; dt = fdemcl's h = 0.5 m step, %.4e s, times "
+             "h / 0.5 m, the same Courant number): err R against the exact value, and the "
+             "order between the two finest h. |err T| of the chain stays below 0.06 %%." % dt05,
+             "",
+             "| kn (Pa/m) | Kn | " + " | ".join("h = %g" % h for h in CHAIN_H) + " | order |",
+             "|---|---|" + "---|" * len(CHAIN_H) + "---|"]
+    for kn in CHAIN_KN:
+        ex = exact_td(kn)
+        errs = []
+        for h in CHAIN_H:
+            dt = dt05 * h / 0.5
+            errs.append(rel(chain(kn, h, dt, int(math.ceil(END_TIME / dt)))["R"], ex["R"]))
+        lines.append("| %.0e | %.3f | %s | %s |"
+                     % (kn, kn / (OMEGA * Z), " | ".join(pct(e) for e in errs),
+                        fmt_or_dash("%.2f", order(errs[-2], errs[-1], CHAIN_H[-2], CHAIN_H[-1]))))
+    return lines
 
 
 def stiff_table(results, meta):
@@ -655,6 +718,10 @@ def study_runs(name, configs, args):
         out = (os.path.join(STUDY, tag(name, kn, h, p)) if args.no_run
                else run_case(args.fdemcl, name, kn, h, p))
         results.append(analyse(out, kn, h, p))
+    if meta:
+        meta["loadavg_after"] = list(os.getloadavg())
+        with open(meta_path(name), "w") as f:
+            json.dump(meta, f, indent=1)
     return results, meta if meta else load_meta(name)
 
 
