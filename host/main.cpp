@@ -1,8 +1,11 @@
 // The fdemcl command: run, info. Turns exceptions into exit codes: 0 success, 1 run failure
 // (instability, device error), 2 bad input.
 #include "device.hpp"
+#include "fragments.hpp"
+#include "kernels/fdem_shared.h"
 #include "mesh.hpp"
 #include "model.hpp"
+#include "output.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
 #include "stable_step.hpp"
@@ -12,6 +15,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 namespace {
 
@@ -87,6 +91,28 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
   return 0;
 }
 
+// Fragments of a finished run from its state.h5 (SPEC 8): rewrites fragments.csv, prints the
+// passing-curve figures.
+int fragments(const std::filesystem::path& dir, std::optional<double> oversize) {
+  FinalState state;
+  try {
+    state = read_final_state(dir);
+  } catch (const std::exception& e) {
+    throw InputError(e.what());
+  }
+  std::vector<bool> intact;
+  for (int flags : state.joint_flags)
+    intact.push_back(!(flags & JOINT_BROKEN));
+  const auto found = find_fragments(state.x, state.v, state.triangles, state.joint_nodes, intact);
+  write_fragments_csv(dir / "fragments.csv", found);
+  const FragmentStats s = fragment_stats(found, oversize.value_or(state.oversize));
+  std::printf("%s at t = %.6g s: %d fragments; X50 = %.4g m, X80 = %.4g m, largest %.4g m, "
+              "%.1f%% of the area above %.4g m\n(written to %s)\n",
+              dir.c_str(), state.time, s.count, s.x50, s.x80, s.largest, 100 * s.oversize_fraction,
+              s.oversize, (dir / "fragments.csv").c_str());
+  return 0;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -111,6 +137,12 @@ int main(int argc, char** argv) {
   inf->add_option("scene", scene_file, "scene file (.toml)");
   inf->add_option("--set", overrides, "override a scene key: dotted.key=value (repeatable)");
 
+  std::string run_dir;
+  std::optional<double> oversize;
+  auto* frag = app.add_subcommand("fragments", "fragments of a finished run (from DIR/state.h5)");
+  frag->add_option("dir", run_dir, "the run's output folder")->required();
+  frag->add_option("--oversize", oversize, "oversize threshold (m); default: the scene's");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -120,6 +152,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*inf) return info(scene_file, overrides);
+    if (*frag) return fragments(run_dir, oversize);
     if (!device.empty()) overrides.push_back("run.device=\"" + device + "\"");
     if (!precision.empty()) overrides.push_back("run.precision=\"" + precision + "\"");
     const Scene scene = load_scene(scene_file, overrides);

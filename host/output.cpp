@@ -20,7 +20,9 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
@@ -153,20 +155,30 @@ void check_histories(const Histories& histories, const fs::path& file) {
   }
 }
 
-// One 1-D double dataset at `path`; the link-creation list makes the intermediate groups.
+// One dataset of `rank` dimensions `dims` at `path`, stored as `file_type`, from `data` laid out
+// as `memory_type`; the link-creation list makes the intermediate groups.
+void write_array(hid_t file_id, hid_t lcpl, const std::string& path, hid_t file_type,
+                 hid_t memory_type, int rank, const hsize_t* dims, const void* data,
+                 const fs::path& file) {
+  const H5Handle space = checked_handle(H5Screate_simple(rank, dims, nullptr), H5Sclose, file,
+                                        "H5Screate_simple for " + path);
+  const H5Handle dataset = checked_handle(
+      H5Dcreate2(file_id, path.c_str(), file_type, space.get(), lcpl, H5P_DEFAULT, H5P_DEFAULT),
+      H5Dclose, file, "H5Dcreate2 for " + path);
+  // HDF5 rejects a null buffer, which is what an empty vector hands out; nothing to write then.
+  hsize_t count = 1;
+  for (int d = 0; d < rank; ++d)
+    count *= dims[d];
+  if (count == 0) return;
+  check_status(H5Dwrite(dataset.get(), memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), file,
+               "H5Dwrite for " + path);
+}
+
+// One 1-D double dataset at `path`.
 void write_dataset(hid_t file_id, hid_t lcpl, const std::string& path,
                    const std::vector<double>& values, const fs::path& file) {
   const hsize_t dims[1] = {values.size()};
-  const H5Handle space = checked_handle(H5Screate_simple(1, dims, nullptr), H5Sclose, file,
-                                        "H5Screate_simple for " + path);
-  const H5Handle dataset = checked_handle(H5Dcreate2(file_id, path.c_str(), H5T_IEEE_F64LE,
-                                                     space.get(), lcpl, H5P_DEFAULT, H5P_DEFAULT),
-                                          H5Dclose, file, "H5Dcreate2 for " + path);
-  // HDF5 rejects a null buffer, which is what an empty vector hands out; nothing to write then.
-  if (values.empty()) return;
-  check_status(
-      H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
-      file, "H5Dwrite for " + path);
+  write_array(file_id, lcpl, path, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 1, dims, values.data(), file);
 }
 
 // Variable-length UTF-8 strings, so h5py reads them as str rather than bytes.
@@ -647,6 +659,189 @@ std::string to_json(const JsonObject& object) {
 
 void write_summary(const fs::path& dir, const JsonObject& summary) {
   write_text_file(dir / "summary.json", to_json(summary) + "\n");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Final state (state.h5)
+
+namespace {
+
+// How each element type is stored in the file, held in memory, and which class a reader accepts
+// (any integer or floating-point width: HDF5 converts, and the index checks catch overflow).
+template <typename T> struct H5Type;
+template <> struct H5Type<double> {
+  static hid_t stored() { return H5T_IEEE_F64LE; }
+  static hid_t native() { return H5T_NATIVE_DOUBLE; }
+  static constexpr H5T_class_t type_class = H5T_FLOAT;
+  static constexpr std::string_view name = "floating-point";
+};
+template <> struct H5Type<std::int32_t> {
+  static hid_t stored() { return H5T_STD_I32LE; }
+  static hid_t native() { return H5T_NATIVE_INT32; }
+  static constexpr H5T_class_t type_class = H5T_INTEGER;
+  static constexpr std::string_view name = "integer";
+};
+
+// What is inconsistent in `state` (sizes, node indices), or an empty string.
+std::string final_state_problem(const FinalState& state) {
+  const std::size_t nodes = state.x.size();
+  if (state.v.size() != nodes)
+    return fmt::format("/v has {} rows, expected one per node of /x ({})", state.v.size(), nodes);
+  if (state.joint_flags.size() != state.joint_nodes.size())
+    return fmt::format("/joint_flags has {} entries, expected one per row of /joint_nodes ({})",
+                       state.joint_flags.size(), state.joint_nodes.size());
+  const auto bad = [nodes](std::int32_t p) {
+    return p < 0 || static_cast<std::size_t>(p) >= nodes;
+  };
+  // fmt prints 0..-1 for no nodes at all; say so instead.
+  const auto range = [nodes] {
+    return nodes == 0 ? std::string("no nodes") : fmt::format("expected 0..{}", nodes - 1);
+  };
+  for (std::size_t t = 0; t < state.triangles.size(); ++t)
+    for (const std::int32_t p : state.triangles[t])
+      if (bad(p)) return fmt::format("/triangles row {} uses node {}, {}", t, p, range());
+  for (std::size_t j = 0; j < state.joint_nodes.size(); ++j)
+    for (const std::int32_t p : state.joint_nodes[j])
+      if (bad(p)) return fmt::format("/joint_nodes row {} uses node {}, {}", j, p, range());
+  return {};
+}
+
+template <typename T, std::size_t N>
+void write_rows(hid_t h5, const std::string& path, const std::vector<std::array<T, N>>& rows,
+                const fs::path& file) {
+  std::vector<T> flat;
+  flat.reserve(N * rows.size());
+  for (const auto& row : rows)
+    flat.insert(flat.end(), row.begin(), row.end());
+  const hsize_t dims[2] = {rows.size(), N};
+  write_array(h5, H5P_DEFAULT, path, H5Type<T>::stored(), H5Type<T>::native(), 2, dims, flat.data(),
+              file);
+}
+
+void write_double_attribute(hid_t location, const std::string& key, double value,
+                            const fs::path& file) {
+  const H5Handle space =
+      checked_handle(H5Screate(H5S_SCALAR), H5Sclose, file, "H5Screate for attribute " + key);
+  const H5Handle attribute = checked_handle(
+      H5Acreate2(location, key.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+      H5Aclose, file, "H5Acreate2 for attribute " + key);
+  check_status(H5Awrite(attribute.get(), H5T_NATIVE_DOUBLE, &value), file,
+               "H5Awrite for attribute " + key);
+}
+
+void write_final_state_h5(const fs::path& tmp, const fs::path& file, const FinalState& state) {
+  check_status(H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), file, "H5Eset_auto2");
+  H5Handle h5 = checked_handle(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                               H5Fclose, file, "H5Fcreate");
+  write_rows(h5.get(), "x", state.x, file);
+  write_rows(h5.get(), "v", state.v, file);
+  write_rows(h5.get(), "triangles", state.triangles, file);
+  write_rows(h5.get(), "joint_nodes", state.joint_nodes, file);
+  const hsize_t joints[1] = {state.joint_flags.size()};
+  write_array(h5.get(), H5P_DEFAULT, "joint_flags", H5T_STD_I32LE, H5T_NATIVE_INT32, 1, joints,
+              state.joint_flags.data(), file);
+  write_double_attribute(h5.get(), "time", state.time, file);
+  write_double_attribute(h5.get(), "oversize", state.oversize, file);
+  check_status(h5.release(), file, "H5Fclose");
+}
+
+[[noreturn]] void malformed(const fs::path& file, std::string_view what) {
+  throw std::runtime_error(fmt::format("{}: {}", file.string(), what));
+}
+
+// The values of dataset /name, row by row: rank 1 when columns == 0, else rows x columns.
+template <typename T>
+std::vector<T> read_array(hid_t h5, const std::string& name, std::size_t columns,
+                          const fs::path& file) {
+  const std::string path = "/" + name;
+  const int rank = columns == 0 ? 1 : 2;
+  const std::string shape = columns == 0 ? "n" : fmt::format("n x {}", columns);
+  if (H5Lexists(h5, name.c_str(), H5P_DEFAULT) <= 0)
+    malformed(file, fmt::format("missing dataset {} ({} {})", path, shape, H5Type<T>::name));
+  const H5Handle dataset = checked_handle(H5Dopen2(h5, name.c_str(), H5P_DEFAULT), H5Dclose, file,
+                                          "H5Dopen2 for " + path + " (is it a dataset?)");
+  const H5Handle type =
+      checked_handle(H5Dget_type(dataset.get()), H5Tclose, file, "H5Dget_type for " + path);
+  if (H5Tget_class(type.get()) != H5Type<T>::type_class)
+    malformed(file, fmt::format("{} is not {} data", path, H5Type<T>::name));
+  const H5Handle space =
+      checked_handle(H5Dget_space(dataset.get()), H5Sclose, file, "H5Dget_space for " + path);
+  const int found = H5Sget_simple_extent_ndims(space.get());
+  if (found != rank)
+    malformed(file, fmt::format("{} has rank {}, expected {} ({})", path, found, rank, shape));
+  hsize_t dims[2] = {0, 0};
+  check_status(H5Sget_simple_extent_dims(space.get(), dims, nullptr), file,
+               "H5Sget_simple_extent_dims for " + path);
+  if (rank == 2 && dims[1] != columns)
+    malformed(file,
+              fmt::format("{} has shape {} x {}, expected {}", path, dims[0], dims[1], shape));
+  std::vector<T> values(std::size_t(dims[0]) * std::max<std::size_t>(columns, 1));
+  if (!values.empty())
+    check_status(
+        H5Dread(dataset.get(), H5Type<T>::native(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+        file, "H5Dread for " + path);
+  return values;
+}
+
+template <typename T, std::size_t N>
+std::vector<std::array<T, N>> read_rows(hid_t h5, const std::string& name, const fs::path& file) {
+  const std::vector<T> flat = read_array<T>(h5, name, N, file);
+  std::vector<std::array<T, N>> rows(flat.size() / N);
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    std::copy_n(flat.begin() + std::ptrdiff_t(N * r), N, rows[r].begin());
+  return rows;
+}
+
+double read_double_attribute(hid_t location, const std::string& key, const fs::path& file) {
+  if (H5Aexists(location, key.c_str()) <= 0)
+    malformed(file, fmt::format("missing attribute '{}' on the root", key));
+  const H5Handle attribute = checked_handle(H5Aopen(location, key.c_str(), H5P_DEFAULT), H5Aclose,
+                                            file, "H5Aopen for attribute " + key);
+  const H5Handle type = checked_handle(H5Aget_type(attribute.get()), H5Tclose, file,
+                                       "H5Aget_type for attribute " + key);
+  const H5T_class_t type_class = H5Tget_class(type.get());
+  if (type_class != H5T_FLOAT && type_class != H5T_INTEGER)
+    malformed(file, fmt::format("attribute '{}' is not a number", key));
+  const H5Handle space = checked_handle(H5Aget_space(attribute.get()), H5Sclose, file,
+                                        "H5Aget_space for attribute " + key);
+  const hssize_t count = H5Sget_simple_extent_npoints(space.get());
+  if (count != 1)
+    malformed(file, fmt::format("attribute '{}' has {} values, expected 1", key, count));
+  double value = 0.0;
+  check_status(H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &value), file,
+               "H5Aread for attribute " + key);
+  return value;
+}
+
+} // namespace
+
+void write_final_state(const fs::path& dir, const FinalState& state) {
+  const fs::path file = dir / "state.h5";
+  if (const std::string problem = final_state_problem(state); !problem.empty())
+    throw std::invalid_argument(fmt::format("{}: {}", file.string(), problem));
+  write_atomically(file, [&](const fs::path& tmp) { write_final_state_h5(tmp, file, state); });
+}
+
+FinalState read_final_state(const fs::path& dir) {
+  const fs::path file = dir / "state.h5";
+  std::error_code error;
+  if (!fs::is_regular_file(file, error))
+    malformed(file, "no such file (is this the output folder of a finished run?)");
+  check_status(H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr), file, "H5Eset_auto2");
+  if (H5Fis_hdf5(file.c_str()) <= 0) malformed(file, "not an HDF5 file");
+  const H5Handle h5 =
+      checked_handle(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, file, "H5Fopen");
+  FinalState state;
+  state.x = read_rows<double, 2>(h5.get(), "x", file);
+  state.v = read_rows<double, 2>(h5.get(), "v", file);
+  state.triangles = read_rows<std::int32_t, 3>(h5.get(), "triangles", file);
+  state.joint_nodes = read_rows<std::int32_t, 4>(h5.get(), "joint_nodes", file);
+  state.joint_flags = read_array<std::int32_t>(h5.get(), "joint_flags", 0, file);
+  state.time = read_double_attribute(h5.get(), "time", file);
+  state.oversize = read_double_attribute(h5.get(), "oversize", file);
+  if (const std::string problem = final_state_problem(state); !problem.empty())
+    malformed(file, problem);
+  return state;
 }
 
 } // namespace fdemcl

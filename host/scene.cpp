@@ -731,11 +731,16 @@ OutputSettings read_output(const Reader* r, const std::string& run_name) {
   // Relative to the working directory, as the user typed it (DESIGN "Scene file").
   o.dir = fs::path("results") / run_name;
   if (!r) return o;
-  r->only({"dir", "history_interval", "frame_interval", "checkpoint_interval"});
+  r->only({"dir", "history_interval", "frame_interval", "checkpoint_interval", "oversize"});
   o.dir = r->string_or("dir", o.dir.string());
   o.history_interval = r->number_or("history_interval", o.history_interval, non_negative);
   o.frame_interval = r->number_or("frame_interval", o.frame_interval, non_negative);
   o.checkpoint_interval = r->number_or("checkpoint_interval", o.checkpoint_interval, non_negative);
+  // A key users will set expecting restart files must not be silently ignored.
+  if (o.checkpoint_interval > 0)
+    r->fail("checkpoint_interval", "checkpoints are not written by this version of fdemcl: "
+                                   "expected 0 (or leave the key out)");
+  o.oversize = r->number_or("oversize", o.oversize, positive);
   return o;
 }
 

@@ -163,6 +163,7 @@ struct OutputSettings {
   double history_interval = 1.0e-5;
   double frame_interval = 5.0e-3;
   double checkpoint_interval = 0.0;
+  double oversize = 0.5; // m: fragments larger than this count as oversize (SPEC 8)
 };
 
 struct Scene {

@@ -2,6 +2,7 @@
 
 #include "../kernels/fdem_shared.h"
 #include "contact.hpp"
+#include "fragments.hpp"
 #include "mesh.hpp"
 #include "output.hpp"
 
@@ -172,7 +173,16 @@ private:
   void sample_after_update(int row, double t);
   void copy(const Buffer& from, const Buffer& to, std::size_t bytes, int row);
   void read_samples(int rows);
+  struct Snapshot {
+    std::vector<std::array<double, 2>> u, v, x;
+    std::vector<int> joint_flags;
+    std::vector<std::array<double, 3>> joint_state;
+    std::vector<Fragment> fragments;
+    std::vector<int> fragment_of;
+  };
+  Snapshot snapshot();
   void write_frame(const std::filesystem::path& dir, int index, double t);
+  JointFrame joint_frame(const Snapshot& snap, double t) const;
   double acc_at(const std::vector<unsigned char>& raw, std::size_t i) const;
   std::string check_status(long step, double t);
   void progress(double t, long step, double wall, bool final, bool quiet);
@@ -227,7 +237,7 @@ private:
   double max_speed_ = 0;  // from the latest status read
   double last_mechanical_ = 0, last_input_ = 0;
   std::vector<double> peak_speed_; // per monitor
-  std::vector<std::pair<double, std::string>> frames_;
+  std::vector<std::pair<double, std::vector<std::string>>> frames_;
 };
 
 template <class Real> void Simulation<Real>::upload() {
@@ -657,29 +667,94 @@ template <class Real> std::string Simulation<Real>::check_status(long step, doub
   return {};
 }
 
-template <class Real>
-void Simulation<Real>::write_frame(const std::filesystem::path& dir, int index, double t) {
-  const std::size_t nn = model_.n_nodes(), nt = model_.n_triangles();
-  dev_.launch(k_stress_, nt);
-  std::vector<Real> u(2 * nn), v(2 * nn), s(4 * nt);
+// What the host reads back for frames and fragments: positions, velocities and joint states.
+template <class Real> typename Simulation<Real>::Snapshot Simulation<Real>::snapshot() {
+  const std::size_t nn = model_.n_nodes(), nj = model_.joints.size();
+  std::vector<Real> u(2 * nn), v(2 * nn);
   dev_.read(u_, u);
   dev_.read(v_, v);
-  dev_.read(stress_, s);
+  Snapshot s;
+  for (std::size_t i = 0; i < nn; ++i) {
+    s.u.push_back({double(u[2 * i]), double(u[2 * i + 1])});
+    s.v.push_back({double(v[2 * i]), double(v[2 * i + 1])});
+    s.x.push_back({model_.X[i][0] + s.u[i][0], model_.X[i][1] + s.u[i][1]});
+  }
+  s.joint_flags.resize(nj);
+  dev_.read(joint_flags_, s.joint_flags);
+  if (plan_.fracture) {
+    std::vector<Real> st(4 * nj);
+    dev_.read(joint_state_, st);
+    for (std::size_t j = 0; j < nj; ++j)
+      s.joint_state.push_back({double(st[4 * j]), double(st[4 * j + 1]), double(st[4 * j + 2])});
+  } else {
+    s.joint_state.assign(nj, {0, 0, 0});
+  }
+  std::vector<std::array<int, 4>> joint_nodes;
+  std::vector<bool> intact;
+  for (std::size_t j = 0; j < nj; ++j) {
+    joint_nodes.push_back(model_.joints[j].nodes);
+    intact.push_back(!(s.joint_flags[j] & JOINT_BROKEN));
+  }
+  s.fragments = find_fragments(s.x, s.v, model_.triangles, joint_nodes, intact, &s.fragment_of);
+  return s;
+}
+
+template <class Real>
+void Simulation<Real>::write_frame(const std::filesystem::path& dir, int index, double t) {
+  const std::size_t nt = model_.n_triangles();
+  dev_.launch(k_stress_, nt);
+  std::vector<Real> stress(4 * nt);
+  dev_.read(stress_, stress);
+  const Snapshot snap = snapshot();
   Frame f;
   f.time = t;
-  for (std::size_t i = 0; i < nn; ++i) {
-    f.displacement.push_back({double(u[2 * i]), double(u[2 * i + 1])});
-    f.velocity.push_back({double(v[2 * i]), double(v[2 * i + 1])});
-    f.points.push_back({model_.X[i][0] + u[2 * i], model_.X[i][1] + u[2 * i + 1]});
-  }
+  f.points = snap.x;
+  f.displacement = snap.u;
+  f.velocity = snap.v;
   for (std::size_t e = 0; e < nt; ++e) {
     f.triangles.push_back({model_.triangles[e][0], model_.triangles[e][1], model_.triangles[e][2]});
-    f.stress.push_back({double(s[4 * e]), double(s[4 * e + 1]), double(s[4 * e + 2])});
+    f.stress.push_back(
+        {double(stress[4 * e]), double(stress[4 * e + 1]), double(stress[4 * e + 2])});
     f.material.push_back(model_.material[e]);
   }
+  f.fragment = snap.fragment_of;
   fdemcl::write_frame(dir, index, f);
-  frames_.emplace_back(t, fmt::format("frames/triangles_{:04d}.vtu", index));
+  std::vector<std::string> files{fmt::format("frames/triangles_{:04d}.vtu", index)};
+  if (plan_.joints) {
+    write_joint_frame(dir, index, joint_frame(snap, t));
+    files.push_back(fmt::format("frames/joints_{:04d}.vtu", index));
+  }
+  frames_.emplace_back(t, files);
   write_pvd(dir, frames_);
+}
+
+// Joints for ParaView: each a quad a0, a1, b1, b0 at current positions, its state, largest
+// damage (cohesive D; linear: failed points / 3), mean opening and slip, mode of its break.
+template <class Real>
+JointFrame Simulation<Real>::joint_frame(const Snapshot& snap, double t) const {
+  JointFrame jf;
+  jf.time = t;
+  for (std::size_t j = 0; j < model_.joints.size(); ++j) {
+    const auto& n = model_.joints[j].nodes;
+    for (int k : {n[0], n[1], n[3], n[2]})
+      jf.points.push_back(snap.x[k]);
+    const int flags = snap.joint_flags[j];
+    const int failed = (flags & 1) + ((flags >> 1) & 1) + ((flags >> 2) & 1);
+    const auto& d = snap.joint_state[j];
+    const double damage = (flags & JOINT_COHESIVE) ? std::max({d[0], d[1], d[2]}) : failed / 3.0;
+    jf.state.push_back((flags & JOINT_BROKEN) ? 2 : damage > 0 ? 1 : 0);
+    jf.damage.push_back(damage);
+    // opening and slip at the midpoint, in the frame of the mean face (SPEC 3)
+    const auto &a0 = snap.x[n[0]], &a1 = snap.x[n[1]], &b0 = snap.x[n[2]], &b1 = snap.x[n[3]];
+    const double ex = 0.5 * (a1[0] + b1[0] - a0[0] - b0[0]),
+                 ey = 0.5 * (a1[1] + b1[1] - a0[1] - b0[1]);
+    const double h = std::hypot(ex, ey), tx = ex / h, ty = ey / h;
+    const double dx = 0.5 * (a0[0] - b0[0] + a1[0] - b1[0]),
+                 dy = 0.5 * (a0[1] - b0[1] + a1[1] - b1[1]);
+    jf.opening.push_back({-ty * dx + tx * dy, tx * dx + ty * dy});
+    jf.mode.push_back((flags >> JOINT_MODE_SHIFT) & 3);
+  }
+  return jf;
 }
 
 template <class Real>
@@ -750,6 +825,21 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
                                      long steps, const std::vector<std::string>& warnings) {
   const char* precision = std::is_same_v<Real, double> ? "double" : "float";
   const std::string device = dev_.info().describe();
+  // fragments of the final state (SPEC 8)
+  const Snapshot final_state = snapshot();
+  write_fragments_csv(dir / "fragments.csv", final_state.fragments);
+  FinalState state;
+  state.time = steps * step_.dt;
+  state.x = final_state.x;
+  state.v = final_state.v;
+  state.triangles.assign(model_.triangles.begin(), model_.triangles.end());
+  for (const auto& j : model_.joints)
+    state.joint_nodes.push_back(j.nodes);
+  state.joint_flags = final_state.joint_flags;
+  state.oversize = scene_.output.oversize;
+  write_final_state(dir, state);
+  JsonObject fragments =
+      fragment_summary(fragment_stats(final_state.fragments, scene_.output.oversize));
   write_histories(dir, histories_,
                   {{"scene", scene_.file.string()},
                    {"version", "0.1.0"},
@@ -791,6 +881,7 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
       {"monitors", monitors},
       {"kernel_time_share", kernel_shares()},
       {"contact", contact_summary()},
+      {"fragments", fragments},
       {"warnings", warnings}};
   write_summary(dir, summary);
 }

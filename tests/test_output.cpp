@@ -17,7 +17,10 @@
 #include <vtkXMLUnstructuredGridReader.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -548,6 +551,198 @@ TEST_F(OutputTest, WriteSummaryWritesJsonFile) {
   write_summary(dir, summary);
   EXPECT_EQ(read_text(dir / "summary.json"), to_json(summary) + "\n");
   EXPECT_EQ(entries(dir), std::vector<std::string>{"summary.json"});
+}
+
+// ---------------------------------------------------------------------------------------------
+// Final state
+
+FinalState sample_state() {
+  FinalState s;
+  s.time = 1.0 / 3.0;
+  s.oversize = 0.05 + 1e-17;
+  // -0.0, a subnormal and values with no float neighbour close by only survive as exact doubles.
+  s.x = {{0.0, -0.0}, {0.1 + 1e-12, 4.9e-324}, {0.0, 1.0}, {std::numbers::pi, 6.02214076e23}};
+  s.v = {{1e-300, -2.5}, {3.0, 4.0}, {-5.0, 1.0 / 7.0}, {7.0, -8.0}};
+  s.triangles = {{0, 1, 2}, {1, 3, 2}};
+  s.joint_nodes = {{1, 2, 2, 1}, {0, 3, 3, 0}};
+  // Broken + handed + mode 2 + cohesive, and every bit of an int32 set.
+  s.joint_flags = {8 | 128 | (2 << 4) | 64, -1};
+  return s;
+}
+
+template <typename T, std::size_t N>
+bool same_bits(const std::vector<std::array<T, N>>& a, const std::vector<std::array<T, N>>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0);
+}
+
+void expect_same_state(const FinalState& read, const FinalState& written) {
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(read.time), std::bit_cast<std::uint64_t>(written.time));
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(read.oversize),
+            std::bit_cast<std::uint64_t>(written.oversize));
+  EXPECT_TRUE(same_bits(read.x, written.x));
+  EXPECT_TRUE(same_bits(read.v, written.v));
+  EXPECT_EQ(read.triangles, written.triangles);
+  EXPECT_EQ(read.joint_nodes, written.joint_nodes);
+  EXPECT_EQ(read.joint_flags, written.joint_flags);
+}
+
+// Rank and dimensions of dataset `path`, as h5py would report its shape.
+std::vector<hsize_t> h5_shape(const fs::path& file, const char* path) {
+  const hid_t h5 = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  EXPECT_GE(h5, 0) << file;
+  const hid_t dataset = H5Dopen2(h5, path, H5P_DEFAULT);
+  EXPECT_GE(dataset, 0) << path;
+  const hid_t space = H5Dget_space(dataset);
+  std::vector<hsize_t> dims(std::size_t(std::max(H5Sget_simple_extent_ndims(space), 0)));
+  H5Sget_simple_extent_dims(space, dims.data(), nullptr);
+  H5Sclose(space);
+  H5Dclose(dataset);
+  H5Fclose(h5);
+  return dims;
+}
+
+// Replaces (or, with rank 0, just removes) dataset `path` of `file` by an int32 one of `dims`.
+void replace_h5_dataset(const fs::path& file, const char* path, std::vector<hsize_t> dims,
+                        const std::vector<std::int32_t>& values) {
+  const hid_t h5 = H5Fopen(file.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(h5, 0) << file;
+  ASSERT_GE(H5Ldelete(h5, path, H5P_DEFAULT), 0) << path;
+  if (!dims.empty()) {
+    const hid_t space = H5Screate_simple(int(dims.size()), dims.data(), nullptr);
+    const hid_t dataset =
+        H5Dcreate2(h5, path, H5T_STD_I32LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    ASSERT_GE(dataset, 0) << path;
+    EXPECT_GE(H5Dwrite(dataset, H5T_NATIVE_INT32, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+    H5Dclose(dataset);
+    H5Sclose(space);
+  }
+  H5Fclose(h5);
+}
+
+// The message of the runtime_error read_final_state(dir) throws; fails the test if none.
+std::string read_state_error(const fs::path& dir) {
+  try {
+    read_final_state(dir);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "expected std::runtime_error";
+  return {};
+}
+
+TEST_F(OutputTest, FinalStateRoundTripsExactly) {
+  const FinalState state = sample_state();
+  write_final_state(dir, state);
+  EXPECT_EQ(entries(dir), std::vector<std::string>{"state.h5"}); // no temporary left
+  const fs::path file = dir / "state.h5";
+  EXPECT_EQ(h5_shape(file, "/x"), (std::vector<hsize_t>{4, 2}));
+  EXPECT_EQ(h5_shape(file, "/v"), (std::vector<hsize_t>{4, 2}));
+  EXPECT_EQ(h5_shape(file, "/triangles"), (std::vector<hsize_t>{2, 3}));
+  EXPECT_EQ(h5_shape(file, "/joint_nodes"), (std::vector<hsize_t>{2, 4}));
+  EXPECT_EQ(h5_shape(file, "/joint_flags"), (std::vector<hsize_t>{2}));
+  expect_same_state(read_final_state(dir), state);
+}
+
+TEST_F(OutputTest, FinalStateWithoutJointsRoundTrips) {
+  FinalState state = sample_state();
+  state.joint_nodes.clear();
+  state.joint_flags.clear();
+  write_final_state(dir, state);
+  const fs::path file = dir / "state.h5";
+  EXPECT_EQ(h5_shape(file, "/joint_nodes"), (std::vector<hsize_t>{0, 4}));
+  EXPECT_EQ(h5_shape(file, "/joint_flags"), (std::vector<hsize_t>{0}));
+  expect_same_state(read_final_state(dir), state);
+}
+
+TEST_F(OutputTest, FinalStateEmptyMeshRoundTrips) {
+  const FinalState state;
+  write_final_state(dir, state);
+  EXPECT_EQ(h5_shape(dir / "state.h5", "/x"), (std::vector<hsize_t>{0, 2}));
+  expect_same_state(read_final_state(dir), state);
+}
+
+TEST_F(OutputTest, FinalStateWriteRejectsInconsistentState) {
+  FinalState short_v = sample_state();
+  short_v.v.pop_back();
+  EXPECT_THROW(write_final_state(dir, short_v), std::invalid_argument);
+  FinalState short_flags = sample_state();
+  short_flags.joint_flags.pop_back();
+  EXPECT_THROW(write_final_state(dir, short_flags), std::invalid_argument);
+  FinalState bad_node = sample_state();
+  bad_node.joint_nodes[1][2] = 4;
+  try {
+    write_final_state(dir, bad_node);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("state.h5"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/joint_nodes row 1 uses node 4"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(entries(dir).empty());
+}
+
+TEST_F(OutputTest, FinalStateMissingFileNamesFile) {
+  const std::string error = read_state_error(dir);
+  EXPECT_NE(error.find((dir / "state.h5").string()), std::string::npos) << error;
+  EXPECT_NE(error.find("no such file"), std::string::npos) << error;
+}
+
+TEST_F(OutputTest, FinalStateNotHdf5NamesFile) {
+  std::ofstream(dir / "state.h5") << "x,y\n0,0\n";
+  const std::string error = read_state_error(dir);
+  EXPECT_NE(error.find((dir / "state.h5").string()), std::string::npos) << error;
+  EXPECT_NE(error.find("not an HDF5 file"), std::string::npos) << error;
+}
+
+TEST_F(OutputTest, FinalStateMissingDatasetNamesFileAndDataset) {
+  write_final_state(dir, sample_state());
+  replace_h5_dataset(dir / "state.h5", "/x", {}, {});
+  const std::string error = read_state_error(dir);
+  EXPECT_NE(error.find((dir / "state.h5").string()), std::string::npos) << error;
+  EXPECT_NE(error.find("missing dataset /x"), std::string::npos) << error;
+}
+
+TEST_F(OutputTest, FinalStateWrongRankOrShapeIsReported) {
+  write_final_state(dir, sample_state());
+  const fs::path file = dir / "state.h5";
+  replace_h5_dataset(file, "/triangles", {6}, {0, 1, 2, 1, 3, 2});
+  std::string error = read_state_error(dir);
+  EXPECT_NE(error.find(file.string()), std::string::npos) << error;
+  EXPECT_NE(error.find("/triangles has rank 1, expected 2 (n x 3)"), std::string::npos) << error;
+
+  replace_h5_dataset(file, "/triangles", {3, 2}, {0, 1, 2, 1, 3, 2});
+  error = read_state_error(dir);
+  EXPECT_NE(error.find("/triangles has shape 3 x 2, expected n x 3"), std::string::npos) << error;
+
+  write_final_state(dir, sample_state());
+  replace_h5_dataset(file, "/x", {4, 2}, {0, 0, 1, 0, 0, 1, 1, 1}); // integers, not positions
+  error = read_state_error(dir);
+  EXPECT_NE(error.find("/x is not floating-point data"), std::string::npos) << error;
+}
+
+TEST_F(OutputTest, FinalStateInconsistentFileIsReported) {
+  write_final_state(dir, sample_state());
+  const fs::path file = dir / "state.h5";
+  replace_h5_dataset(file, "/triangles", {2, 3}, {0, 1, 2, 1, 7, 2});
+  std::string error = read_state_error(dir);
+  EXPECT_NE(error.find(file.string()), std::string::npos) << error;
+  EXPECT_NE(error.find("/triangles row 1 uses node 7, expected 0..3"), std::string::npos) << error;
+
+  write_final_state(dir, sample_state());
+  replace_h5_dataset(file, "/joint_flags", {3}, {0, 0, 0});
+  error = read_state_error(dir);
+  EXPECT_NE(error.find("/joint_flags has 3 entries"), std::string::npos) << error;
+}
+
+TEST_F(OutputTest, FinalStateMissingAttributeIsReported) {
+  write_final_state(dir, sample_state());
+  const hid_t h5 = H5Fopen((dir / "state.h5").c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(h5, 0);
+  EXPECT_GE(H5Adelete(h5, "oversize"), 0);
+  H5Fclose(h5);
+  const std::string error = read_state_error(dir);
+  EXPECT_NE(error.find("missing attribute 'oversize'"), std::string::npos) << error;
 }
 
 } // namespace

@@ -225,7 +225,8 @@ ramp = 0.1
 dir = "out/full"
 history_interval = 2.0e-5
 frame_interval = 0.0
-checkpoint_interval = 0.05
+checkpoint_interval = 0.0
+oversize = 0.8
 )";
   const fs::path file = write(text);
   const Scene s = load_scene(file);
@@ -385,7 +386,8 @@ checkpoint_interval = 0.05
   EXPECT_EQ(s.output.dir, fs::path("out/full")); // kept relative, as given
   EXPECT_DOUBLE_EQ(s.output.history_interval, 2.0e-5);
   EXPECT_DOUBLE_EQ(s.output.frame_interval, 0.0);
-  EXPECT_DOUBLE_EQ(s.output.checkpoint_interval, 0.05);
+  EXPECT_DOUBLE_EQ(s.output.checkpoint_interval, 0.0);
+  EXPECT_DOUBLE_EQ(s.output.oversize, 0.8);
 }
 
 // Everything left out takes the DESIGN.md default; optional sections stay empty.
@@ -695,6 +697,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "expected a number in (-1, 0.5), got 0.7"},
         BadScene{"NotFinite", "end_time = 0.01", "end_time = inf", "", "run.end_time",
                  "expected a finite number"},
+        BadScene{"CheckpointsNotWritten", "", "", "[output]\ncheckpoint_interval = 0.1\n",
+                 "output.checkpoint_interval", "checkpoints are not written"},
         BadScene{"BadEnumString", "end_time = 0.01", "end_time = 0.01\nprecision = \"single\"", "",
                  "run.precision", "expected one of \"float\", \"double\", got \"single\""},
         BadScene{"DtSafetyAboveOne", "end_time = 0.01", "end_time = 0.01\ndt_safety = 1.5", "",

@@ -522,22 +522,25 @@ CHAIN_H = [0.5, 0.25, 0.125, 0.0625]
 
 def chain_refinement(dt05):
     """err R of the 1D chain alone against exact, for the Kn where R misses at h = 0.5 m."""
-    lines = ["The 1D chain alone (no fdemcl run; dt = fdemcl's h = 0.5 m step, %.4e s, times "
-             "h / 0.5 m, the same Courant number): err R against the exact value, and the "
-             "order between the two finest h. |err T| of the chain stays below 0.06 %%." % dt05,
-             "",
-             "| kn (Pa/m) | Kn | " + " | ".join("h = %g" % h for h in CHAIN_H) + " | order |",
-             "|---|---|" + "---|" * len(CHAIN_H) + "---|"]
+    rows = []
+    worst_t = 0.0
     for kn in CHAIN_KN:
         ex = exact_td(kn)
         errs = []
         for h in CHAIN_H:
             dt = dt05 * h / 0.5
-            errs.append(rel(chain(kn, h, dt, int(math.ceil(END_TIME / dt)))["R"], ex["R"]))
-        lines.append("| %.0e | %.3f | %s | %s |"
+            c = chain(kn, h, dt, int(math.ceil(END_TIME / dt)))
+            errs.append(rel(c["R"], ex["R"]))
+            worst_t = max(worst_t, abs(rel(c["T"], ex["T"])))
+        rows.append("| %.0e | %.3f | %s | %s |"
                      % (kn, kn / (OMEGA * Z), " | ".join(pct(e) for e in errs),
                         fmt_or_dash("%.2f", order(errs[-2], errs[-1], CHAIN_H[-2], CHAIN_H[-1]))))
-    return lines
+    return (["The 1D chain alone (no fdemcl run; dt = fdemcl's h = 0.5 m step, %.4e s, times "
+             "h / 0.5 m, the same Courant number): err R against the exact value, and the "
+             "order between the two finest h; |err T| of these chains is at most %.3f %%."
+             % (dt05, 100 * worst_t), "",
+             "| kn (Pa/m) | Kn | " + " | ".join("h = %g" % h for h in CHAIN_H) + " | order |",
+             "|---|---|" + "---|" * len(CHAIN_H) + "---|"] + rows)
 
 
 def stiff_table(results, meta):
@@ -548,7 +551,8 @@ def stiff_table(results, meta):
                  "work put in through the left end (bounded: at most 1); energy balance = "
                  "summary.json energy_balance_error_relative. err T against the exact value, "
                  "pass within %g %%. At the stiff end R exact is tau times the largest slope of "
-                 "the pulse, far below the grid's dispersion ripple, so R num there is noise."
+                 "the pulse, far below the dispersion ripple that any grid leaves behind the incident "
+                 "pulse (the 1D chain has it too), so R num there measures that ripple."
                  % (100 * TOL_T_STIFF))
     lines.append("")
     lines.append("| Kn | kn (Pa/m) | precision | completed | finite | dt (s) | dt limit | steps "
@@ -565,16 +569,16 @@ def stiff_table(results, meta):
                       and r.get("energy_peak_fraction", 2.0) <= 1.0 + 1e-6)
             ok = stable and et is not None and abs(et) <= TOL_T_STIFF
             n_ok += ok
-            lines.append("| %.3g | %.0e | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.4g | %s "
-                         "| %s | %s | %s | %.3g | %s | %s |"
+            lines.append("| %.3g | %.0e | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.5g | %s "
+                         "| %s | %s | %s | %.4g | %s | %s |"
                          % (r["Kn"], kn, p, s.get("status", "-"), mark(r["finite"]),
                             fmt_or_dash("%.3e", s.get("dt")), s.get("dt_limit", "-"),
                             fmt_or_dash("%d", s.get("steps")),
                             fmt_or_dash("%.2f", s.get("wall_time")),
-                            fmt_or_dash("%.4g", num and num["T"]),
-                            fmt_or_dash("%.4g", ch and ch["T"]), ex["T"], pct(et), mark(ok),
-                            fmt_or_dash("%.3g", num and num["R"]),
-                            fmt_or_dash("%.3g", ch and ch["R"]), ex["R"],
+                            fmt_or_dash("%.5g", num and num["T"]),
+                            fmt_or_dash("%.5g", ch and ch["T"]), ex["T"], pct(et), mark(ok),
+                            fmt_or_dash("%.4g", num and num["R"]),
+                            fmt_or_dash("%.4g", ch and ch["R"]), ex["R"],
                             fmt_or_dash("%.4f", r.get("energy_peak_fraction")),
                             fmt_or_dash("%.2e", s.get("energy_balance_error_relative"))))
     lines.append("")

@@ -1,0 +1,339 @@
+// Validation of contact and fracture (issue 4, SPEC 3.2, 4): elastic blocks colliding head on,
+// a block on a 30-degree incline with Coulomb friction, and a cohesive bar pulled apart.
+#include "csv_reader.hpp"
+#include "scene.hpp"
+#include "solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+
+using namespace fdemcl;
+
+namespace {
+
+using Columns = std::map<std::string, std::vector<double>>;
+
+Columns run_scene_text(const std::string& name, const std::string& toml,
+                       const std::vector<std::string>& overrides = {}) {
+  const auto dir = std::filesystem::temp_directory_path() / ("fdemcl_contact_" + name);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "scene.toml") << toml;
+  const Scene scene = load_scene(dir / "scene.toml", overrides);
+  RunOptions options;
+  options.out_dir = dir / "out";
+  options.quiet = true;
+  const RunResult r = run_scene(scene, options);
+  EXPECT_TRUE(r.completed) << r.message;
+  return fdemcl::testing::read_histories_csv(options.out_dir / "histories.csv");
+}
+
+const std::string data = FDEMCL_SOURCE_DIR "/tests/data/";
+
+const std::string two_blocks = R"(
+[run]
+name = "collide"
+end_time = 0.06
+precision = "double"
+status_interval = 20
+[mesh]
+file = ")" + data + R"(two_blocks.geo"
+size = 0.25
+[[material]]
+region = "left_block"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+[[material]]
+region = "right_block"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+[contact]
+friction = 0.0
+[[initial_velocity]]
+region = "left_block"
+v = [1.0, 0.0]
+[[initial_velocity]]
+region = "right_block"
+v = [-1.0, 0.0]
+[[monitor]]
+name = "L"
+point = [0.5, 0.5]
+[[monitor]]
+name = "R"
+point = [1.51, 0.5]
+[output]
+history_interval = 1.0e-5
+frame_interval = 0.0
+)";
+
+std::string incline(double friction, double end_time) {
+  return R"(
+[run]
+name = "incline"
+end_time = )" +
+         std::to_string(end_time) +
+         R"(
+precision = "double"
+status_interval = 100
+[mesh]
+file = ")" +
+         data + R"(incline.geo"
+size = 0.25
+parameters = { g = 0.0 }
+[[material]]
+region = "slope"
+density = 2650.0
+young = 1.0e9
+poisson = 0.25
+[[material]]
+region = "block"
+density = 2650.0
+young = 1.0e9
+poisson = 0.25
+damping = 0.05
+[[constraint]]
+where = "slope"
+fix = "xy"
+[contact]
+friction = )" +
+         std::to_string(friction) +
+         R"(
+[gravity]
+g = [0.0, -9.81]
+ramp = 0.1
+[[monitor]]
+name = "C"
+point = [1.2075, 1.9009]
+[output]
+history_interval = 1.0e-3
+frame_interval = 0.0
+)";
+}
+
+constexpr double pi = 3.14159265358979323846;
+
+// displacement of the block's centre along the slope (downhill)
+std::vector<double> along_slope(const Columns& c) {
+  const double th = 30 * pi / 180;
+  std::vector<double> s;
+  for (std::size_t i = 0; i < c.at("time").size(); ++i)
+    s.push_back(c.at("monitor_C_ux")[i] * std::cos(th) - c.at("monitor_C_uy")[i] * std::sin(th));
+  return s;
+}
+
+// least-squares s = a0 + a1 t + a2 t^2 over t >= t0: returns the acceleration 2 a2
+double fitted_acceleration(const std::vector<double>& t, const std::vector<double>& s, double t0) {
+  double m[3][4] = {};
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] < t0) continue;
+    const double p[3] = {1, t[i], t[i] * t[i]};
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c)
+        m[r][c] += p[r] * p[c];
+      m[r][3] += p[r] * s[i];
+    }
+  }
+  for (int k = 0; k < 3; ++k) // Gauss elimination, the system is small and well posed
+    for (int r = k + 1; r < 3; ++r) {
+      const double f = m[r][k] / m[k][k];
+      for (int c = k; c < 4; ++c)
+        m[r][c] -= f * m[k][c];
+    }
+  double a[3];
+  for (int r = 2; r >= 0; --r) {
+    a[r] = m[r][3];
+    for (int c = r + 1; c < 3; ++c)
+      a[r] -= m[r][c] * a[c];
+    a[r] /= m[r][r];
+  }
+  return 2 * a[2];
+}
+
+} // namespace
+
+// Head-on collision without friction: momentum is conserved to round-off (1e-10 of the sum of
+// |m v|), the mechanical energy after the blocks separate is within 1% of before, and once
+// apart no contact force acts (the contact work and the total energy stay constant).
+TEST(Contact, HeadOnCollisionConservesMomentumAndEnergy) {
+  const Columns c = run_scene_text("collide", two_blocks);
+  const auto& t = c.at("time");
+  const std::size_t n = t.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    EXPECT_LT(std::abs(c.at("momentum_x")[i]), 1e-10 * c.at("momentum_magnitude_sum")[i]) << t[i];
+    EXPECT_LT(std::abs(c.at("momentum_y")[i]), 1e-10 * c.at("momentum_magnitude_sum")[i]) << t[i];
+  }
+  const double before = c.at("energy_kinetic")[0] + c.at("energy_elastic")[0];
+  const double after = c.at("energy_kinetic")[n - 1] + c.at("energy_elastic")[n - 1];
+  std::printf("energy before %.6g J, after %.6g J (ratio %.5f)\n", before, after, after / before);
+  EXPECT_NEAR(after, before, 0.01 * before);
+  // the blocks bounced: each moves away from the other at the end
+  EXPECT_LT(c.at("monitor_L_vx")[n - 1], -0.5);
+  EXPECT_GT(c.at("monitor_R_vx")[n - 1], 0.5);
+  // separated well before the last third of the run: no contact work there
+  const std::size_t from = 2 * n / 3;
+  EXPECT_DOUBLE_EQ(c.at("energy_contact")[from], c.at("energy_contact")[n - 1]);
+}
+
+// Sliding: with friction 0.3 (below tan 30) the block accelerates down the slope at
+// g (sin 30 - 0.3 cos 30) (within 2%) once gravity is ramped in.
+TEST(Contact, BlockSlidesDownTheInclineWithCoulombFriction) {
+  const Columns c = run_scene_text("incline_slide", incline(0.3, 0.35));
+  const double expected = 9.81 * (std::sin(30 * pi / 180) - 0.3 * std::cos(30 * pi / 180));
+  const double a = fitted_acceleration(c.at("time"), along_slope(c), 0.15);
+  std::printf("acceleration %.6f m/s2, expected %.6f\n", a, expected);
+  EXPECT_NEAR(a, expected, 0.02 * expected);
+}
+
+// Sticking: with friction 0.7 (above tan 30) the block moves less than 1e-4 m along the slope in
+// the second after the ramp.
+TEST(Contact, BlockSticksOnTheInclineWithHighFriction) {
+  const Columns c = run_scene_text("incline_stick", incline(0.7, 1.1));
+  const auto& t = c.at("time");
+  const auto s = along_slope(c);
+  std::size_t i = 0;
+  while (t[i] < 0.1)
+    ++i;
+  std::printf("moved %.3g m between t = %.3f s and %.3f s\n", s.back() - s[i], t[i], t.back());
+  EXPECT_LT(std::abs(s.back() - s[i]), 1e-4);
+  EXPECT_GT(t.back(), t[i] + 0.999);
+}
+
+// A cohesive joint across a bar pulled apart slowly: the bar's stress peaks at the tensile
+// strength (within 5%) and the dissipated energy is GI times the crack length (within 5%; the
+// pre-peak part (4/3) h ft^2 / p per unit length, 1.7% here, is lost at the break as well).
+TEST(Contact, CohesiveBarBreaksAtItsStrengthAndDissipatesGI) {
+  const std::string toml = R"(
+[run]
+name = "cohesive_bar"
+end_time = 0.1
+precision = "double"
+status_interval = 100
+[mesh]
+file = ")" + std::string(FDEMCL_SOURCE_DIR) +
+                           R"(/cases/pwave_joint/bar_joint.geo"
+size = 0.25
+parameters = { L = 1.0, W = 0.5, X_joint = 0.5 }
+[[material]]
+region = "rock"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+damping = 0.2
+[[joint]]
+curve = "joint"
+model = "cohesive"
+tensile_strength = 1.0e6
+cohesion = 2.0e6
+friction_angle = 30.0
+GI = 100.0
+GII = 200.0
+[[boundary]]
+curve = "left"
+type = "fixed"
+fix = "x"
+[[boundary]]
+curve = "right"
+type = "velocity"
+vx = { shape = "ramp", value = 0.005, duration = 0.005 }
+[[constraint]]
+where = "all"
+fix = "y"
+[[monitor]]
+name = "M"
+point = [0.25, 0.25]
+[output]
+history_interval = 1.0e-4
+frame_interval = 0.0
+)";
+  const Columns c = run_scene_text("cohesive_bar", toml);
+  const auto& sxx = c.at("monitor_M_sxx");
+  const double peak = *std::max_element(sxx.begin(), sxx.end());
+  const double width = 0.5, gi = 100.0;
+  const double dissipated = c.at("energy_fracture").back();
+  std::printf("peak stress %.6g Pa (ft 1e6), fracture energy %.6g J/m (GI W = %.6g)\n", peak,
+              dissipated, gi * width);
+  EXPECT_NEAR(peak, 1.0e6, 0.05e6);
+  EXPECT_NEAR(dissipated, gi * width, 0.05 * gi * width);
+  EXPECT_EQ(c.at("fracture_total").back(), 2);   // both joint elements across the bar
+  EXPECT_EQ(c.at("fracture_tensile").back(), 2); // opened by tension
+  EXPECT_NEAR(c.at("fracture_length").back(), width, 1e-12);
+  EXPECT_LT(std::abs(sxx.back()), 0.01e6); // the broken bar carries nothing
+}
+
+namespace {
+
+std::string read_text(const std::filesystem::path& f) {
+  std::ifstream in(f);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+} // namespace
+
+// A block cut into a 4 x 3 grid by joints that start failed (the seed's rigid structural
+// planes), shaken at its base: exactly 12 fragments of 1 m^2 each; the contact pass reports its
+// share of the step time and its candidate pairs.
+TEST(Fragments, GridOfFailedJointsGivesTwelveFragments) {
+  const std::string toml = R"(
+[run]
+name = "grid"
+end_time = 0.05
+precision = "double"
+[mesh]
+file = ")" + data + R"(grid_blocks.geo"
+size = 0.5
+[[material]]
+region = "rock"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+[[joint]]
+curve = "cuts"
+model = "linear"
+kn = 1.0e10
+ks = 1.0e10
+friction_angle = 30.0
+state = "failed"
+[[boundary]]
+curve = "bottom"
+type = "velocity"
+vx = { shape = "half_sine", frequency = 20.0, amplitude = 0.5 }
+vy = 0.0
+[output]
+history_interval = 1.0e-4
+frame_interval = 0.0
+)";
+  const Columns c = run_scene_text("grid", toml);
+  const auto out = std::filesystem::temp_directory_path() / "fdemcl_contact_grid" / "out";
+  std::ifstream csv(out / "fragments.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line,
+            "id,area,equivalent_diameter,centroid_x,centroid_y,velocity_x,velocity_y,triangles");
+  int count = 0;
+  while (std::getline(csv, line)) {
+    const double area = std::strtod(line.substr(line.find(',') + 1).c_str(), nullptr);
+    EXPECT_NEAR(area, 1.0, 1e-3) << line;
+    ++count;
+  }
+  EXPECT_EQ(count, 12);
+  EXPECT_EQ(c.at("fracture_total").back(), 0); // joints that start failed are not fractures
+  const std::string summary = read_text(out / "summary.json");
+  EXPECT_NE(summary.find("\"share_of_step_time\""), std::string::npos);
+  EXPECT_NE(summary.find("\"candidate_pairs\""), std::string::npos);
+  EXPECT_NE(summary.find("\"count\": 12"), std::string::npos);
+}
+
+// A scene whose only joint cannot break (infinite strengths) is one body: no contact lists.
+TEST(Contact, UnbreakableJointsBuildNoContactLists) {
+  const Scene scene = load_scene(FDEMCL_SOURCE_DIR "/cases/pwave_joint/scene.toml",
+                                 {"run.end_time=1e-3", "mesh.size=2.0"});
+  const auto setup = prepare_run(scene, false);
+  EXPECT_FALSE(setup->plan.contact);
+  EXPECT_FALSE(setup->plan.fracture);
+  EXPECT_FALSE(setup->broad.has_value());
+  EXPECT_EQ(setup->step.limit.find("contact"), std::string::npos);
+}
