@@ -50,6 +50,12 @@ bool Model::has_cohesive_joints() const {
                      [](const JointModel& m) { return m.model == FractureModel::cohesive; });
 }
 
+double explosive_pressure(const Explosive& e, double hole_radius) {
+  const double p = e.density * e.detonation_velocity * e.detonation_velocity / (2 * (e.gamma + 1));
+  if (!e.charge_diameter) return p;
+  return p * std::pow(*e.charge_diameter / (2 * hole_radius), 2 * e.gamma);
+}
+
 bool Model::has_viscous_boundary() const {
   return std::any_of(edges.begin(), edges.end(),
                      [](const auto& e) { return e.type == BoundaryEdge::Type::viscous; });
@@ -248,6 +254,52 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
   }
 }
 
+void add_boreholes(const Scene& scene, const Mesh& mesh, Model& model) {
+  const auto sides = edge_sides(mesh);
+  for (std::size_t i = 0; i < scene.boreholes.size(); ++i) {
+    const auto& bh = scene.boreholes[i];
+    const std::string key = fmt::format("borehole.{}.curve", i);
+    HoleWall wall;
+    for (const auto& e : find_curve(scene, mesh, bh.curve, key)) {
+      const auto it = sides.find({std::min(e[0], e[1]), std::max(e[0], e[1])});
+      if (it == sides.end() || it->second.count != 1)
+        input_error(scene.file, key,
+                    fmt::format("curve \"{}\" must be the wall of a meshed hole (a boundary of the "
+                                "mesh); edge {}-{} has {} triangles beside it",
+                                bh.curve, e[0], e[1], it == sides.end() ? 0 : it->second.count));
+      const bool forward = it->second.forward;
+      const int a = forward ? std::min(e[0], e[1]) : std::max(e[0], e[1]);
+      const int b = forward ? std::max(e[0], e[1]) : std::min(e[0], e[1]);
+      wall.edges.push_back({a, b, it->second.triangle});
+    }
+    wall.peak_pressure =
+        bh.peak_pressure ? *bh.peak_pressure : explosive_pressure(*bh.explosive, bh.radius);
+    if (!bh.gas) {
+      // the stress wave only (SPEC 7): the wall carries the blast pulse, a pressure load
+      History pulse;
+      pulse.shape = History::Shape::pulse;
+      pulse.value = wall.peak_pressure;
+      pulse.start = bh.detonation_time;
+      pulse.duration = bh.rise_time;
+      pulse.decay = bh.decay_time;
+      const int h = add_history(model, pulse);
+      for (const auto& e : wall.edges) {
+        BoundaryEdge edge;
+        edge.type = BoundaryEdge::Type::pressure;
+        edge.a = e[0];
+        edge.b = e[1];
+        const auto& xa = mesh.nodes[edge.a];
+        const auto& xb = mesh.nodes[edge.b];
+        edge.normal = {xb[1] - xa[1], -(xb[0] - xa[0])};
+        edge.history0 = h;
+        edge.boundary = -1 - static_cast<int>(i); // a borehole, not a [[boundary]]
+        model.edges.push_back(edge);
+      }
+    }
+    model.holes.push_back(wall);
+  }
+}
+
 void add_constraints(const Scene& scene, const Mesh& mesh, Model& model) {
   for (std::size_t i = 0; i < scene.constraints.size(); ++i) {
     const auto& c = scene.constraints[i];
@@ -374,7 +426,8 @@ void build_gather(Model& model) {
   const int n_tri = static_cast<int>(model.triangles.size());
   model.joint_slot_base = 3 * n_tri;
   model.edge_slot_base = model.joint_slot_base + 4 * static_cast<int>(model.joints.size());
-  model.n_slots = model.edge_slot_base + 2 * static_cast<int>(model.edges.size());
+  model.gas_slot_base = model.edge_slot_base + 2 * static_cast<int>(model.edges.size());
+  model.n_slots = model.gas_slot_base + 2 * static_cast<int>(model.gas_faces.size());
   std::vector<std::vector<int>> slots(model.X.size());
   for (int t = 0; t < n_tri; ++t)
     for (int k = 0; k < 3; ++k)
@@ -387,6 +440,9 @@ void build_gather(Model& model) {
     slots[model.edges[e].a].push_back(model.edge_slot_base + 2 * static_cast<int>(e));
     slots[model.edges[e].b].push_back(model.edge_slot_base + 2 * static_cast<int>(e) + 1);
   }
+  for (std::size_t f = 0; f < model.gas_faces.size(); ++f)
+    for (int k = 0; k < 2; ++k)
+      slots[model.gas_faces[f][k]].push_back(model.gas_slot_base + 2 * static_cast<int>(f) + k);
   model.slot_offset.assign(1, 0);
   for (const auto& s : slots) {
     model.slot_index.insert(model.slot_index.end(), s.begin(), s.end());
@@ -404,6 +460,16 @@ Model build_model(const Scene& scene, const Topology& topology) {
   add_joints(scene, topology, model);
   model.node_origin = topology.node_origin;
   add_boundaries(scene, mesh, model);
+  add_boreholes(scene, mesh, model);
+  if (std::any_of(scene.boreholes.begin(), scene.boreholes.end(), [](auto& b) { return b.gas; })) {
+    for (const auto& hole : model.holes)
+      for (const auto& e : hole.edges)
+        model.gas_faces.push_back({e[0], e[1]});
+    for (const auto& j : model.joints) {
+      model.gas_faces.push_back({j.nodes[0], j.nodes[1]});
+      model.gas_faces.push_back({j.nodes[3], j.nodes[2]});
+    }
+  }
   add_constraints(scene, mesh, model);
   add_initial_velocities(scene, mesh, model);
   add_monitors(scene, model);

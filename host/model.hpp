@@ -30,7 +30,7 @@ struct BoundaryEdge {
   std::array<double, 2> static_traction{}; // viscous: sigma0 n of the initial stress
   int history0 = -1, history1 = -1;        // viscous: wave history, wave kind; traction: tx, ty;
                                            // pressure: p
-  int boundary = 0;                        // index of its [[boundary]] in the scene
+  int boundary = 0; // index of its [[boundary]] in the scene; -1 - i for borehole i's wall
 };
 
 // One joint model's constants as the kernels use them (SPEC 3): linear kn, ks, ft, c,
@@ -49,6 +49,17 @@ struct Joint4 {
   int model = 0;               // index into joint_models
   bool failed = false;         // state = "failed": broken from the start
 };
+
+// A borehole (SPEC 7): its meshed wall, edges oriented a -> b with the rock on the left (the gas
+// on the right), and its peak pressure, given or computed from the explosive.
+struct HoleWall {
+  std::vector<std::array<int, 3>> edges; // a, b, triangle
+  double peak_pressure = 0;              // P0 (Pa)
+};
+
+// P0 = rho_e D^2 / (2 (gamma_e + 1)) (half the Chapman-Jouguet pressure), times
+// (d_c / d_b)^(2 gamma_e) for a charge of diameter d_c decoupled in a hole of diameter d_b.
+double explosive_pressure(const Explosive& e, double hole_radius);
 
 struct MonitorPoint {
   std::string name;
@@ -79,6 +90,14 @@ struct Model {
   std::vector<JointModel> joint_models;
   std::vector<int> node_origin; // node copy -> node of the unsplit mesh
 
+  std::vector<HoleWall> holes; // one per [[borehole]], in scene order
+
+  // Faces detonation gas may load (SPEC 7), fixed so each has its own slots: every hole-wall
+  // edge (holes in order), then for joint j its face A (a0 -> a1) and face B (b1 -> b0); each
+  // a -> b with the rock on its left. Empty unless a borehole has gas.
+  std::vector<std::array<int, 2>> gas_faces;
+  int gas_slot_base = 0;
+
   // loads and outputs
   std::vector<BoundaryEdge> edges;
   std::vector<History> histories; // referenced by index from edges and nodes
@@ -88,7 +107,7 @@ struct Model {
   // The gather of DESIGN.md: slots 3 t + k are triangle corners, then 4 per joint (a0, a1, b0,
   // b1), then 2 per boundary edge; node i sums slot_index[slot_offset[i] .. slot_offset[i+1]).
   int joint_slot_base = 0;
-  int edge_slot_base = 0;
+  int edge_slot_base = 0; // gas faces follow the edges: gas_slot_base
   int n_slots = 0;
   std::vector<int> slot_offset, slot_index;
 

@@ -39,6 +39,13 @@ double History::operator()(double t) const {
     if (t < start) return 0.0;
     if (duration <= 0.0 || t >= start + duration) return value; // duration 0 is a step
     return value * (t - start) / duration;
+  case Shape::pulse: {
+    // linear rise to value over `duration`, then exponential decay with `decay` (SPEC 7)
+    if (t < start) return 0.0;
+    const double s = t - start;
+    if (s < duration) return value * s / duration;
+    return value * std::exp(-(s - duration) / decay);
+  }
   case Shape::table: {
     if (table.empty()) return 0.0;
     if (t <= table.front()[0]) return table.front()[1];

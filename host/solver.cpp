@@ -1,6 +1,7 @@
 #include "solver.hpp"
 
 #include "../kernels/fdem_shared.h"
+#include "blast.hpp"
 #include "contact.hpp"
 #include "fragments.hpp"
 #include "mesh.hpp"
@@ -58,10 +59,16 @@ FeaturePlan plan_features(const Scene& scene, const Model& model) {
                                : "the mesh has several bodies")
                  : "one continuous body and no joint can break: nothing can touch, no contact "
                    "lists are built");
-  note("gas / chambers", false, scene.boreholes.empty() ? "no [[borehole]]" : "not in this build");
+  p.gas = !model.gas_faces.empty();
+  note("gas / chambers", p.gas,
+       p.gas ? fmt::format("{} borehole(s), gas on {} candidate faces", scene.boreholes.size(),
+                           model.gas_faces.size())
+       : scene.boreholes.empty() ? "no [[borehole]]: no gas or chamber machinery"
+                                 : "boreholes without gas: the blast pulse on their walls only");
   p.step_kernels.push_back("compute_triangle_forces");
   if (p.joints) p.step_kernels.push_back("compute_joint_forces");
   if (p.contact) p.step_kernels.push_back("compute_contact_forces");
+  if (p.gas) p.step_kernels.push_back("apply_gas_pressure");
   if (p.boundary_loads) p.step_kernels.push_back("apply_boundary_loads");
   p.step_kernels.push_back("integrate_nodes");
   return p;
@@ -121,10 +128,12 @@ HistoryTables history_tables(const std::vector<History>& histories) {
     const int shape = x.shape == History::Shape::constant    ? HIST_CONSTANT
                       : x.shape == History::Shape::half_sine ? HIST_HALF_SINE
                       : x.shape == History::Shape::ramp      ? HIST_RAMP
+                      : x.shape == History::Shape::pulse     ? HIST_PULSE
                                                              : HIST_TABLE;
     h.ints.insert(h.ints.end(),
                   {shape, static_cast<int>(h.table.size() / 2), static_cast<int>(x.table.size())});
-    h.reals.insert(h.reals.end(), {x.value, x.frequency, x.amplitude, x.start, x.duration});
+    h.reals.insert(h.reals.end(),
+                   {x.value, x.frequency, x.amplitude, x.start, x.duration, x.decay});
     for (const auto& row : x.table)
       h.table.insert(h.table.end(), {row[0], row[1]});
   }
@@ -153,11 +162,13 @@ public:
     std::vector<std::string> files{"triangles.cl", "nodes.cl"};
     if (plan.joints) files.push_back("joints.cl");
     if (plan.contact) files.push_back("contact.cl");
+    if (plan.gas) files.push_back("gas.cl");
     cl_program program = dev_.build(files, options);
     acc_bytes_ = device.info().fp64 ? 8 : 4;
     upload();
     make_kernels(program);
     if (plan.contact) rebuild_contacts();
+    if (plan.gas) blast_.emplace(scene, model);
   }
 
   RunResult run(const std::filesystem::path& out_dir, bool quiet);
@@ -166,6 +177,7 @@ private:
   void upload();
   void make_kernels(cl_program program);
   void rebuild_contacts();
+  void refresh_gas(double t);
   void launch_step_kernel(const Kernel& k, std::size_t n, bool profile);
   void collect_profile();
   Real2 gravity_at(double t) const;
@@ -222,6 +234,12 @@ private:
   double travel_since_build_ = 0;   // bound on the largest displacement since the last build
   int rebuilds_ = 0;
   std::vector<std::pair<std::string, cl_event>> events_; // one profiled step per status read
+
+  // detonation gas (SPEC 7): chambers on the host, pressures on the candidate faces on the device
+  std::optional<Blast> blast_;
+  Buffer gas_nodes_, gas_ref_, gas_chamber_, gas_pressure_, gas_work_, gas_ring_;
+  Kernel k_gas_, k_reduce_gas_;
+  std::size_t gas_groups_ = 0, col_borehole_ = 0;
   std::map<std::string, double> kernel_seconds_;
 
   std::size_t node_groups_ = 0, tri_groups_ = 0, joint_groups_ = 0;
@@ -320,6 +338,19 @@ template <class Real> void Simulation<Real>::upload() {
   dev_.fill_zero(joint_work_);
 
   if (plan_.contact) X_ = dev_.buffer(to_real<Real>(m.X));
+  std::vector<int> gas_nodes;
+  std::vector<double> gas_ref;
+  for (const auto& f : m.gas_faces) {
+    gas_nodes.insert(gas_nodes.end(), {f[0], f[1]});
+    gas_ref.insert(gas_ref.end(), {m.X[f[1]][0] - m.X[f[0]][0], m.X[f[1]][1] - m.X[f[0]][1]});
+  }
+  const std::size_t ng = m.gas_faces.size();
+  gas_nodes_ = dev_.buffer(gas_nodes);
+  gas_ref_ = dev_.buffer(to_real<Real>(gas_ref));
+  gas_chamber_ = dev_.buffer(std::vector<int>(ng, -1));
+  gas_pressure_ = dev_.buffer(std::max<std::size_t>(1, m.holes.size()) * sizeof(Real));
+  gas_work_ = dev_.buffer(ng * acc_bytes_);
+  dev_.fill_zero(gas_work_);
 
   const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, {0, 0, 0}};
   status_ = dev_.buffer(sizeof(StatusBlock), &clean);
@@ -346,6 +377,8 @@ template <class Real> void Simulation<Real>::upload() {
   edge_ring_ = dev_.buffer(ring_rows_ * ne * EDGE_ENERGIES * acc_bytes_);
   joint_ring_ = dev_.buffer(ring_rows_ * joint_groups_ * JOINT_SUMS * acc_bytes_);
   status_ring_ = dev_.buffer(ring_rows_ * sizeof(StatusBlock));
+  gas_groups_ = (ng + wg - 1) / wg;
+  gas_ring_ = dev_.buffer(ring_rows_ * gas_groups_ * acc_bytes_);
   stress_ = dev_.buffer(nt * 4 * sizeof(Real));
 }
 
@@ -383,6 +416,14 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
     k_reduce_joints_.args(nj, joint_nodes_, joint_ref_, joint_param_, joint_params_, joint_flags_,
                           joint_state_, joint_work_, u_,
                           Kernel::Local{JOINT_SUMS * wg * acc_bytes_}, 0, joint_ring_);
+  }
+  if (plan_.gas) {
+    const int ng = static_cast<int>(model_.gas_faces.size());
+    k_gas_ = Kernel(program, "apply_gas_pressure");
+    k_gas_.args(ng, model_.gas_slot_base, gas_nodes_, gas_ref_, gas_chamber_, gas_pressure_, u_, v_,
+                Real(step_.dt), 1, gas_work_, slot_force_);
+    k_reduce_gas_ = Kernel(program, "reduce_sum");
+    k_reduce_gas_.args(ng, gas_work_, Kernel::Local{wg * acc_bytes_}, 0, gas_ring_);
   }
   if (plan_.contact) {
     k_contact_ = Kernel(program, "compute_contact_forces");
@@ -478,6 +519,24 @@ void Simulation<Real>::launch_step_kernel(const Kernel& k, std::size_t n, bool p
   if (e) events_.emplace_back(k.name(), e);
 }
 
+// Crack coalescence (SPEC 7): the host pulls back positions and joint states, finds the
+// chambers and their pressures, and uploads which chamber loads each gas face.
+template <class Real> void Simulation<Real>::refresh_gas(double t) {
+  const std::size_t nn = model_.n_nodes(), nj = model_.joints.size();
+  std::vector<Real> u(2 * nn);
+  dev_.read(u_, u);
+  std::vector<std::array<double, 2>> x(nn);
+  for (std::size_t i = 0; i < nn; ++i)
+    x[i] = {model_.X[i][0] + u[2 * i], model_.X[i][1] + u[2 * i + 1]};
+  std::vector<int> flags(nj);
+  dev_.read(joint_flags_, flags);
+  blast_->refresh(t, x, flags);
+  const auto& chamber = blast_->face_chamber();
+  dev_.write(gas_chamber_, chamber.data(), chamber.size() * sizeof(int));
+  std::vector<Real> pressure(blast_->chamber_pressure().begin(), blast_->chamber_pressure().end());
+  if (!pressure.empty()) dev_.write(gas_pressure_, pressure.data(), pressure.size() * sizeof(Real));
+}
+
 template <class Real> void Simulation<Real>::collect_profile() {
   for (auto& [name, e] : events_) {
     cl_ulong start = 0, end = 0;
@@ -514,6 +573,10 @@ template <class Real> void Simulation<Real>::sample_before_update(int row, doubl
   if (plan_.contact && !pairs_.pairs.empty()) {
     k_reduce_contact_.arg(3, row);
     dev_.launch(k_reduce_contact_, pairs_.pairs.size());
+  }
+  if (plan_.gas) {
+    k_reduce_gas_.arg(3, row);
+    dev_.launch(k_reduce_gas_, model_.gas_faces.size());
   }
   copy(status_, status_ring_, sizeof(StatusBlock), row);
   copy(edge_energy_, edge_ring_, model_.edges.size() * EDGE_ENERGIES * acc_bytes_, row);
@@ -559,6 +622,8 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
   std::vector<StatusBlock> statuses(rows);
   std::vector<unsigned char> contact(rows * contact_groups_ * acc_bytes_);
   if (plan_.contact) dev_.read(contact_ring_, contact.data(), contact.size());
+  std::vector<unsigned char> gas(rows * gas_groups_ * acc_bytes_);
+  if (plan_.gas) dev_.read(gas_ring_, gas.data(), gas.size());
   dev_.read(joint_ring_, joints.data(), joints.size());
   dev_.read(status_ring_, statuses.data(), rows * sizeof(StatusBlock));
   dev_.read(monitor_ring_, mon.data(), mon.size() * sizeof(Real));
@@ -610,11 +675,21 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
     for (std::size_t g = 0; g < contact_groups_; ++g)
       contact_work += acc_at(contact, r * contact_groups_ + g);
     s[col_contact_].second.push_back(contact_work);
+    double gas_work = 0;
+    for (std::size_t g = 0; g < gas_groups_; ++g)
+      gas_work += acc_at(gas, r * gas_groups_ + g);
+    if (blast_)
+      for (std::size_t i = 0; i < blast_->holes().size(); ++i) {
+        const auto& h = blast_->holes()[i];
+        s[col_borehole_ + 3 * i].second.push_back(h.pressure);
+        s[col_borehole_ + 3 * i + 1].second.push_back(h.area);
+        s[col_borehole_ + 3 * i + 2].second.push_back(h.front_radius);
+      }
     if (histories_.time.size() == 1) energy_in0_ = kinetic + elastic;
     external += gravity_work + reaction_work;
-    const double balance = energy_in0_ + external - kinetic - elastic - damping - friction -
-                           fracture - radiated - contact_work;
-    const double values[] = {kinetic, elastic,  external, 0.0,    radiated,
+    const double balance = energy_in0_ + external + gas_work - kinetic - elastic - damping -
+                           friction - fracture - radiated - contact_work;
+    const double values[] = {kinetic, elastic,  external, gas_work, radiated,
                              damping, friction, fracture, balance};
     for (std::size_t k = 0; k < std::size(values); ++k)
       s[col_energy_ + k].second.push_back(values[k]);
@@ -625,7 +700,7 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
       s[col_fracture_ + k].second.push_back(counts[k]);
     fractures_ = st.fractures_total;
     last_mechanical_ = kinetic + elastic;
-    last_input_ = energy_in0_ + external;
+    last_input_ = energy_in0_ + external + gas_work;
   }
   pending_times_.clear();
 }
@@ -904,6 +979,11 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
   // work done on the contact penalties: stored while pressed, friction once released
   col_contact_ = histories_.add("energy/contact");
   // total momentum (N s per m of thickness) and the sum of |m v| that scales its round-off
+  col_borehole_ = histories_.series.size();
+  if (blast_)
+    for (std::size_t i = 0; i < blast_->holes().size(); ++i)
+      for (const char* q : {"pressure", "area", "front_radius"})
+        histories_.add(fmt::format("borehole/{}/{}", i, q));
   col_momentum_ = histories_.add("momentum/x");
   histories_.add("momentum/y");
   histories_.add("momentum/magnitude_sum");
@@ -937,6 +1017,11 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
     if (plan_.joints) launch_step_kernel(k_joints_, model_.joints.size(), profile);
     if (plan_.contact && !pairs_.pairs.empty())
       launch_step_kernel(k_contact_, pairs_.pairs.size(), profile);
+    if (plan_.gas) {
+      if (step % blast_->refresh_interval() == 0) refresh_gas(t);
+      k_gas_.arg(9, int(step == 0));
+      launch_step_kernel(k_gas_, model_.gas_faces.size(), profile);
+    }
     if (plan_.boundary_loads) {
       k_edges_.arg(9, Real(t));
       launch_step_kernel(k_edges_, model_.edges.size(), profile);

@@ -19,7 +19,7 @@ namespace fdemcl {
 struct FeaturePlan {
   bool damping = false, initial_stress = false, prescribed_velocity = false;
   bool boundary_loads = false, gravity = false;
-  bool joints = false, fracture = false, cohesive = false, contact = false;
+  bool joints = false, fracture = false, cohesive = false, contact = false, gas = false;
   std::vector<std::string> step_kernels;                  // launched every step, in order
   std::vector<std::pair<std::string, std::string>> notes; // feature -> "on/off: why"
 };

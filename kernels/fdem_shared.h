@@ -21,13 +21,14 @@ typedef int32_t fdem_int;
 
 /* History shapes (SPEC 6); the layout of one history in the device's tables:
  * hist_int[3 h + 0..2] = shape, table offset (pairs), table length;
- * hist_real[HIST_REALS h + 0..4] = value, frequency, amplitude, start, duration. */
+ * hist_real[HIST_REALS h + 0..5] = value, frequency, amplitude, start, duration, decay. */
 #define HIST_CONSTANT 0
 #define HIST_HALF_SINE 1
 #define HIST_RAMP 2
 #define HIST_TABLE 3
+#define HIST_PULSE 4
 #define HIST_INTS 3
-#define HIST_REALS 5
+#define HIST_REALS 6
 
 /* Boundary edge loads: per edge, edge_int[EDGE_INTS e + ...] = node a, node b, type,
  * history 0, history 1 (-1 = none), and edge_real[EDGE_REALS e + ...] = reference outward

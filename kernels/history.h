@@ -16,6 +16,12 @@ FDEM_FN REAL eval_history(__global const fdem_int* hist_int, __global const REAL
     if (s < 0 || s > half_period) return 0;
     return p[2] * sin((REAL)(2.0 * M_PI) * p[1] * s);
   }
+  if (shape == HIST_PULSE) { /* blast pulse (SPEC 7): rise over `duration`, then decay */
+    const REAL s = t - p[3];
+    if (s < 0) return 0;
+    if (s < p[4]) return p[0] * s / p[4];
+    return p[0] * exp(-(s - p[4]) / p[5]);
+  }
   if (shape == HIST_RAMP) {
     const REAL s = t - p[3];
     if (s < 0) return 0;

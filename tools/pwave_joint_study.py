@@ -91,7 +91,7 @@ SPEC_R = [.910, .835, .719, .522, .401, .236, .0992]
 TOL_T, TOL_R, TOL_E, TOL_T_STIFF = 0.01, 0.02, 0.01, 0.03
 
 # Y-Geo (the open serial C FDEM code) on this case on this machine, from the issue
-YGEO_WALL, YGEO_ERR = 12.2, 0.01
+YGEO_WALL, YGEO_ERR, YGEO_DT = 12.2, 0.01, 5e-6
 YGEO_LABEL = "Y-Geo (serial C), 0.0-1.0 %, 12.2 s"
 
 MARKERS = {s: ("<!-- %s start -->" % s, "<!-- %s end -->" % s)
@@ -532,15 +532,20 @@ def chain_refinement(dt05):
             c = chain(kn, h, dt, int(math.ceil(END_TIME / dt)))
             errs.append(rel(c["R"], ex["R"]))
             worst_t = max(worst_t, abs(rel(c["T"], ex["T"])))
-        rows.append("| %.0e | %.3f | %s | %s |"
+        c = chain(kn, 0.5, YGEO_DT, int(math.ceil(END_TIME / YGEO_DT)))
+        small_dt = rel(c["R"], ex["R"])
+        rows.append("| %.0e | %.3f | %s | %s | %s |"
                      % (kn, kn / (OMEGA * Z), " | ".join(pct(e) for e in errs),
-                        fmt_or_dash("%.2f", order(errs[-2], errs[-1], CHAIN_H[-2], CHAIN_H[-1]))))
+                        fmt_or_dash("%.2f", order(errs[-2], errs[-1], CHAIN_H[-2], CHAIN_H[-1])),
+                        pct(small_dt)))
     return (["The 1D chain alone (no fdemcl run; dt = fdemcl's h = 0.5 m step, %.4e s, times "
              "h / 0.5 m, the same Courant number): err R against the exact value, and the "
-             "order between the two finest h; |err T| of these chains is at most %.3f %%."
-             % (dt05, 100 * worst_t), "",
-             "| kn (Pa/m) | Kn | " + " | ".join("h = %g" % h for h in CHAIN_H) + " | order |",
-             "|---|---|" + "---|" * len(CHAIN_H) + "---|"] + rows)
+             "order between the two finest h; |err T| of these chains is at most %.3f %%. "
+             "Last column: h = 0.5 m with Y-Geo's step of %g microseconds."
+             % (dt05, 100 * worst_t, 1e6 * YGEO_DT), "",
+             "| kn (Pa/m) | Kn | " + " | ".join("h = %g" % h for h in CHAIN_H)
+             + " | order | h = 0.5, dt = %g us |" % (1e6 * YGEO_DT),
+             "|---|---|" + "---|" * len(CHAIN_H) + "---|---|"] + rows)
 
 
 def stiff_table(results, meta):

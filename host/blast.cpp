@@ -1,0 +1,172 @@
+#include "blast.hpp"
+
+#include "../kernels/fdem_shared.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+
+namespace fdemcl {
+
+double chamber_pressure(const std::vector<double>& p0_r, const std::vector<double>& v0, double v,
+                        double gamma) {
+  double amount = 0;
+  for (std::size_t i = 0; i < p0_r.size(); ++i)
+    amount += std::pow(p0_r[i], 1 / gamma) * v0[i];
+  return std::pow(amount / v, gamma);
+}
+
+namespace {
+
+long long edge_key(int a, int b) {
+  return (static_cast<long long>(a) << 32) | unsigned(b);
+}
+
+} // namespace
+
+Blast::Blast(const Scene& scene, const Model& model)
+    : scene_(scene), model_(model), geometry_(model), holes_(scene.boreholes.size()) {
+  refresh_interval_ = 1 << 30;
+  for (const auto& b : scene.boreholes)
+    if (b.gas) refresh_interval_ = std::min(refresh_interval_, b.refresh_interval);
+  face_chamber_.assign(model.gas_faces.size(), -1);
+  // the free surface: edges of the split mesh with one triangle that are neither a hole wall
+  // nor a joint face; marked by mesh vertex, since copies of a vertex share its place
+  std::map<long long, int> count;
+  for (const auto& t : model.triangles)
+    for (int k = 0; k < 3; ++k) {
+      const int a = t[k], b = t[(k + 1) % 3];
+      ++count[edge_key(std::min(a, b), std::max(a, b))];
+    }
+  std::set<long long> inner;
+  for (const auto& f : model.gas_faces)
+    inner.insert(edge_key(std::min(f[0], f[1]), std::max(f[0], f[1])));
+  for (const auto& j : model.joints)
+    for (auto [a, b] : {std::pair{j.nodes[0], j.nodes[1]}, std::pair{j.nodes[2], j.nodes[3]}})
+      inner.insert(edge_key(std::min(a, b), std::max(a, b)));
+  for (const auto& h : model.holes)
+    for (const auto& e : h.edges)
+      inner.insert(edge_key(std::min(e[0], e[1]), std::max(e[0], e[1])));
+  on_free_surface_.assign(model.n_nodes(), false);
+  std::vector<bool> vertex_free;
+  int vertices = 0;
+  for (int o : model.node_origin)
+    vertices = std::max(vertices, o + 1);
+  vertex_free.assign(vertices, false);
+  for (const auto& [key, n] : count)
+    if (n == 1 && !inner.count(key)) {
+      vertex_free[model.node_origin[key >> 32]] = true;
+      vertex_free[model.node_origin[key & 0xffffffff]] = true;
+    }
+  for (std::size_t i = 0; i < model.n_nodes(); ++i)
+    on_free_surface_[i] = vertex_free[model.node_origin[i]];
+}
+
+int Blast::face_index(const GasFace& f) const {
+  // gas faces run gas-on-left; model.gas_faces are stored rock-on-left (the reverse)
+  int hole_edges = 0;
+  for (const auto& h : model_.holes)
+    hole_edges += static_cast<int>(h.edges.size());
+  if (f.joint >= 0) {
+    const auto& n = model_.joints[f.joint].nodes;
+    return hole_edges + 2 * f.joint + (f.from == n[1] && f.to == n[0] ? 0 : 1);
+  }
+  for (int i = 0; i < hole_edges; ++i)
+    if (model_.gas_faces[i][0] == f.to && model_.gas_faces[i][1] == f.from) return i;
+  return -1;
+}
+
+void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
+                    const std::vector<int>& joint_flags) {
+  const std::size_t nh = holes_.size();
+  std::vector<std::vector<int>> reached(nh);
+  for (std::size_t i = 0; i < nh; ++i) {
+    const auto& b = scene_.boreholes[i];
+    auto& h = holes_[i];
+    h.chamber = -1;
+    if (!b.gas || t < b.detonation_time) continue;
+    h.front_radius = b.radius + b.gas_velocity * (t - b.detonation_time);
+    reached[i] = geometry_.reach(static_cast<int>(i), joint_flags, x, b.center, h.front_radius);
+  }
+  // holes whose chambers share a crack share one chamber (SPEC 7 merged chambers)
+  std::vector<int> parent(nh);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](int i) {
+    while (parent[i] != i)
+      i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  std::map<int, int> owner; // joint -> first hole that reached it
+  for (std::size_t i = 0; i < nh; ++i)
+    for (int j : reached[i]) {
+      const auto [it, fresh] = owner.emplace(j, static_cast<int>(i));
+      if (!fresh) parent[root(static_cast<int>(i))] = root(it->second);
+    }
+  std::fill(face_chamber_.begin(), face_chamber_.end(), -1);
+  chamber_pressure_.clear();
+  std::map<int, std::vector<int>> groups;
+  for (std::size_t i = 0; i < nh; ++i)
+    if (scene_.boreholes[i].gas && t >= scene_.boreholes[i].detonation_time)
+      groups[root(static_cast<int>(i))].push_back(static_cast<int>(i));
+  for (const auto& [r, members] : groups) {
+    std::set<int> joints;
+    for (int i : members)
+      joints.insert(reached[i].begin(), reached[i].end());
+    const std::vector<int> chamber_joints(joints.begin(), joints.end());
+    const auto faces = geometry_.faces(members, chamber_joints);
+    const bool exact = std::any_of(members.begin(), members.end(), [&](int i) {
+      return scene_.boreholes[i].chamber_area == Borehole::AreaMethod::exact;
+    });
+    double area = 0;
+    if (exact)
+      area = geometry_.exact_area(faces, chamber_joints, x);
+    else
+      for (int i : members)
+        area += geometry_.approx_area(i, scene_.boreholes[i].center, holes_[i].front_radius, x);
+    const int c = static_cast<int>(chamber_pressure_.size());
+    std::vector<double> p0_r, v0;
+    double vent_time = 0;
+    for (int i : members) {
+      auto& h = holes_[i];
+      const auto& b = scene_.boreholes[i];
+      if (!h.detonated) { // V0: this hole's chamber at detonation
+        h.detonated = true;
+        h.initial_area =
+            members.size() == 1 ? area : geometry_.exact_area(geometry_.faces({i}, {}), {}, x);
+      }
+      const double rise =
+          b.rise_time > 0 ? std::min(1.0, (t - b.detonation_time) / b.rise_time) : 1.0;
+      p0_r.push_back(model_.holes[i].peak_pressure * rise);
+      v0.push_back(h.initial_area);
+      if (b.vent && vent_time == 0) vent_time = b.vent_time;
+    }
+    const double gamma = scene_.boreholes[members.front()].gamma;
+    double p = fdemcl::chamber_pressure(p0_r, v0, area, gamma);
+    // venting: once a chamber crack reaches the free surface the gas escapes (SPEC 7)
+    bool open = false;
+    for (int j : chamber_joints)
+      for (int n : model_.joints[j].nodes)
+        open = open || on_free_surface_[n];
+    double vent_start = -1;
+    for (int i : members) {
+      auto& h = holes_[i];
+      if (open && h.vent_start < 0) h.vent_start = t;
+      if (h.vent_start >= 0 && (vent_start < 0 || h.vent_start < vent_start))
+        vent_start = h.vent_start;
+    }
+    if (vent_time > 0 && vent_start >= 0) p *= std::exp(-(t - vent_start) / vent_time);
+    chamber_pressure_.push_back(p);
+    for (int i : members) {
+      holes_[i].chamber = c;
+      holes_[i].pressure = p;
+      holes_[i].area = area;
+      holes_[i].cracks = static_cast<int>(chamber_joints.size());
+    }
+    for (const auto& f : faces)
+      if (const int k = face_index(f); k >= 0) face_chamber_[k] = c;
+  }
+}
+
+} // namespace fdemcl

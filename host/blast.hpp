@@ -1,0 +1,58 @@
+// Detonation gas on the host (SPEC 7): each borehole's chamber (the hole and the broken joints
+// its gas has reached), the chambers' areas and their pressures from the equation of state,
+// merged where chambers connect, vented at the free surface if asked. The solver calls
+// refresh() every refresh_interval steps with the positions and joint states it read back, and
+// uploads which chamber loads each gas face and the chambers' pressures.
+#pragma once
+
+#include "chamber.hpp"
+#include "model.hpp"
+#include "scene.hpp"
+
+#include <array>
+#include <vector>
+
+namespace fdemcl {
+
+struct HoleState {
+  bool detonated = false;
+  double pressure = 0;     // Pa, of the chamber this hole belongs to
+  double area = 0;         // m^2, of that chamber (merged chambers: the joint area)
+  double front_radius = 0; // R(t) = R0 + vp (t - t_d)
+  double initial_area = 0; // V0, the chamber area at detonation
+  int chamber = -1;        // index into the chambers of the last refresh
+  int cracks = 0;          // joints in its chamber
+  double vent_start = -1;  // time the chamber reached the free surface (-1: not yet)
+};
+
+class Blast {
+public:
+  Blast(const Scene& scene, const Model& model);
+
+  void refresh(double t, const std::vector<std::array<double, 2>>& x,
+               const std::vector<int>& joint_flags);
+
+  const std::vector<int>& face_chamber() const { return face_chamber_; } // per model.gas_faces
+  const std::vector<double>& chamber_pressure() const { return chamber_pressure_; }
+  const std::vector<HoleState>& holes() const { return holes_; }
+  int refresh_interval() const { return refresh_interval_; }
+
+private:
+  int face_index(const GasFace& f) const;
+
+  const Scene& scene_;
+  const Model& model_;
+  ChamberGeometry geometry_;
+  std::vector<HoleState> holes_;
+  std::vector<int> face_chamber_;
+  std::vector<double> chamber_pressure_;
+  std::vector<bool> on_free_surface_; // per mesh vertex (node_origin), outer boundary
+  int refresh_interval_ = 10;
+};
+
+// P = [sum_i (P0_i r_i)^(1/gamma) V0_i / V]^gamma (SPEC 7): each gas keeps its amount; for one
+// hole this is P0 r (V0 / V)^gamma.
+double chamber_pressure(const std::vector<double>& p0_r, const std::vector<double>& v0, double v,
+                        double gamma);
+
+} // namespace fdemcl
