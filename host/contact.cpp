@@ -1,5 +1,7 @@
 #include "contact.hpp"
 
+#include "../kernels/fdem_shared.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -59,14 +61,6 @@ BroadPhase::BroadPhase(const Model& model, double buffer)
   for (const auto& t : model.triangles)
     for (int k = 0; k < 3; ++k)
       ++edge_count[key(t[k], t[(k + 1) % 3])];
-  for (std::size_t t = 0; t < model.n_triangles(); ++t) {
-    const auto& n = model.triangles[t];
-    for (int k = 0; k < 3; ++k)
-      if (edge_count[key(n[k], n[(k + 1) % 3])] == 1) {
-        candidates_.push_back(static_cast<int>(t));
-        break;
-      }
-  }
   // the triangles each joint joins, found through its a0 and b0 node copies
   std::vector<std::vector<int>> triangles_of(model.n_nodes());
   for (std::size_t t = 0; t < model.n_triangles(); ++t)
@@ -86,17 +80,42 @@ BroadPhase::BroadPhase(const Model& model, double buffer)
     joints_of_[a].emplace_back(b, static_cast<int>(j));
     joints_of_[b].emplace_back(a, static_cast<int>(j));
   }
+  // free faces: on the outer boundary (no other triangle has that edge, and it is no joint's
+  // face), or a joint's face, free once the joint breaks
+  std::unordered_map<long long, int> joint_face;
+  for (const auto& j : model.joints) {
+    joint_face[key(j.nodes[0], j.nodes[1])] = 1;
+    joint_face[key(j.nodes[2], j.nodes[3])] = 1;
+  }
+  outer_free_.assign(model.n_triangles(), false);
+  for (std::size_t t = 0; t < model.n_triangles(); ++t) {
+    const auto& n = model.triangles[t];
+    for (int k = 0; k < 3; ++k) {
+      const long long e = key(n[k], n[(k + 1) % 3]);
+      if (edge_count[e] == 1 && !joint_face.count(e)) outer_free_[t] = true;
+    }
+    if (outer_free_[t] || !joints_of_[t].empty()) candidates_.push_back(static_cast<int>(t));
+  }
 }
 
-ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x) const {
+ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x,
+                              const std::vector<int>& joint_flags) const {
   struct Box {
     double x0, y0, x1, y1;
   };
   const auto& tris = model_.triangles;
-  std::vector<Box> boxes(candidates_.size());
+  // the triangles with a free face now: on the outer boundary, or on a broken joint
+  std::vector<int> active;
+  for (int t : candidates_) {
+    bool free = outer_free_[t];
+    for (const auto& [other, j] : joints_of_[t])
+      free = free || (joint_flags[j] & JOINT_BROKEN);
+    if (free) active.push_back(t);
+  }
+  std::vector<Box> boxes(active.size());
   double largest = 0;
-  for (std::size_t c = 0; c < candidates_.size(); ++c) {
-    const auto& n = tris[candidates_[c]];
+  for (std::size_t c = 0; c < active.size(); ++c) {
+    const auto& n = tris[active[c]];
     Box b{1e300, 1e300, -1e300, -1e300};
     for (int k : n) {
       b.x0 = std::min(b.x0, x[k][0]);
@@ -109,7 +128,7 @@ ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x) const
     largest = std::max({largest, b.x1 - b.x0, b.y1 - b.y0});
   }
   ContactPairs out;
-  if (candidates_.empty()) return out;
+  if (active.empty()) return out;
   // cells as large as the largest grown box: overlapping boxes lie in neighbouring cells
   const double cell = largest;
   std::unordered_map<long long, std::vector<int>> grid;
@@ -127,17 +146,21 @@ ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x) const
           if (d <= static_cast<int>(c)) continue;
           const Box &p = boxes[c], &q = boxes[d];
           if (p.x1 < q.x0 || q.x1 < p.x0 || p.y1 < q.y0 || q.y1 < p.y0) continue;
-          const int ta = candidates_[c], tb = candidates_[d];
+          const int ta = active[c], tb = active[d];
           const auto& na = tris[ta];
           const auto& nb = tris[tb];
-          bool shared = false;
+          // Triangles that meet at a mesh vertex were neighbours in the rock: they touch
+          // through their joints (or share the node), not by contact. Their corners overlap
+          // by however much soft joints close, which is no contact either. Only a pair joined
+          // by a joint becomes a contact pair, once that joint has broken and let go.
+          bool neighbours = false;
           for (int u : na)
             for (int w : nb)
-              shared |= u == w;
-          if (shared) continue;
+              neighbours |= model_.node_origin[u] == model_.node_origin[w];
           int joint = -1;
           for (const auto& [other, j] : joints_of_[ta])
             if (other == tb) joint = j;
+          if (neighbours && joint < 0) continue;
           out.pairs.push_back({std::min(ta, tb), std::max(ta, tb)});
           out.joint.push_back(joint);
         }

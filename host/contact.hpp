@@ -18,12 +18,15 @@ struct ContactPairs {
 
 class BroadPhase {
 public:
-  // Contact-capable triangles: those with a free face (on the outer boundary or on a joint).
+  // Contact-capable triangles: those with a face on the outer boundary or on a joint.
   BroadPhase(const Model& model, double buffer);
 
-  // Candidate pairs for current node positions x: bounding boxes, grown by the buffer, overlap.
-  // Pairs that share a node are left out (their contact is the continuum's or a joint tip's).
-  ContactPairs find(const std::vector<std::array<double, 2>>& x) const;
+  // Candidate pairs for current node positions x among the triangles with a free face now (SPEC
+  // 4: on the outer boundary, or on a joint broken according to joint_flags): bounding boxes,
+  // grown by the buffer, overlap. Pairs that share a node are left out (their contact is the
+  // continuum's or a joint tip's).
+  ContactPairs find(const std::vector<std::array<double, 2>>& x,
+                    const std::vector<int>& joint_flags) const;
 
   double buffer() const { return buffer_; }
   const std::vector<int>& triangles() const { return candidates_; }
@@ -32,7 +35,8 @@ public:
 private:
   const Model& model_;
   double buffer_;
-  std::vector<int> candidates_;
+  std::vector<int> candidates_;                             // can ever take part
+  std::vector<bool> outer_free_;                            // has a face on the outer boundary
   std::vector<std::vector<std::pair<int, int>>> joints_of_; // triangle -> (other triangle, joint)
 };
 

@@ -63,6 +63,14 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
                   "tan(phi_r) = %g\n",
                   v[0], v[1], v[2], v[3], v[4], v[5]);
   }
+  for (const auto& line : fracture_region_notes(scene, model))
+    std::printf("  %s\n", line.c_str());
+  for (std::size_t i = 0; i < model.holes.size(); ++i)
+    std::printf(
+        "  borehole %zu: P0 = %.4g Pa (%s), %zu wall edges, %s\n", i, model.holes[i].peak_pressure,
+        scene.boreholes[i].explosive ? "from the explosive" : "given", model.holes[i].edges.size(),
+        scene.boreholes[i].gas ? "detonation gas in the cracks it reaches"
+                               : "stress wave only (pulse on the wall)");
   std::printf("  stable dt: %.6g s (Gershgorin bound %.6g s x safety %g), set by %s\n", step.dt,
               step.dt_critical, scene.run.dt_safety, step.limit.c_str());
   if (scene.run.dt)

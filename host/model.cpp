@@ -452,6 +452,52 @@ void build_gather(Model& model) {
 
 } // namespace
 
+std::vector<std::string> fracture_region_notes(const Scene& scene, const Model& model) {
+  std::vector<std::string> notes;
+  double load = 0; // the largest stress the scene applies (Pa)
+  for (const auto& h : model.holes)
+    load = std::max(load, h.peak_pressure);
+  for (const auto& s : model.sigma0)
+    load = std::max({load, std::abs(s[0]), std::abs(s[1]), std::abs(s[2])});
+  for (const auto& b : scene.boundaries)
+    for (const auto& h : {b.tx, b.ty, b.pressure})
+      if (h) load = std::max({load, std::abs(h->value), std::abs(h->amplitude)});
+  for (std::size_t m = 0; m < scene.materials.size(); ++m) {
+    const auto& mat = scene.materials[m];
+    if (mat.fracture == FractureModel::none) continue;
+    double area = 0, shortest = 1e300;
+    int count = 0;
+    for (std::size_t t = 0; t < model.n_triangles(); ++t) {
+      if (model.material[t] != static_cast<int>(m)) continue;
+      area += model.area[t];
+      ++count;
+      const auto& n = model.triangles[t];
+      for (int k = 0; k < 3; ++k) {
+        const auto& a = model.X[n[k]];
+        const auto& b = model.X[n[(k + 1) % 3]];
+        shortest = std::min(shortest, std::hypot(b[0] - a[0], b[1] - a[1]));
+      }
+    }
+    if (count == 0) continue;
+    const double h = std::sqrt(4 * area / count / std::sqrt(3.0)); // equilateral of mean area
+    const double kn = mat.fracture == FractureModel::linear
+                          ? mat.joint.kn
+                          : mat.joint.penalty.value_or(10 * mat.young) / h;
+    const double effective = 1 / (1 / mat.young + std::sqrt(3.0) / (kn * h));
+    notes.push_back(fmt::format("fracture region \"{}\": mean element {:.3g} m, effective modulus "
+                                "{:.4g} Pa ({:.3g} of E)",
+                                mat.region, h, effective, effective / mat.young));
+    const double closure = load / kn;
+    if (load > 0 && closure > 0.1 * shortest)
+      notes.push_back(fmt::format("WARNING: the load of {:.3g} Pa closes the joints of \"{}\" by "
+                                  "{:.3g} m, more than a tenth of its smallest element ({:.3g} m): "
+                                  "triangles may pass through each other; use a stiffer kn or "
+                                  "larger elements there",
+                                  load, mat.region, closure, shortest));
+  }
+  return notes;
+}
+
 Model build_model(const Scene& scene, const Topology& topology) {
   const Mesh& mesh = topology.mesh;
   Model model;

@@ -119,6 +119,11 @@ struct Model {
   std::size_t n_triangles() const { return triangles.size(); }
 };
 
+// For each fracture region (SPEC 3.1): its effective modulus (1/E + sqrt(3)/(kn h))^-1 with h
+// the mean element size, and a warning when the largest load (borehole P0, initial stress,
+// applied tractions) closes its joints by more than a tenth of its smallest element.
+std::vector<std::string> fracture_region_notes(const Scene& scene, const Model& model);
+
 // Resolves the scene against the split mesh. Names that match no physical group, triangles
 // without a material and monitors outside the mesh are InputErrors naming the scene key.
 Model build_model(const Scene& scene, const Topology& topology);

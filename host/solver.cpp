@@ -233,6 +233,7 @@ private:
   double contact_work_dropped_ = 0; // work of pairs that left the list at rebuilds
   double travel_since_build_ = 0;   // bound on the largest displacement since the last build
   int rebuilds_ = 0;
+  int fractures_in_status_ = 0, fractures_at_build_ = 0; // fracture count: latest, at the build
   std::vector<std::pair<std::string, cl_event>> events_; // one profiled step per status read
 
   // detonation gas (SPEC 7): chambers on the host, pressures on the candidate faces on the device
@@ -443,7 +444,10 @@ template <class Real> void Simulation<Real>::rebuild_contacts() {
   std::vector<std::array<double, 2>> x(nn);
   for (std::size_t i = 0; i < nn; ++i)
     x[i] = {model_.X[i][0] + u[2 * i], model_.X[i][1] + u[2 * i + 1]};
-  ContactPairs next = broad_->find(x);
+  std::vector<int> flags(model_.joints.size());
+  dev_.read(joint_flags_, flags);
+  ContactPairs next = broad_->find(x, flags);
+  fractures_at_build_ = fractures_in_status_;
   const std::size_t n = next.pairs.size();
 
   std::vector<Real> old_friction(6 * old_n), old_force(12 * old_n);
@@ -710,6 +714,7 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
 template <class Real> std::string Simulation<Real>::check_status(long step, double t) {
   StatusBlock status{};
   dev_.read(status_, &status, sizeof status);
+  fractures_in_status_ = status.fractures_total;
   std::vector<unsigned char> raw(node_groups_ * NODE_SUMS * acc_bytes_);
   dev_.read(node_ring_, raw.data(), raw.size(), status_row_ * raw.size());
   double s2 = 0;
@@ -1048,7 +1053,10 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       if (plan_.contact) {
         // the largest speed bounds how far anything moved since the last read
         travel_since_build_ += max_speed_ * dt * status_every;
-        if (travel_since_build_ > 0.5 * contact_.buffer) rebuild_contacts();
+        // rebuild when bodies may have moved half the buffer, or new cracks freed faces
+        if (travel_since_build_ > 0.5 * contact_.buffer ||
+            fractures_in_status_ != fractures_at_build_)
+          rebuild_contacts();
       }
     }
     if (last) break;

@@ -134,8 +134,8 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
     const int flags = 0;
     const REAL state[3] = {0, 0, 0};
 #endif
-    REAL e[3];
-    for (int k = 0; k < 3; ++k) {
+    REAL e[3] = {0, 0, 0}; /* a joint handed over to contact stores nothing */
+    for (int k = 0; k < 3 && !(flags & JOINT_HANDED); ++k) {
       const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
       if (flags & JOINT_COHESIVE) {
         const REAL h0 = length(ref), p = pr[0], ft = pr[1];
