@@ -51,3 +51,34 @@ TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
   EXPECT_LT(largest, 1.02 * input);
   EXPECT_GT(ke.back() + el.back(), 0.95 * input); // nothing dissipates: no artificial decay
 }
+
+// Geostatic initial stress (SPEC 6): a rock column under gravity whose triangles start with
+// sigma_yy = rho g (y - y_surface), sigma_xx = k0 sigma_yy, and whose viscous sides and base
+// carry that stress as a static traction, stays put: no sinking through the dashpots.
+TEST(BoundedRun, GeostaticStressHoldsTheRockUnderGravity) {
+  const auto dir = std::filesystem::temp_directory_path() / "fdemcl_geostatic";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "scene.toml")
+      << "[run]\nname = \"geostatic\"\nend_time = 0.05\n"
+         "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/cases/bar_wave/bar.geo\"\nsize = 0.5\n"
+         "parameters = { L = 10.0, W = 10.0 }\n"
+         "[[material]]\nregion = \"rock\"\ndensity = 2700.0\nyoung = 50.0e9\npoisson = 0.25\n"
+         "[[boundary]]\ncurve = \"left\"\ntype = \"viscous\"\n"
+         "[[boundary]]\ncurve = \"right\"\ntype = \"viscous\"\n"
+         "[[boundary]]\ncurve = \"bottom\"\ntype = \"viscous\"\n"
+         "[initial_stress]\ntype = \"geostatic\"\nsurface_y = 10.0\nk0 = 0.5\n"
+         "[gravity]\ng = [0.0, -9.81]\n"
+         "[output]\nhistory_interval = 1.0e-4\nframe_interval = 0.0\n";
+  const Scene scene = load_scene(dir / "scene.toml");
+  RunOptions options;
+  options.out_dir = dir / "out";
+  options.quiet = true;
+  const RunResult r = run_scene(scene, options);
+  ASSERT_TRUE(r.completed) << r.message;
+  const auto h = fdemcl::testing::read_histories_csv(options.out_dir / "histories.csv");
+  const auto& speed = h.at("max_speed");
+  const double largest = *std::max_element(speed.begin(), speed.end());
+  // free fall would reach g t = 0.49 m/s; the column must stay within a hundredth of that
+  std::printf("largest speed %.3g m/s over %.3g s\n", largest, h.at("time").back());
+  EXPECT_LT(largest, 0.01 * 9.81 * 0.05);
+}

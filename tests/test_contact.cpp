@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 
@@ -336,4 +337,17 @@ TEST(Contact, UnbreakableJointsBuildNoContactLists) {
   EXPECT_FALSE(setup->plan.fracture);
   EXPECT_FALSE(setup->broad.has_value());
   EXPECT_EQ(setup->step.limit.find("contact"), std::string::npos);
+}
+
+// Two runs of the same scene on the same device give bitwise identical histories (DESIGN:
+// atomic-free gather, fixed pair order): the collision of two blocks, compared column by column.
+TEST(Reproducibility, TwoRunsGiveBitwiseIdenticalHistories) {
+  const Columns a = run_scene_text("repeat_a", two_blocks);
+  const Columns b = run_scene_text("repeat_b", two_blocks);
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, values] : a) {
+    ASSERT_EQ(values.size(), b.at(name).size()) << name;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      ASSERT_EQ(std::memcmp(&values[i], &b.at(name)[i], sizeof(double)), 0) << name << " " << i;
+  }
 }
