@@ -106,6 +106,7 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     }
   std::fill(face_chamber_.begin(), face_chamber_.end(), -1);
   chamber_pressure_.clear();
+  chambers_.clear();
   std::map<int, std::vector<int>> groups;
   for (std::size_t i = 0; i < nh; ++i)
     if (scene_.boreholes[i].gas && t >= scene_.boreholes[i].detonation_time)
@@ -120,9 +121,11 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
       return scene_.boreholes[i].chamber_area == Borehole::AreaMethod::exact;
     });
     double area = 0;
-    if (exact)
-      area = geometry_.exact_area(faces, chamber_joints, x);
-    else
+    ChamberLoad load;
+    if (exact) {
+      load.segments = geometry_.loop_segments(faces, chamber_joints);
+      area = loop_area(load.segments, x);
+    } else
       for (int i : members)
         area += geometry_.approx_area(i, scene_.boreholes[i].center, holes_[i].front_radius, x);
     const int c = static_cast<int>(chamber_pressure_.size());
@@ -158,6 +161,17 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     }
     if (vent_time > 0 && vent_start >= 0) p *= std::exp(-(t - vent_start) / vent_time);
     chamber_pressure_.push_back(p);
+    load.gamma = gamma;
+    for (std::size_t k = 0; k < p0_r.size(); ++k)
+      load.amount += std::pow(p0_r[k], 1 / gamma) * v0[k];
+    load.vent_start = vent_time > 0 ? vent_start : -1;
+    load.vent_time = vent_time;
+    load.area = area;
+    double v0_total = 0;
+    for (double v : v0)
+      v0_total += v;
+    load.floor = 1e-6 * v0_total;
+    chambers_.push_back(std::move(load));
     for (int i : members) {
       holes_[i].chamber = c;
       holes_[i].pressure = p;

@@ -25,6 +25,17 @@ struct HoleState {
   double vent_start = -1;  // time the chamber reached the free surface (-1: not yet)
 };
 
+// What the device needs to recompute a chamber's area and pressure every step between refreshes
+// (SPEC 7: the faces stay, V follows their current positions): P = (amount / V)^gamma, times
+// exp(-(t - vent_start) / vent_time) once vented, with amount = sum (P0_i r_i)^(1/gamma) V0_i.
+struct ChamberLoad {
+  double amount = 0, gamma = 1.4;
+  double vent_start = -1, vent_time = 0;    // vent_start < 0: not venting
+  double area = 0;                          // at the refresh (used as is by the approx method)
+  double floor = 0;                         // smallest area the pressure is computed for
+  std::vector<std::array<int, 2>> segments; // exact method: the loop; empty for approx
+};
+
 class Blast {
 public:
   Blast(const Scene& scene, const Model& model);
@@ -34,6 +45,7 @@ public:
 
   const std::vector<int>& face_chamber() const { return face_chamber_; } // per model.gas_faces
   const std::vector<double>& chamber_pressure() const { return chamber_pressure_; }
+  const std::vector<ChamberLoad>& chambers() const { return chambers_; }
   const std::vector<HoleState>& holes() const { return holes_; }
   int refresh_interval() const { return refresh_interval_; }
 
@@ -46,6 +58,7 @@ private:
   std::vector<HoleState> holes_;
   std::vector<int> face_chamber_;
   std::vector<double> chamber_pressure_;
+  std::vector<ChamberLoad> chambers_;
   std::vector<bool> on_free_surface_; // per mesh vertex (node_origin), outer boundary
   int refresh_interval_ = 10;
 };

@@ -238,21 +238,21 @@ std::vector<GasFace> ChamberGeometry::faces(const std::vector<int>& holes,
   return out;
 }
 
-double ChamberGeometry::exact_area(const std::vector<GasFace>& faces,
-                                   const std::vector<int>& chamber_joints,
-                                   const std::vector<std::array<double, 2>>& x) const {
+std::vector<std::array<int, 2>>
+ChamberGeometry::loop_segments(const std::vector<GasFace>& faces,
+                               const std::vector<int>& chamber_joints) const {
   const Model& m = *model_;
-  if (faces.empty()) return 0;
-  if (x.size() != m.X.size())
-    throw std::invalid_argument("ChamberGeometry::exact_area: x of the wrong size");
+  std::vector<std::array<int, 2>> segments;
+  if (faces.empty()) return segments;
   std::vector<int> js = chamber_joints;
   std::sort(js.begin(), js.end());
   auto corner = [&](int t, int node) {
     const auto& tri = m.triangles.at(t);
     for (int k = 0; k < 3; ++k)
       if (tri[k] == node) return 3 * t + k;
-    throw std::invalid_argument("ChamberGeometry::exact_area: face node " + std::to_string(node) +
-                                " is not in its triangle " + std::to_string(t));
+    throw std::invalid_argument("ChamberGeometry::loop_segments: face node " +
+                                std::to_string(node) + " is not in its triangle " +
+                                std::to_string(t));
   };
 
   // departure corners: each face leaves its triangle's corner at `from`
@@ -260,18 +260,14 @@ double ChamberGeometry::exact_area(const std::vector<GasFace>& faces,
   departures.reserve(faces.size());
   for (const auto& f : faces) {
     if (f.joint >= 0 && !std::binary_search(js.begin(), js.end(), f.joint))
-      throw std::invalid_argument("ChamberGeometry::exact_area: a face of joint " +
+      throw std::invalid_argument("ChamberGeometry::loop_segments: a face of joint " +
                                   std::to_string(f.joint) + ", which is not in chamber_joints");
     departures.push_back(corner(f.triangle, f.from));
   }
   std::sort(departures.begin(), departures.end());
 
-  // positions relative to a point on the chamber, for accuracy
-  const Point o = x[faces[0].from];
-  auto add = [&](int p, int q) { return 0.5 * cross(minus(x[p], o), minus(x[q], o)); };
-  double area = 0;
   for (const auto& f : faces) {
-    area += add(f.from, f.to);
+    segments.push_back({f.from, f.to});
     // the closing segment at `to`: turn counter-clockwise through the bonded fan to the corner
     // the loop leaves from
     const int start = corner(f.triangle, f.to);
@@ -281,12 +277,33 @@ double ChamberGeometry::exact_area(const std::vector<GasFace>& faces,
     for (int step = 0; step < n; ++step) {
       const int c = ring_[b + pos];
       if (std::binary_search(departures.begin(), departures.end(), c)) {
-        area += add(f.to, m.triangles[c / 3][c % 3]);
+        const int next = m.triangles[c / 3][c % 3];
+        if (next != f.to) segments.push_back({f.to, next});
         break;
       }
       pos = (pos + 1) % n;
     }
   }
+  return segments;
+}
+
+double ChamberGeometry::exact_area(const std::vector<GasFace>& faces,
+                                   const std::vector<int>& chamber_joints,
+                                   const std::vector<std::array<double, 2>>& x) const {
+  if (faces.empty()) return 0;
+  if (x.size() != model_->X.size())
+    throw std::invalid_argument("ChamberGeometry::exact_area: x of the wrong size");
+  return loop_area(loop_segments(faces, chamber_joints), x);
+}
+
+double loop_area(const std::vector<std::array<int, 2>>& segments,
+                 const std::vector<std::array<double, 2>>& x) {
+  if (segments.empty()) return 0;
+  // positions relative to a point on the chamber, for accuracy
+  const Point o = x[segments[0][0]];
+  double area = 0;
+  for (const auto& [p, q] : segments)
+    area += 0.5 * cross(minus(x[p], o), minus(x[q], o));
   return area;
 }
 

@@ -53,6 +53,11 @@ public:
   // across its mouth. An inner loop (a block surrounded by gas) runs clockwise and subtracts.
   // `chamber_joints` are the joints whose faces are in `faces` (checked: a face of any other
   // joint throws std::invalid_argument).
+  // The directed segments whose cross products sum to the exact area: the faces and the
+  // closing segments of exact_area, which depend on the chamber's topology only (not on
+  // positions), so the device can recompute the area every step between refreshes.
+  std::vector<std::array<int, 2>> loop_segments(const std::vector<GasFace>& faces,
+                                                const std::vector<int>& chamber_joints) const;
   double exact_area(const std::vector<GasFace>& faces, const std::vector<int>& chamber_joints,
                     const std::vector<std::array<double, 2>>& x) const;
 
@@ -84,5 +89,9 @@ private:
   std::vector<std::vector<int>> hole_vertices_;     // mesh vertices of each hole's wall
   std::vector<double> hole_area_;
 };
+
+// Area enclosed by directed segments (p, q): the sum of (x_p y_q - x_q y_p) / 2.
+double loop_area(const std::vector<std::array<int, 2>>& segments,
+                 const std::vector<std::array<double, 2>>& x);
 
 } // namespace fdemcl

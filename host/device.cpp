@@ -242,7 +242,8 @@ std::string kernel_source(const std::string& file) {
   return expand_includes(file, seen);
 }
 
-Buffer::Buffer(cl_context context, std::size_t bytes, const void* data) : bytes_(bytes) {
+Buffer::Buffer(cl_context context, std::size_t bytes, const void* data, std::size_t* counter)
+    : bytes_(bytes), counter_(counter) {
   cl_int code = CL_SUCCESS;
   const cl_mem_flags flags = CL_MEM_READ_WRITE | (data ? CL_MEM_COPY_HOST_PTR : 0);
   // zero-sized buffers are invalid in OpenCL; a one-byte buffer keeps kernel arguments valid
@@ -250,16 +251,19 @@ Buffer::Buffer(cl_context context, std::size_t bytes, const void* data) : bytes_
                         bytes ? const_cast<void*>(data) : nullptr, &code);
   check_cl(code, "clCreateBuffer");
 }
-Buffer::Buffer(Buffer&& o) noexcept : mem_(o.mem_), bytes_(o.bytes_) {
+Buffer::Buffer(Buffer&& o) noexcept : mem_(o.mem_), bytes_(o.bytes_), counter_(o.counter_) {
   o.mem_ = nullptr;
+  o.counter_ = nullptr;
 }
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
   std::swap(mem_, o.mem_);
   std::swap(bytes_, o.bytes_);
+  std::swap(counter_, o.counter_);
   return *this;
 }
 Buffer::~Buffer() {
   if (mem_) clReleaseMemObject(mem_);
+  if (mem_ && counter_) *counter_ -= bytes_;
 }
 
 Kernel::Kernel(cl_program program, const std::string& name) : name_(name) {
@@ -337,8 +341,9 @@ Buffer Device::buffer(std::size_t bytes, const void* data) {
   if (allocated_ + bytes > info_.global_memory)
     throw DeviceError(fmt::format("the model needs more than the device's {} MiB of memory",
                                   info_.global_memory >> 20));
+  Buffer b(context_, bytes, data, &allocated_);
   allocated_ += bytes;
-  return Buffer(context_, bytes, data);
+  return b;
 }
 
 void Device::write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset) {

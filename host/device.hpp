@@ -54,7 +54,9 @@ std::string kernel_source(const std::string& file);
 class Buffer {
 public:
   Buffer() = default;
-  Buffer(cl_context context, std::size_t bytes, const void* data = nullptr);
+  // `counter` (the device's allocated bytes) is decremented when the buffer is released.
+  Buffer(cl_context context, std::size_t bytes, const void* data = nullptr,
+         std::size_t* counter = nullptr);
   Buffer(Buffer&& other) noexcept;
   Buffer& operator=(Buffer&& other) noexcept;
   Buffer(const Buffer&) = delete;
@@ -67,6 +69,7 @@ public:
 private:
   cl_mem mem_ = nullptr;
   std::size_t bytes_ = 0;
+  std::size_t* counter_ = nullptr;
 };
 
 class Kernel {

@@ -1,5 +1,6 @@
 // The fdemcl command: run, info. Turns exceptions into exit codes: 0 success, 1 run failure
 // (instability, device error), 2 bad input.
+#include "bench.hpp"
 #include "device.hpp"
 #include "fragments.hpp"
 #include "kernels/fdem_shared.h"
@@ -151,6 +152,20 @@ int main(int argc, char** argv) {
   frag->add_option("dir", run_dir, "the run's output folder")->required();
   frag->add_option("--oversize", oversize, "oversize threshold (m); default: the scene's");
 
+  BenchOptions bench_options;
+  auto* bench = app.add_subcommand("bench", "standard benchmark: element updates/s and memory "
+                                            "bandwidth against a copy kernel, growing meshes");
+  bench->add_option("--device", bench_options.device, "auto | cpu | gpu | index | part of a name");
+  bench->add_option("--max-triangles", bench_options.max_triangles, "largest mesh (default 1e5)")
+      ->check(CLI::Range(1000L, 10000000L));
+  bench->add_option("--kinds", bench_options.kinds, "elastic,joints,fractured (default all)")
+      ->delimiter(',');
+  bench->add_option("--precision", bench_options.precisions, "float,double (default both)")
+      ->delimiter(',');
+  bench->add_option("--steps", bench_options.steps, "steps per case (default ~5e7 updates)");
+  bench->add_option("--json", bench_options.json, "results (default results/bench/bench.json)");
+  bench->add_flag("--keep", bench_options.keep, "keep the generated meshes, scenes and runs");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -161,6 +176,7 @@ int main(int argc, char** argv) {
   try {
     if (*inf) return info(scene_file, overrides);
     if (*frag) return fragments(run_dir, oversize);
+    if (*bench) return bench_command(bench_options);
     if (!device.empty()) overrides.push_back("run.device=\"" + device + "\"");
     if (!precision.empty()) overrides.push_back("run.precision=\"" + precision + "\"");
     const Scene scene = load_scene(scene_file, overrides);

@@ -239,7 +239,10 @@ private:
   // detonation gas (SPEC 7): chambers on the host, pressures on the candidate faces on the device
   std::optional<Blast> blast_;
   Buffer gas_nodes_, gas_ref_, gas_chamber_, gas_pressure_, gas_work_, gas_ring_;
-  Kernel k_gas_, k_reduce_gas_;
+  Buffer chamber_area_, chamber_real_, segment_offset_, segments_, chamber_ring_;
+  Kernel k_gas_, k_reduce_gas_, k_chambers_;
+  std::size_t n_chambers_ = 0, segment_capacity_ = 0;
+  std::vector<std::vector<HoleState>> pending_holes_; // the holes' state at each pending sample
   std::size_t gas_groups_ = 0, col_borehole_ = 0;
   std::map<std::string, double> kernel_seconds_;
 
@@ -338,7 +341,7 @@ template <class Real> void Simulation<Real>::upload() {
   joint_work_ = dev_.buffer(nj * acc_bytes_);
   dev_.fill_zero(joint_work_);
 
-  if (plan_.contact) X_ = dev_.buffer(to_real<Real>(m.X));
+  if (plan_.contact || plan_.gas) X_ = dev_.buffer(to_real<Real>(m.X));
   std::vector<int> gas_nodes;
   std::vector<double> gas_ref;
   for (const auto& f : m.gas_faces) {
@@ -349,7 +352,11 @@ template <class Real> void Simulation<Real>::upload() {
   gas_nodes_ = dev_.buffer(gas_nodes);
   gas_ref_ = dev_.buffer(to_real<Real>(gas_ref));
   gas_chamber_ = dev_.buffer(std::vector<int>(ng, -1));
+  // at most one chamber per hole
   gas_pressure_ = dev_.buffer(std::max<std::size_t>(1, m.holes.size()) * sizeof(Real));
+  chamber_area_ = dev_.buffer(std::max<std::size_t>(1, m.holes.size()) * sizeof(Real));
+  chamber_real_ = dev_.buffer(std::max<std::size_t>(1, m.holes.size()) * 6 * sizeof(Real));
+  segment_offset_ = dev_.buffer((m.holes.size() + 1) * sizeof(int));
   gas_work_ = dev_.buffer(ng * acc_bytes_);
   dev_.fill_zero(gas_work_);
 
@@ -380,6 +387,8 @@ template <class Real> void Simulation<Real>::upload() {
   status_ring_ = dev_.buffer(ring_rows_ * sizeof(StatusBlock));
   gas_groups_ = (ng + wg - 1) / wg;
   gas_ring_ = dev_.buffer(ring_rows_ * gas_groups_ * acc_bytes_);
+  chamber_ring_ =
+      dev_.buffer(ring_rows_ * 2 * std::max<std::size_t>(1, m.holes.size()) * sizeof(Real));
   stress_ = dev_.buffer(nt * 4 * sizeof(Real));
 }
 
@@ -425,6 +434,9 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
                 Real(step_.dt), 1, gas_work_, slot_force_);
     k_reduce_gas_ = Kernel(program, "reduce_sum");
     k_reduce_gas_.args(ng, gas_work_, Kernel::Local{wg * acc_bytes_}, 0, gas_ring_);
+    k_chambers_ = Kernel(program, "update_chambers");
+    k_chambers_.args(segment_offset_, segments_, X_, u_, chamber_real_, Real(0),
+                     Kernel::Local{wg * sizeof(Real)}, gas_pressure_, chamber_area_);
   }
   if (plan_.contact) {
     k_contact_ = Kernel(program, "compute_contact_forces");
@@ -537,8 +549,27 @@ template <class Real> void Simulation<Real>::refresh_gas(double t) {
   blast_->refresh(t, x, flags);
   const auto& chamber = blast_->face_chamber();
   dev_.write(gas_chamber_, chamber.data(), chamber.size() * sizeof(int));
-  std::vector<Real> pressure(blast_->chamber_pressure().begin(), blast_->chamber_pressure().end());
-  if (!pressure.empty()) dev_.write(gas_pressure_, pressure.data(), pressure.size() * sizeof(Real));
+  // the chambers' loops and constants, from which update_chambers recomputes area and pressure
+  // every step until the next refresh
+  std::vector<int> offset{0}, segments;
+  std::vector<Real> constants;
+  for (const auto& c : blast_->chambers()) {
+    for (const auto& sg : c.segments)
+      segments.insert(segments.end(), {sg[0], sg[1]});
+    offset.push_back(static_cast<int>(segments.size() / 2));
+    constants.insert(constants.end(), {Real(c.amount), Real(c.gamma), Real(c.vent_start),
+                                       Real(c.vent_time), Real(c.area), Real(c.floor)});
+  }
+  n_chambers_ = blast_->chambers().size();
+  if (segments.size() / 2 > segment_capacity_) { // grow, never shrink: chambers only grow
+    segment_capacity_ = std::max(2 * segment_capacity_, segments.size() / 2);
+    segments_ = dev_.buffer(segment_capacity_ * 2 * sizeof(int));
+    k_chambers_.arg(1, segments_);
+  }
+  dev_.write(segment_offset_, offset.data(), offset.size() * sizeof(int));
+  if (!segments.empty()) dev_.write(segments_, segments.data(), segments.size() * sizeof(int));
+  if (!constants.empty())
+    dev_.write(chamber_real_, constants.data(), constants.size() * sizeof(Real));
 }
 
 template <class Real> void Simulation<Real>::collect_profile() {
@@ -581,6 +612,11 @@ template <class Real> void Simulation<Real>::sample_before_update(int row, doubl
   if (plan_.gas) {
     k_reduce_gas_.arg(3, row);
     dev_.launch(k_reduce_gas_, model_.gas_faces.size());
+    // chamber pressures and areas of this step, and which chamber each hole is in now
+    const std::size_t nh = model_.holes.size() * sizeof(Real);
+    copy(gas_pressure_, chamber_ring_, nh, 2 * row);
+    copy(chamber_area_, chamber_ring_, nh, 2 * row + 1);
+    pending_holes_.push_back(blast_->holes());
   }
   copy(status_, status_ring_, sizeof(StatusBlock), row);
   copy(edge_energy_, edge_ring_, model_.edges.size() * EDGE_ENERGIES * acc_bytes_, row);
@@ -627,7 +663,11 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
   std::vector<unsigned char> contact(rows * contact_groups_ * acc_bytes_);
   if (plan_.contact) dev_.read(contact_ring_, contact.data(), contact.size());
   std::vector<unsigned char> gas(rows * gas_groups_ * acc_bytes_);
-  if (plan_.gas) dev_.read(gas_ring_, gas.data(), gas.size());
+  std::vector<Real> chambers(rows * 2 * model_.holes.size());
+  if (plan_.gas) {
+    dev_.read(gas_ring_, gas.data(), gas.size());
+    dev_.read(chamber_ring_, chambers.data(), chambers.size() * sizeof(Real));
+  }
   dev_.read(joint_ring_, joints.data(), joints.size());
   dev_.read(status_ring_, statuses.data(), rows * sizeof(StatusBlock));
   dev_.read(monitor_ring_, mon.data(), mon.size() * sizeof(Real));
@@ -683,10 +723,14 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
     for (std::size_t g = 0; g < gas_groups_; ++g)
       gas_work += acc_at(gas, r * gas_groups_ + g);
     if (blast_)
-      for (std::size_t i = 0; i < blast_->holes().size(); ++i) {
-        const auto& h = blast_->holes()[i];
-        s[col_borehole_ + 3 * i].second.push_back(h.pressure);
-        s[col_borehole_ + 3 * i + 1].second.push_back(h.area);
+      for (std::size_t i = 0; i < model_.holes.size(); ++i) {
+        const auto& h = pending_holes_[r][i];
+        const std::size_t nh = model_.holes.size();
+        const bool active = h.chamber >= 0;
+        s[col_borehole_ + 3 * i].second.push_back(
+            active ? double(chambers[(2 * r) * nh + h.chamber]) : 0.0);
+        s[col_borehole_ + 3 * i + 1].second.push_back(
+            active ? double(chambers[(2 * r + 1) * nh + h.chamber]) : 0.0);
         s[col_borehole_ + 3 * i + 2].second.push_back(h.front_radius);
       }
     if (histories_.time.size() == 1) energy_in0_ = kinetic + elastic;
@@ -707,6 +751,7 @@ template <class Real> void Simulation<Real>::read_samples(int rows) {
     last_input_ = energy_in0_ + external + gas_work;
   }
   pending_times_.clear();
+  pending_holes_.clear();
 }
 
 // Reads the status block and turns a failure into a message that says when, where and what to
@@ -1024,6 +1069,10 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       launch_step_kernel(k_contact_, pairs_.pairs.size(), profile);
     if (plan_.gas) {
       if (step % blast_->refresh_interval() == 0) refresh_gas(t);
+      if (n_chambers_ > 0) {
+        k_chambers_.arg(5, Real(t));
+        launch_step_kernel(k_chambers_, n_chambers_ * dev_.work_group_size(), profile);
+      }
       k_gas_.arg(9, int(step == 0));
       launch_step_kernel(k_gas_, model_.gas_faces.size(), profile);
     }

@@ -27,3 +27,43 @@ __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
   slot[0] = force;
   slot[1] = force;
 }
+
+/* Each chamber's area and pressure at every step between refreshes (SPEC 7): one work-group per
+ * chamber sums the cross products of its loop's segments (positions relative to the loop's
+ * first node, for float), then P = (amount / V)^gamma, decaying once vented. Chambers without
+ * segments (the approx method) keep the area of the refresh. chamber_real per chamber:
+ * amount, gamma, vent_start, vent_time, area at the refresh, smallest area. */
+__kernel void update_chambers(__global const fdem_int* segment_offset,
+                              __global const int2* segments, __global const REAL2* X,
+                              __global const REAL2* u, __global const REAL* chamber_real,
+                              const REAL t, __local REAL* scratch,
+                              __global REAL* chamber_pressure, __global REAL* chamber_area) {
+  const int c = get_group_id(0);
+  const int l = get_local_id(0), nl = get_local_size(0);
+  const int begin = segment_offset[c], end = segment_offset[c + 1];
+  REAL sum = 0;
+  if (end > begin) {
+    const int o = segments[begin].x;
+    const REAL2 xo = X[o], uo = u[o];
+    for (int k = begin + l; k < end; k += nl) {
+      const int2 s = segments[k];
+      const REAL2 p = (X[s.x] - xo) + (u[s.x] - uo);
+      const REAL2 q = (X[s.y] - xo) + (u[s.y] - uo);
+      sum += (REAL)0.5 * (p.x * q.y - p.y * q.x);
+    }
+  }
+  scratch[l] = sum;
+  barrier(CLK_LOCAL_MEM_FENCE);
+  for (int k = nl / 2; k > 0; k >>= 1) {
+    if (l < k) scratch[l] += scratch[l + k];
+    barrier(CLK_LOCAL_MEM_FENCE);
+  }
+  if (l == 0) {
+    __global const REAL* r = chamber_real + 6 * c;
+    const REAL area = end > begin ? scratch[0] : r[4];
+    REAL p = pow(r[0] / fmax(area, r[5]), r[1]);
+    if (r[2] >= 0 && r[3] > 0) p *= exp(-(t - r[2]) / r[3]);
+    chamber_pressure[c] = p;
+    chamber_area[c] = area;
+  }
+}

@@ -1,0 +1,111 @@
+// `fdemcl bench`, the standard benchmark (DESIGN.md "Performance principles": measure, don't
+// guess). Three generated scenes (elastic continuum; joints on every edge; fractured blocks in
+// contact) in float and double for growing mesh sizes, each run through the real solver for a
+// fixed number of steps. Reports element updates per second, the global memory traffic of a
+// step counted from the kernels' arguments (the table in bench.cpp), the bandwidth that traffic
+// achieves, and the device's own copy bandwidth and launch overhead measured in the same run.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace fdemcl {
+
+struct BenchOptions {
+  std::string device = "auto"; // as `run --device`
+  long min_triangles = 1000, max_triangles = 100000;
+  std::vector<long> sizes;             // target triangle counts; empty: bench_sizes(min, max)
+  std::vector<std::string> kinds;      // elastic, joints, fractured; empty: all three
+  std::vector<std::string> precisions; // float, double; empty: both
+  long steps = 0;                      // steps per case; 0: bench_steps(elements)
+  std::filesystem::path json = "results/bench/bench.json";
+  double copy_mib = 0; // size of each copy array; 0: 4 x the device's cache, at least 256 MiB
+  int copy_repeats = 5, launch_repeats = 1000;
+  bool keep = false;  // keep the temporary folder (meshes, scenes, run outputs)
+  bool quiet = false; // no progress lines on stderr
+};
+
+// Target sizes: half decades from `min` (1000, 3162, 10000, ...) up to 1e5, whole decades
+// above, and `max` itself when it lies well past the last of them.
+std::vector<long> bench_sizes(long min, long max);
+
+// Default steps of a case with this many triangles + joints: about 5e7 element updates,
+// at least 100 and at most 2000 steps.
+long bench_steps(long elements);
+
+// What one step's global memory traffic depends on.
+struct StepCounts {
+  long triangles = 0, joints = 0, nodes = 0;
+  long slots = 0;         // element slots gathered by integrate_nodes: 3 per triangle, 4 per
+                          // joint, 2 per loaded boundary edge
+  long contact_pairs = 0; // candidate pairs (compute_contact_forces runs when > 0)
+  bool fracture = false;  // WITH_FRACTURE: joint flags and state read and written
+  bool contact = false;   // WITH_CONTACT: the node gather also reads the contact slots
+};
+
+// Bytes one step kernel moves per item (triangle, joint, pair, node, slot, ...), summed from
+// the table in bench.cpp for REAL of `real_bytes` and ACC of `acc_bytes` (8 where the device has
+// fp64, else 4).
+struct TrafficTerm {
+  std::string kernel, per; // per: "triangle", "joint", "joint (fracture)", "pair", "node", ...
+  long bytes = 0;          // per item
+};
+std::vector<TrafficTerm> traffic_per_item(int real_bytes, int acc_bytes);
+
+// Bytes each step kernel reads and writes in one step (kernels in launch order).
+struct KernelTraffic {
+  std::string kernel;
+  double bytes = 0;
+};
+std::vector<KernelTraffic> step_traffic(const StepCounts& counts, int real_bytes, int acc_bytes);
+
+struct BenchKernel {
+  std::string name;
+  double share = 0;            // of the profiled step-kernel time (summary.json)
+  double seconds_per_step = 0; // share x wall time per step
+  double bytes_per_step = 0;   // from step_traffic
+};
+
+struct BenchCase {
+  std::string kind, precision;
+  std::string status; // "completed", "unstable: ...", "skipped: ..."
+  long target = 0, triangles = 0, joints = 0, nodes = 0, contact_pairs = 0;
+  long steps = 0; // as the solver counts them; the loop runs steps + 1 passes
+  double dt = 0;
+  double wall_seconds = 0;           // of the step loop
+  double updates_per_second = 0;     // (triangles + joints) x passes / wall
+  double bytes_per_element_step = 0; // a step's traffic / (triangles + joints)
+  double gbps = 0;                   // a step's traffic / time per pass
+  double copy_fraction = 0;          // gbps / copy bandwidth
+  std::vector<BenchKernel> kernels;
+};
+
+struct BenchReport {
+  std::string device, device_name;
+  bool is_gpu = false, fp64 = false;
+  double copy_bytes = 0;   // per array
+  double copy_gbps = 0;    // (read + write) / best event time, before and after the cases
+  double copy_seconds = 0; // best of copy_repeats, before and after
+  double copy_gbps_before = 0, copy_gbps_after = 0; // each on its own
+  int copy_repeats = 0;
+  // empty kernel: wall clock of back-to-back launches / count; event END - START; event START
+  // to next START; launch + clFinish (median)
+  double launch_wall = 0, launch_event = 0, launch_interval = 0, launch_round_trip = 0;
+  int launch_repeats = 0;
+  std::vector<BenchCase> cases;
+};
+
+// Measures the device, then runs every case (kinds x sizes x precisions) in a temporary folder.
+// Throws InputError for a bad option (unknown kind, precision, device).
+BenchReport run_bench(const BenchOptions& options);
+
+// The stdout table and the JSON file's text.
+std::string bench_table(const BenchReport& report);
+std::string bench_json(const BenchReport& report);
+
+// `fdemcl bench`: run_bench, the table on stdout, the JSON written to options.json. Returns the
+// exit code: 0, or 1 when a case stopped unstable.
+int bench_command(const BenchOptions& options);
+
+} // namespace fdemcl
