@@ -10,11 +10,14 @@
 //              with finite (1e12 Pa, never reached) strengths, so the joints run the fracture
 //              path a blasting scene runs (WITH_FRACTURE, WITH_CONTACT). Gravity presses the
 //              blocks onto each other and onto the fixed base: every triangle on a block face
-//              is in a candidate pair with the triangles across the face, and those pairs have
-//              no joint between them, so compute_contact_forces runs its full edge clipping
-//              and friction on each (a pair across a still-acting broken joint would skip it).
-//              Nothing breaks and nothing travels far, so the broad phase is built once, before
-//              the timed loop.
+//              is in candidate pairs with the triangles across the face (about 0.47 pairs per
+//              triangle); those pairs have no joint between them, so compute_contact_forces
+//              runs its full edge clipping and friction on each. About a fifth of the pairs
+//              (two face triangles of one block that an intact joint joins: 9408 of 47266 at
+//              1e5 triangles) take the kernel's short path instead, as a pair across a
+//              still-acting broken joint does; the traffic table counts every pair as a full
+//              one. Nothing breaks and nothing travels far, so the broad phase is built once,
+//              before the timed loop.
 // All three: rock of 2700 kg/m3, E = 50 GPa, nu = 0.25, cells of 0.1 m, gravity, the base
 // fixed; dt the solver's stable step ("auto", found once per kind on the smallest mesh, then
 // set, so every size runs exactly the same number of steps); histories sampled only at the
@@ -131,8 +134,9 @@ constexpr TrafficRow traffic_table[] = {
   // ... with WITH_FRACTURE, per joint: + 8 + 8 REAL
   {k_joint, Per::joint_fracture, "joint_flags: int, read + write",           8,  0, 0},
   {k_joint, Per::joint_fracture, "joint_state: REAL4, read + write",         0,  8, 0},
-  // compute_contact_forces (contact.cl), per candidate pair: 44 + 72 REAL + 2 ACC
-  // (joint_flags is read only for a pair joined by a joint: none in the fractured scene)
+  // compute_contact_forces (contact.cl), per candidate pair in contact (no acting joint):
+  // 44 + 72 REAL + 2 ACC. A pair an acting joint joins reads joint_flags (4), not X, u or the
+  // springs (it writes them zero): 48 + 36 REAL + 2 ACC; counted as a full pair here.
   {k_contact, Per::pair, "pairs: int2, read",                                8,  0, 0},
   {k_contact, Per::pair, "pair_joint: int, read",                            4,  0, 0},
   {k_contact, Per::pair, "tri_nodes: 2 x int4 gathered, read",              32,  0, 0},

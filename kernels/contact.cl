@@ -71,7 +71,7 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
            * against the target's material point there; capped by Coulomb (SPEC 4) */
           const REAL2 d = (REAL2)(x[i1].x - x[i0].x, x[i1].y - x[i0].y);
           const REAL len2 = dot(d, d);
-          const REAL2 tg = d / sqrt(len2);
+          const REAL2 tg = d * ((REAL)1 / sqrt(len2));
           const REAL a = clamp(((ec.point.x - x[i0].x) * d.x + (ec.point.y - x[i0].y) * d.y) / len2,
                                (REAL)0, (REAL)1);
           REAL l[3];

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# The device check, on a machine with a GPU (DESIGN.md "Performance principles"): builds
+# (tools/build.sh), runs the tests (ctest), then `fdemcl bench --device gpu --max-triangles
+# 1000000` and its plot, and leaves everything in one folder, results/device-check/:
+#   clinfo.txt     the OpenCL platforms and devices seen (and nvidia-smi where there is one)
+#   build.log      tools/build.sh
+#   ctest.log      ctest --output-on-failure
+#   bench.txt      the bench's table and progress lines
+#   bench.json     the bench's results; bench.png their plot (tools/bench_plot.py)
+#   status.txt     one line per stage: its exit code and seconds
+# Sized for under 8 minutes on 16 cores: build ~2 min from scratch, tests < 1 min, bench ~3-4
+# min (mostly the host's set-up of the 1e6-triangle meshes: meshing, node splitting, broad
+# phase). Each stage has its own time limit, so a slow stage leaves the others their time.
+# Usage: tools/device-check.sh [extra fdemcl bench options, e.g. --kinds elastic]
+# FDEMCL_CHECK_DEVICE (default gpu) and FDEMCL_CHECK_MAX_TRIANGLES (default 1000000) change the
+# bench's device and largest mesh (a dry run on a CPU: FDEMCL_CHECK_DEVICE=cpu ...=10000).
+set -uo pipefail
+cd "$(dirname "$0")/.."
+out=results/device-check
+rm -rf "$out"
+mkdir -p "$out"
+: >"$out/status.txt"
+
+stage() { # stage NAME LIMIT_S COMMAND... : runs it, logs its exit code and time
+  local name=$1 limit=$2 start=$SECONDS rc
+  shift 2
+  timeout --kill-after=10 "$limit" "$@"
+  rc=$?
+  echo "$name: exit $rc after $((SECONDS - start)) s$([ $rc -eq 124 ] && echo " (time limit ${limit} s)")" |
+    tee -a "$out/status.txt"
+  return $rc
+}
+
+{
+  clinfo 2>&1 || echo "clinfo: not available"
+  command -v nvidia-smi >/dev/null && nvidia-smi 2>&1
+} >"$out/clinfo.txt"
+# NVIDIA's OpenCL library may be installed without its ICD entry (containers): register it
+if ! grep -qi "nvidia" "$out/clinfo.txt" && ldconfig -p 2>/dev/null | grep -q libnvidia-opencl.so.1 &&
+  [ -w /etc ]; then
+  mkdir -p /etc/OpenCL/vendors && echo libnvidia-opencl.so.1 >/etc/OpenCL/vendors/nvidia.icd
+  echo "device-check: registered /etc/OpenCL/vendors/nvidia.icd" | tee -a "$out/status.txt"
+  clinfo >>"$out/clinfo.txt" 2>&1
+fi
+
+stage build 240 bash tools/build.sh >"$out/build.log" 2>&1 || {
+  echo "device-check: the build failed, see $out/build.log" >&2
+  exit 1
+}
+export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl-cache}"
+stage ctest 120 ctest --test-dir build --output-on-failure -j "$(nproc)" >"$out/ctest.log" 2>&1
+tests_rc=$?
+stage bench 330 build/host/fdemcl bench --device "${FDEMCL_CHECK_DEVICE:-gpu}" \
+  --max-triangles "${FDEMCL_CHECK_MAX_TRIANGLES:-1000000}" \
+  --json "$out/bench.json" "$@" >"$out/bench.txt" 2>&1
+bench_rc=$?
+cat "$out/bench.txt"
+
+# Debian's interpreter has numpy and matplotlib; elsewhere the first python3 that does
+py=/usr/bin/python3
+"$py" -c "import matplotlib, numpy" 2>/dev/null || py=python3
+[ -f "$out/bench.json" ] && stage plot 60 "$py" tools/bench_plot.py "$out/bench.json" \
+  -o "$out/bench.png" >>"$out/bench.txt" 2>&1
+cat "$out/status.txt"
+[ $tests_rc -eq 0 ] && [ $bench_rc -eq 0 ]
