@@ -176,6 +176,7 @@ public:
 private:
   void upload();
   void make_kernels(cl_program program);
+  void read_positions(std::vector<std::array<double, 2>>& x, std::vector<int>& joint_flags);
   void rebuild_contacts();
   void refresh_gas(double t);
   void launch_step_kernel(const Kernel& k, std::size_t n, bool profile);
@@ -446,18 +447,28 @@ template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
   k_stress_.args(nt, tri_nodes_, tri_f0inv_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_, stress_);
 }
 
+// Current positions x = X + u and joint flags, read back for the host's broad phase and chambers.
+template <class Real>
+void Simulation<Real>::read_positions(std::vector<std::array<double, 2>>& x,
+                                      std::vector<int>& joint_flags) {
+  const std::size_t nn = model_.n_nodes();
+  std::vector<Real> u(2 * nn);
+  dev_.read(u_, u);
+  x.resize(nn);
+  for (std::size_t i = 0; i < nn; ++i)
+    x[i] = {model_.X[i][0] + u[2 * i], model_.X[i][1] + u[2 * i + 1]};
+  joint_flags.resize(model_.joints.size());
+  dev_.read(joint_flags_, joint_flags);
+}
+
 // Broad phase on the host from the current positions; the friction springs, last forces and
 // accumulated work of pairs that stay in the list are carried over (so friction remembers and
 // the energy bookkeeping stays continuous), the work of pairs that leave is kept on the host.
 template <class Real> void Simulation<Real>::rebuild_contacts() {
   const std::size_t nn = model_.n_nodes(), old_n = pairs_.pairs.size();
-  std::vector<Real> u(2 * nn);
-  dev_.read(u_, u);
-  std::vector<std::array<double, 2>> x(nn);
-  for (std::size_t i = 0; i < nn; ++i)
-    x[i] = {model_.X[i][0] + u[2 * i], model_.X[i][1] + u[2 * i + 1]};
-  std::vector<int> flags(model_.joints.size());
-  dev_.read(joint_flags_, flags);
+  std::vector<std::array<double, 2>> x;
+  std::vector<int> flags;
+  read_positions(x, flags);
   ContactPairs next = broad_->find(x, flags);
   fractures_at_build_ = fractures_in_status_;
   const std::size_t n = next.pairs.size();
@@ -538,14 +549,9 @@ void Simulation<Real>::launch_step_kernel(const Kernel& k, std::size_t n, bool p
 // Crack coalescence (SPEC 7): the host pulls back positions and joint states, finds the
 // chambers and their pressures, and uploads which chamber loads each gas face.
 template <class Real> void Simulation<Real>::refresh_gas(double t) {
-  const std::size_t nn = model_.n_nodes(), nj = model_.joints.size();
-  std::vector<Real> u(2 * nn);
-  dev_.read(u_, u);
-  std::vector<std::array<double, 2>> x(nn);
-  for (std::size_t i = 0; i < nn; ++i)
-    x[i] = {model_.X[i][0] + u[2 * i], model_.X[i][1] + u[2 * i + 1]};
-  std::vector<int> flags(nj);
-  dev_.read(joint_flags_, flags);
+  std::vector<std::array<double, 2>> x;
+  std::vector<int> flags;
+  read_positions(x, flags);
   blast_->refresh(t, x, flags);
   const auto& chamber = blast_->face_chamber();
   dev_.write(gas_chamber_, chamber.data(), chamber.size() * sizeof(int));

@@ -4,9 +4,9 @@
 Runs three configurations of cases/throw_blast/scene.toml into results/throw_blast/:
 
   gas            the scene as it is: detonation gas driving into the cracks, chamber
-                 topology refreshed every 10 steps
+                 topology refreshed every 4 steps
   no_gas         --set borehole.0.gas=false: the stress wave only (the wall pressure pulse)
-  gas_refresh5   --set borehole.0.refresh_interval=5: SPEC 7's check that halving the refresh
+  gas_refresh_half   --set borehole.0.refresh_interval=2: SPEC 7's check that halving the refresh
                  interval does not change the result materially (fracture count within 5 %)
 
 then draws the figures into cases/throw_blast/ with tools/throw_blast_figures.py (fractures.png,
@@ -44,7 +44,7 @@ REFRESH_TOLERANCE = 0.05                   # SPEC 7 / the issue: < 5 % change in
 RUNS = {
     "gas": [],
     "no_gas": ["--set", "borehole.0.gas=false"],
-    "gas_refresh5": ["--set", "borehole.0.refresh_interval=5"],
+    "gas_refresh_half": ["--set", "borehole.0.refresh_interval=2"],
 }
 
 
@@ -206,10 +206,10 @@ def results_text(res, refresh, meta):
     lines.append("Chamber refresh (SPEC 7: halving `refresh_interval` must not change the "
                  "result materially; the issue asks for < 5 % in the fracture count), with gas:")
     lines.append("")
-    lines.append("| quantity | refresh every 10 steps | every 5 steps | change |")
+    lines.append("| quantity | refresh every 4 steps | every 2 steps | change |")
     lines.append("|---|---:|---:|---:|")
     if refresh is None:
-        lines.append("| (no results in `%s/gas_refresh5`) | | | |" % STUDY)
+        lines.append("| (no results in `%s/gas_refresh_half`) | | | |" % STUDY)
     else:
         change = rel(refresh["fractures_total"], g["fractures_total"])
         ok = abs(change) < REFRESH_TOLERANCE
@@ -264,10 +264,10 @@ def main():
     res = figs.make_all(run_dir("gas"), run_dir("no_gas"), CASE_DIR)
     print(figs.summary_text(res))
     refresh = None
-    if os.path.exists(os.path.join(run_dir("gas_refresh5"), "summary.json")):
-        refresh = figs.collect(run_dir("gas_refresh5"))
+    if os.path.exists(os.path.join(run_dir("gas_refresh_half"), "summary.json")):
+        refresh = figs.collect(run_dir("gas_refresh_half"))
         change = rel(refresh["fractures_total"], res["gas"]["fractures_total"])
-        print("refresh 10 -> 5 steps: fractures %d -> %d (%+.2f %%; %s)"
+        print("refresh 4 -> 2 steps: fractures %d -> %d (%+.2f %%; %s)"
               % (res["gas"]["fractures_total"], refresh["fractures_total"], 100 * change,
                  "within 5 %" if abs(change) < REFRESH_TOLERANCE else "NOT within 5 %"))
     write_readme(results_text(res, refresh, meta))
