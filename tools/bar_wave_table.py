@@ -22,12 +22,14 @@ import datetime
 import json
 import os
 import re
-import subprocess
 import sys
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import provenance  # noqa: E402
+
+ROOT = provenance.ROOT
 SCENE = "cases/bar_wave/scene.toml"
 CASE_README = os.path.join(ROOT, "cases", "bar_wave", "README.md")
 PNG = os.path.join(ROOT, "cases", "bar_wave", "velocity.png")
@@ -57,10 +59,9 @@ def tag(h, precision):
 
 def run_case(fdemcl, h, precision):
     out = os.path.join(STUDY, tag(h, precision))
-    cmd = [fdemcl, "run", SCENE, "--quiet", "--out", out,
-           "--set", "mesh.size=%g" % h, "--set", "run.precision=%s" % precision]
-    print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
-    subprocess.run(cmd, cwd=ROOT, check=True)
+    provenance.run_fdemcl(fdemcl, SCENE, out, ["--set", "mesh.size=%g" % h,
+                                               "--set", "run.precision=%s" % precision],
+                          check=True)
     out = os.path.join(ROOT, out)
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
@@ -110,28 +111,6 @@ def analyse(out_dir, timings=None):
     return res
 
 
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown CPU"
-
-
-def revision():
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, check=True,
-                              capture_output=True, text=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=ROOT, capture_output=True, text=True).stdout.strip()
-        return head + (" with local changes" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown revision"
-
-
 def pct(v):
     return "%+.3f %%" % (100.0 * v)
 
@@ -144,10 +123,9 @@ def table(results):
     first = results[(SIZES[0], PRECISIONS[0])]["summary"]
     device = first.get("device", "unknown device")
     lines = []
-    lines.append("Measured %s by `tools/bar_wave_table.py` (source %s). Device: %s. "
-                 "Host CPU: %s (%d logical CPUs)."
-                 % (datetime.date.today().isoformat(), revision(), device, cpu_model(),
-                    os.cpu_count() or 0))
+    lines.append("Measured %s by `tools/bar_wave_table.py` (source %s). %s"
+                 % (datetime.date.today().isoformat(), provenance.revision(),
+                    provenance.machine(device)))
     lines.append("")
     lines.append("Accuracy (peak vx vs %g m/s; peak time vs x/Cp + %g s with Cp = %g m/s; "
                  "residual = largest max_speed after t = %.4f s over the larger peak):"

@@ -45,13 +45,14 @@ import json
 import math
 import os
 import re
-import shlex
-import subprocess
 import sys
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import provenance  # noqa: E402
+
+ROOT = provenance.ROOT
 SCENE = "cases/pwave_joint/scene.toml"
 CASE_DIR = os.path.join(ROOT, "cases", "pwave_joint")
 CASE_README = os.path.join(CASE_DIR, "README.md")
@@ -118,13 +119,9 @@ def tag(study, kn, h, precision):
 def run_case(fdemcl, study, kn, h, precision):
     """Runs one configuration; returns its output directory (relative to ROOT)."""
     out = os.path.join(STUDY, tag(study, kn, h, precision))
-    cmd = [fdemcl, "run", SCENE, "--quiet", "--out", out,
-           "--set", "joint.0.kn=%g" % kn, "--set", "joint.0.ks=%g" % kn,
-           "--set", "mesh.size=%g" % h, "--set", "run.precision=%s" % precision]
-    print("+ " + " ".join(cmd), file=sys.stderr, flush=True)
-    rc = subprocess.run(cmd, cwd=ROOT).returncode
-    if rc != 0:
-        print("  (exit status %d)" % rc, file=sys.stderr, flush=True)
+    provenance.run_fdemcl(fdemcl, SCENE, out,
+                          ["--set", "joint.0.kn=%g" % kn, "--set", "joint.0.ks=%g" % kn,
+                           "--set", "mesh.size=%g" % h, "--set", "run.precision=%s" % precision])
     return out
 
 
@@ -277,68 +274,18 @@ def check_spec_list():
 # ---------------------------------------------------------------------------------------------
 # tables
 
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown CPU"
-
-
-def revision():
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, check=True,
-                              capture_output=True, text=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=ROOT, capture_output=True, text=True).stdout.strip()
-        return head + (" with local changes" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown revision"
-
-
-def this_command():
-    script = os.path.abspath(sys.argv[0])
-    if script.startswith(ROOT + os.sep):
-        script = os.path.relpath(script, ROOT)
-    return shlex.join(["/usr/bin/python3", script] + sys.argv[1:])
-
-
 def meta_path(study):
     return os.path.join(ROOT, STUDY, "%s_meta.json" % study)
 
 
-def binary_id(path):
-    """sha256 (12 digits) and modification time of the fdemcl binary."""
-    import hashlib
-    try:
-        with open(path, "rb") as f:
-            digest = hashlib.sha256(f.read()).hexdigest()[:12]
-        mtime = datetime.datetime.fromtimestamp(os.path.getmtime(path)).isoformat(
-            sep=" ", timespec="seconds")
-        return "sha256 %s, file dated %s" % (digest, mtime)
-    except OSError:
-        return "unreadable"
-
-
 def save_meta(study, fdemcl):
-    meta = {"date": datetime.datetime.now().isoformat(timespec="seconds"),
-            "command": this_command(), "revision": revision(), "fdemcl": fdemcl,
-            "fdemcl_id": binary_id(fdemcl), "loadavg": list(os.getloadavg())}
-    os.makedirs(os.path.dirname(meta_path(study)), exist_ok=True)
-    with open(meta_path(study), "w") as f:
-        json.dump(meta, f, indent=1)
+    meta = provenance.run_meta(fdemcl)
+    provenance.save_json(meta_path(study), meta)
     return meta
 
 
 def load_meta(study):
-    try:
-        with open(meta_path(study)) as f:
-            return json.load(f)
-    except (OSError, ValueError):
-        return None
+    return provenance.load_json(meta_path(study))
 
 
 def header(results, meta, what):
@@ -352,15 +299,14 @@ def header(results, meta, what):
                         meta["revision"], meta["fdemcl"], meta.get("fdemcl_id", "?"),
                         meta["loadavg"][0],
                         "%.2f" % meta["loadavg_after"][0] if "loadavg_after" in meta else "?"))
-        cmd = this_command()
+        cmd = provenance.this_command()
         if cmd != meta["command"]:
             lines[-1] += " Table rebuilt %s by `%s`." % (datetime.date.today().isoformat(), cmd)
     else:
         lines.append("%s: table written %s by `%s` from the results in `%s` (source %s)."
-                     % (what, datetime.date.today().isoformat(), this_command(), STUDY,
-                        revision()))
-    lines.append("Device: %s. Host CPU: %s (%d logical CPUs)."
-                 % (device, cpu_model(), os.cpu_count() or 0))
+                     % (what, datetime.date.today().isoformat(), provenance.this_command(),
+                        STUDY, provenance.revision()))
+    lines.append(provenance.machine(device))
     return " ".join(lines)
 
 
@@ -729,8 +675,7 @@ def study_runs(name, configs, args):
         results.append(analyse(out, kn, h, p))
     if meta:
         meta["loadavg_after"] = list(os.getloadavg())
-        with open(meta_path(name), "w") as f:
-            json.dump(meta, f, indent=1)
+        provenance.save_json(meta_path(name), meta)
     return results, meta if meta else load_meta(name)
 
 

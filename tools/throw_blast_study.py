@@ -22,17 +22,15 @@ matplotlib, vtk):
 
 import argparse
 import datetime
-import json
 import os
 import re
-import shlex
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import provenance  # noqa: E402
 import throw_blast_figures as figs  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = provenance.ROOT
 SCENE = "cases/throw_blast/scene.toml"
 CASE_DIR = os.path.join(ROOT, "cases", "throw_blast")
 CASE_README = os.path.join(CASE_DIR, "README.md")
@@ -53,65 +51,7 @@ def run_dir(name):
 
 
 def run_case(fdemcl, name):
-    out = os.path.join(STUDY, name)
-    cmd = [fdemcl, "run", SCENE, "--quiet", "--out", out] + RUNS[name]
-    print("+ " + shlex.join(cmd), file=sys.stderr, flush=True)
-    rc = subprocess.run(cmd, cwd=ROOT).returncode
-    if rc != 0:
-        print("  (exit status %d)" % rc, file=sys.stderr, flush=True)
-    return rc
-
-
-# ---------------------------------------------------------------------------------------------
-# provenance
-
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return "unknown CPU"
-
-
-def revision():
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, check=True,
-                              capture_output=True, text=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=ROOT, capture_output=True, text=True).stdout.strip()
-        return head + (" with local changes" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown revision"
-
-
-def this_command():
-    script = os.path.abspath(sys.argv[0])
-    if script.startswith(ROOT + os.sep):
-        script = os.path.relpath(script, ROOT)
-    return shlex.join(["/usr/bin/python3", script] + sys.argv[1:])
-
-
-def binary_id(path):
-    import hashlib
-    try:
-        with open(path, "rb") as f:
-            digest = hashlib.sha256(f.read()).hexdigest()[:12]
-        mtime = datetime.datetime.fromtimestamp(os.path.getmtime(path)).isoformat(
-            sep=" ", timespec="seconds")
-        return "sha256 %s, file dated %s" % (digest, mtime)
-    except OSError:
-        return "unreadable"
-
-
-def load_meta():
-    try:
-        with open(META) as f:
-            return json.load(f)
-    except (OSError, ValueError):
-        return None
+    return provenance.run_fdemcl(fdemcl, SCENE, os.path.join(STUDY, name), RUNS[name])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -148,16 +88,17 @@ def results_text(res, refresh, meta):
                 "before the runs)." % (meta["date"].replace("T", " "), meta["command"],
                                        meta["revision"], meta["fdemcl"], meta["fdemcl_id"],
                                        meta["loadavg"][0]))
-        if this_command() != meta["command"]:
+        if provenance.this_command() != meta["command"]:
             head += " Tables rebuilt %s by `%s`." % (datetime.date.today().isoformat(),
-                                                    this_command())
+                                                    provenance.this_command())
     else:
         head = ("Tables written %s by `%s` from the results in `%s` (source %s)."
-                % (datetime.date.today().isoformat(), this_command(), STUDY, revision()))
-    lines.append(head + " Device: %s. Host CPU: %s (%d logical CPUs). Mesh: %s triangles, "
+                % (datetime.date.today().isoformat(), provenance.this_command(), STUDY,
+                   provenance.revision()))
+    lines.append(head + " " + provenance.machine(device) + " Mesh: %s triangles, "
                  "%s joints (the seed: 8,950 and 13,542); end time %s s."
-                 % (device, cpu_model(), os.cpu_count() or 0, thousands(g.get("triangles")),
-                    thousands(g.get("joints")), num(g.get("simulated_time"), "%.3g")))
+                 % (thousands(g.get("triangles")), thousands(g.get("joints")),
+                    num(g.get("simulated_time"), "%.3g")))
     lines.append("")
     lines.append("| quantity | with gas | without gas | seed, with gas | seed, without gas |")
     lines.append("|---|---:|---:|---:|---:|")
@@ -248,15 +189,11 @@ def main():
     args.fdemcl = os.path.abspath(args.fdemcl)
 
     if not args.no_run:
-        meta = {"date": datetime.datetime.now().isoformat(timespec="seconds"),
-                "command": this_command(), "revision": revision(), "fdemcl": args.fdemcl,
-                "fdemcl_id": binary_id(args.fdemcl), "loadavg": list(os.getloadavg())}
+        meta = provenance.run_meta(args.fdemcl)
         failed = [name for name in RUNS if run_case(args.fdemcl, name) != 0]
         meta["failed"] = failed
-        os.makedirs(os.path.dirname(META), exist_ok=True)
-        with open(META, "w") as f:
-            json.dump(meta, f, indent=1)
-    meta = load_meta()
+        provenance.save_json(META, meta)
+    meta = provenance.load_json(META)
 
     for name in ("gas", "no_gas"):
         if not os.path.exists(os.path.join(run_dir(name), "summary.json")):
