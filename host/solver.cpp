@@ -78,7 +78,8 @@ std::string build_options(const FeaturePlan& plan, Precision precision, bool fp6
   const bool dbl = precision == Precision::double_;
   const char* real = dbl ? "double" : "float";
   const char* acc = fp64 ? "double" : "float";
-  return fmt::format("-cl-std=CL1.2 -DREAL={0} -DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
+  // Denormal floats take microcode assists on CPUs (waves start from exact zeros); flush them.
+  return fmt::format("-cl-std=CL1.2 -cl-denorms-are-zero -DREAL={0} -DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
                      "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4} "
                      "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6} -DWITH_CONTACT={7}",
                      real, acc, int(plan.damping), int(plan.initial_stress),
