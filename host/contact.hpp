@@ -28,7 +28,6 @@ public:
   ContactPairs find(const std::vector<std::array<double, 2>>& x,
                     const std::vector<int>& joint_flags) const;
 
-  double buffer() const { return buffer_; }
   const std::vector<int>& triangles() const { return candidates_; }
   std::size_t n_candidate_triangles() const { return candidates_.size(); }
 

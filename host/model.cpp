@@ -231,7 +231,6 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
                                 e[1], it == sides.end() ? 0 : it->second.count));
       BoundaryEdge edge;
       edge.type = type;
-      edge.boundary = static_cast<int>(i);
       const bool forward = it->second.forward;
       edge.a = forward ? std::min(e[0], e[1]) : std::max(e[0], e[1]);
       edge.b = forward ? std::max(e[0], e[1]) : std::min(e[0], e[1]);
@@ -292,7 +291,6 @@ void add_boreholes(const Scene& scene, const Mesh& mesh, Model& model) {
         const auto& xb = mesh.nodes[edge.b];
         edge.normal = {xb[1] - xa[1], -(xb[0] - xa[0])};
         edge.history0 = h;
-        edge.boundary = -1 - static_cast<int>(i); // a borehole, not a [[boundary]]
         model.edges.push_back(edge);
       }
     }

@@ -30,7 +30,6 @@ struct BoundaryEdge {
   std::array<double, 2> static_traction{}; // viscous: sigma0 n of the initial stress
   int history0 = -1, history1 = -1;        // viscous: wave history, wave kind; traction: tx, ty;
                                            // pressure: p
-  int boundary = 0; // index of its [[boundary]] in the scene; -1 - i for borehole i's wall
 };
 
 // One joint model's constants as the kernels use them (SPEC 3): linear kn, ks, ft, c,

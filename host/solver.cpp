@@ -79,12 +79,12 @@ std::string build_options(const FeaturePlan& plan, Precision precision, bool fp6
   const char* real = dbl ? "double" : "float";
   const char* acc = fp64 ? "double" : "float";
   // Denormal floats take microcode assists on CPUs (waves start from exact zeros); flush them.
-  return fmt::format("-cl-std=CL1.2 -cl-denorms-are-zero -DREAL={0} -DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
-                     "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4} "
-                     "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6} -DWITH_CONTACT={7}",
-                     real, acc, int(plan.damping), int(plan.initial_stress),
-                     int(plan.prescribed_velocity), int(plan.fracture), int(plan.cohesive),
-                     int(plan.contact));
+  return fmt::format(
+      "-cl-std=CL1.2 -cl-denorms-are-zero -DREAL={0} -DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
+      "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4} "
+      "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6} -DWITH_CONTACT={7}",
+      real, acc, int(plan.damping), int(plan.initial_stress), int(plan.prescribed_velocity),
+      int(plan.fracture), int(plan.cohesive), int(plan.contact));
 }
 
 namespace {
@@ -1012,6 +1012,7 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
       {"energy_balance_error_relative", balance / std::max(std::abs(last_input_), 1e-300)},
       {"monitors", monitors},
       {"kernel_time_share", kernel_shares()},
+      {"device_memory_bytes", static_cast<std::int64_t>(dev_.allocated_bytes())},
       {"contact", contact_summary()},
       {"fragments", fragments},
       {"warnings", warnings}};
