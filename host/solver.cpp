@@ -1036,12 +1036,12 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
   col_max_speed_ = histories_.add("max_speed"); // largest node speed anywhere (m/s)
   // work done on the contact penalties: stored while pressed, friction once released
   col_contact_ = histories_.add("energy/contact");
-  // total momentum (N s per m of thickness) and the sum of |m v| that scales its round-off
   col_borehole_ = histories_.series.size();
   if (blast_)
     for (std::size_t i = 0; i < blast_->holes().size(); ++i)
       for (const char* q : {"pressure", "area", "front_radius"})
         histories_.add(fmt::format("borehole/{}/{}", i, q));
+  // total momentum (N s per m of thickness) and the sum of |m v| that scales its round-off
   col_momentum_ = histories_.add("momentum/x");
   histories_.add("momentum/y");
   histories_.add("momentum/magnitude_sum");
