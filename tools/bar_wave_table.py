@@ -17,7 +17,6 @@ Use Debian's /usr/bin/python3 (numpy, matplotlib).  Run from anywhere:
 """
 
 import argparse
-import csv
 import datetime
 import json
 import os
@@ -27,6 +26,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from histories import read_histories  # noqa: E402
 import provenance  # noqa: E402
 
 ROOT = provenance.ROOT
@@ -69,16 +69,6 @@ def run_case(fdemcl, h, precision):
         sys.exit("%s: precision %r, status %r; expected %s, completed"
                  % (out, summary.get("precision"), summary.get("status"), precision))
     return out, summary
-
-
-def read_histories(path):
-    """Columns of histories.csv as numpy arrays; '#' lines are attributes."""
-    with open(path, newline="") as f:
-        rows = [line for line in f if not line.startswith("#")]
-    reader = csv.reader(rows)
-    header = next(reader)
-    data = np.array([[float(v) for v in row] for row in reader if row], dtype=float)
-    return {name: data[:, i] for i, name in enumerate(header)}
 
 
 def analyse(out_dir, timings=None):

@@ -39,7 +39,6 @@ Use Debian's /usr/bin/python3 (numpy, matplotlib). Run from anywhere:
 """
 
 import argparse
-import csv
 import datetime
 import json
 import math
@@ -50,6 +49,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from histories import read_histories  # noqa: E402
 import provenance  # noqa: E402
 
 ROOT = provenance.ROOT
@@ -123,16 +123,6 @@ def run_case(fdemcl, study, kn, h, precision):
                           ["--set", "joint.0.kn=%g" % kn, "--set", "joint.0.ks=%g" % kn,
                            "--set", "mesh.size=%g" % h, "--set", "run.precision=%s" % precision])
     return out
-
-
-def read_histories(path):
-    """Columns of histories.csv as numpy arrays; '#' lines are attributes."""
-    with open(path, newline="") as f:
-        rows = [line for line in f if not line.startswith("#")]
-    reader = csv.reader(rows)
-    header = next(reader)
-    data = np.array([[float(v) for v in row] for row in reader if row], dtype=float)
-    return {name: data[:, i] for i, name in enumerate(header)}
 
 
 def integral_v2(t, v):

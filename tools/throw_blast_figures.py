@@ -30,7 +30,6 @@ Use Debian's /usr/bin/python3 (numpy, matplotlib, vtk). Example:
 """
 
 import argparse
-import csv
 import json
 import math
 import os
@@ -47,6 +46,7 @@ from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from histories import read_histories  # noqa: E402
 from plot_fragments import passing_curve, passing_size, read_fragments  # noqa: E402
 
 HOLE = (0.0, 0.0)
@@ -60,15 +60,6 @@ SURFACE_TOL = 0.1                        # m: monitors this close to the free fa
 
 # ---------------------------------------------------------------------------------------------
 # reading
-
-def read_histories(path):
-    """Columns of histories.csv as numpy arrays; '#' lines are attributes."""
-    with open(path, newline="") as f:
-        rows = list(csv.reader(line for line in f if not line.startswith("#")))
-    names = rows[0]
-    data = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
-    return {name: data[:, i] for i, name in enumerate(names)}
-
 
 def read_summary(run_dir):
     with open(os.path.join(run_dir, "summary.json")) as f:
