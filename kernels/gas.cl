@@ -15,6 +15,8 @@ __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
   const int2 n = face_nodes[f];
   __global REAL2* slot = slot_force + slot_base + 2 * f;
   const int c = face_chamber[f];
+  /* most candidate faces carry no gas: nothing to do once their slots are zero */
+  if (c < 0 && slot[0].x == 0 && slot[0].y == 0) return;
   REAL2 force = (REAL2)(0, 0);
   if (c >= 0) {
     /* -p n L on each half, n L = (dy, -dx) of the current a -> b (outward from the rock) */
