@@ -296,10 +296,14 @@ Device::Device(const DeviceInfo& info) : info_(info) {
   queue_ = clCreateCommandQueue(context_, info.id, CL_QUEUE_PROFILING_ENABLE, &code);
   check_cl(code, "clCreateCommandQueue");
   // Work-group size: a multiple of the warp on GPUs; on CPUs PoCL vectorises across items.
-  // FDEMCL_WORK_GROUP overrides (the kernels are correct for any power of two).
+  // FDEMCL_WORK_GROUP overrides (rounded down to a power of two, which the kernels need).
   local_size_ = info.is_gpu ? 128 : 64;
   if (const char* env = std::getenv("FDEMCL_WORK_GROUP")) local_size_ = std::stoul(env);
   local_size_ = std::min(local_size_, info.max_work_group);
+  // the reductions halve the work-group: keep it a power of two
+  std::size_t power = 1;
+  while (2 * power <= local_size_) power *= 2;
+  local_size_ = power;
 }
 
 Device::~Device() {
