@@ -63,6 +63,9 @@ private:
   int refresh_interval_ = 10;
 };
 
+// The amount of an adiabatic gas, sum_i (P0_i r_i)^(1/gamma) V0_i, which merging keeps.
+double gas_amount(const std::vector<double>& p0_r, const std::vector<double>& v0, double gamma);
+
 // P = [sum_i (P0_i r_i)^(1/gamma) V0_i / V]^gamma (SPEC 7): each gas keeps its amount; for one
 // hole this is P0 r (V0 / V)^gamma.
 double chamber_pressure(const std::vector<double>& p0_r, const std::vector<double>& v0, double v,
