@@ -10,12 +10,16 @@
 
 namespace fdemcl {
 
-double chamber_pressure(const std::vector<double>& p0_r, const std::vector<double>& v0, double v,
-                        double gamma) {
+double gas_amount(const std::vector<double>& p0_r, const std::vector<double>& v0, double gamma) {
   double amount = 0;
   for (std::size_t i = 0; i < p0_r.size(); ++i)
     amount += std::pow(p0_r[i], 1 / gamma) * v0[i];
-  return std::pow(amount / v, gamma);
+  return amount;
+}
+
+double chamber_pressure(const std::vector<double>& p0_r, const std::vector<double>& v0, double v,
+                        double gamma) {
+  return std::pow(gas_amount(p0_r, v0, gamma) / v, gamma);
 }
 
 namespace {
@@ -162,8 +166,7 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     if (vent_time > 0 && vent_start >= 0) p *= std::exp(-(t - vent_start) / vent_time);
     chamber_pressure_.push_back(p);
     load.gamma = gamma;
-    for (std::size_t k = 0; k < p0_r.size(); ++k)
-      load.amount += std::pow(p0_r[k], 1 / gamma) * v0[k];
+    load.amount = gas_amount(p0_r, v0, gamma);
     load.vent_start = vent_time > 0 ? vent_start : -1;
     load.vent_time = vent_time;
     load.area = area;
