@@ -1,9 +1,9 @@
 // Validation on cases/bar_wave (issue 2): a 20 Hz half-sine P wave of 1 m/s crosses a 300 m
 // elastic bar between viscous ends. Analytic: the pulse keeps its peak of 1 m/s and reaches
 // x at x / Cp, so its peak passes x at x / Cp + T/4; the viscous end absorbs it.
-#include "csv_reader.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -20,10 +20,7 @@ std::map<std::string, std::vector<double>> run_bar(const std::string& precision)
   const auto out = std::filesystem::temp_directory_path() / ("fdemcl_bar_wave_" + precision);
   const Scene scene = load_scene(FDEMCL_SOURCE_DIR "/cases/bar_wave/scene.toml",
                                  {"run.precision=\"" + precision + "\"", "mesh.size=0.5"});
-  RunOptions options;
-  options.out_dir = out;
-  options.quiet = true;
-  const RunResult r = run_scene(scene, options);
+  const RunResult r = fdemcl::testing::run_quietly(scene, out);
   EXPECT_TRUE(r.completed) << r.message;
   return fdemcl::testing::read_histories_csv(out / "histories.csv");
 }

@@ -5,11 +5,11 @@
 // pressure curve is smoother than the approx one, a delayed hole starts at its own detonation
 // time, and halving the refresh interval does not change the results materially.
 #include "blast.hpp"
-#include "csv_reader.hpp"
 #include "kernels/fdem_shared.h"
 #include "model.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -39,18 +39,13 @@ struct SceneRun {
 
 // Writes `toml` to a temp dir, runs it in-process and reads its histories.csv.
 SceneRun run_scene_text(const std::string& name, const std::string& toml) {
-  const auto dir = std::filesystem::temp_directory_path() / ("fdemcl_blast_" + name);
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "scene.toml") << toml;
-  const Scene scene = load_scene(dir / "scene.toml");
-  RunOptions options;
-  options.out_dir = dir / "out";
-  options.quiet = true;
-  const RunResult r = run_scene(scene, options);
-  SceneRun run{fdemcl::testing::read_histories_csv(options.out_dir / "histories.csv"), r.completed,
-               r.message, 0, scene};
-  std::ifstream in(options.out_dir / "histories.csv");
+  const auto file = fdemcl::testing::write_scene("blast_" + name, toml);
+  const auto out = file.parent_path() / "out";
+  const Scene scene = load_scene(file);
+  const RunResult r = fdemcl::testing::run_quietly(scene, out);
+  SceneRun run{fdemcl::testing::read_histories_csv(out / "histories.csv"), r.completed, r.message,
+               0, scene};
+  std::ifstream in(out / "histories.csv");
   for (std::string line; std::getline(in, line) && line.rfind('#', 0) == 0;)
     if (line.rfind("# dt: ", 0) == 0) run.dt = std::strtod(line.c_str() + 6, nullptr);
   return run;

@@ -1,8 +1,8 @@
 // Validation of contact and fracture (issue 4, SPEC 3.2, 4): elastic blocks colliding head on,
 // a block on a 30-degree incline with Coulomb friction, and a cohesive bar pulled apart.
-#include "csv_reader.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,16 +19,11 @@ using Columns = std::map<std::string, std::vector<double>>;
 
 Columns run_scene_text(const std::string& name, const std::string& toml,
                        const std::vector<std::string>& overrides = {}) {
-  const auto dir = std::filesystem::temp_directory_path() / ("fdemcl_contact_" + name);
-  std::filesystem::create_directories(dir);
-  std::ofstream(dir / "scene.toml") << toml;
-  const Scene scene = load_scene(dir / "scene.toml", overrides);
-  RunOptions options;
-  options.out_dir = dir / "out";
-  options.quiet = true;
-  const RunResult r = run_scene(scene, options);
+  const auto file = fdemcl::testing::write_scene("contact_" + name, toml);
+  const auto out = file.parent_path() / "out";
+  const RunResult r = fdemcl::testing::run_quietly(load_scene(file, overrides), out);
   EXPECT_TRUE(r.completed) << r.message;
-  return fdemcl::testing::read_histories_csv(options.out_dir / "histories.csv");
+  return fdemcl::testing::read_histories_csv(out / "histories.csv");
 }
 
 const std::string data = FDEMCL_SOURCE_DIR "/tests/data/";

@@ -4,7 +4,7 @@
 // random breakage against an independent flood fill, and 10^6 triangles in well under a second.
 #include "fragments.hpp"
 
-#include "csv_reader.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

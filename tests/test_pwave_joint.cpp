@@ -4,9 +4,9 @@
 // extreme sits at the corner where the half sine ends, which any lumped-mass grid rounds off
 // (2.4% to 4.5% low at h = 0.5 m, converging as h^0.67: cases/pwave_joint/README.md), so the
 // chain, not the continuum, is the reference that shows the 2D code adds no error of its own.
-#include "csv_reader.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -105,10 +105,7 @@ TEST_P(PWaveJoint, TransmissionMatchesTheoryAndReflectionMatchesTheLumpedGrid) {
   const Scene scene =
       load_scene(FDEMCL_SOURCE_DIR "/cases/pwave_joint/scene.toml",
                  {"joint.0.kn=" + std::to_string(kn), "joint.0.ks=" + std::to_string(kn)});
-  RunOptions options;
-  options.out_dir = out;
-  options.quiet = true;
-  const RunResult r = run_scene(scene, options);
+  const RunResult r = fdemcl::testing::run_quietly(scene, out);
   ASSERT_TRUE(r.completed) << r.message;
   const auto h = fdemcl::testing::read_histories_csv(out / "histories.csv");
   const Ratios num = measure(h.at("time"), h.at("monitor_A_vx"), h.at("monitor_B_vx"));

@@ -5,6 +5,7 @@
 #include "scene.hpp"
 #include "solver.hpp"
 #include "stable_step.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -17,14 +18,6 @@
 using namespace fdemcl;
 
 namespace {
-
-std::filesystem::path write_scene(const std::string& name, const std::string& body) {
-  const auto dir = std::filesystem::temp_directory_path() / ("fdemcl_" + name);
-  std::filesystem::create_directories(dir);
-  const auto file = dir / "scene.toml";
-  std::ofstream(file) << body;
-  return file;
-}
 
 std::string square_scene(const std::string& extra) {
   return "[run]\nname = \"square\"\nend_time = 1.0e-3\ndt_safety = 1.0\n"
@@ -54,7 +47,7 @@ double power_iteration(const Eigen::SparseMatrix<double>& k, const Eigen::Vector
 } // namespace
 
 TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
-  const Scene scene = load_scene(write_scene("gershgorin", square_scene("")));
+  const Scene scene = load_scene(fdemcl::testing::write_scene("gershgorin", square_scene("")));
   const Model model = build_model(scene);
   ASSERT_GT(model.n_triangles(), 200u);
   const StableStep bound = stable_step(model, 1.0, std::nullopt, false, scene.file);
@@ -77,7 +70,7 @@ TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
 }
 
 TEST(StableStep, UserDtAboveTheBoundIsRefusedUnlessForced) {
-  const Scene scene = load_scene(write_scene("userdt", square_scene("")));
+  const Scene scene = load_scene(fdemcl::testing::write_scene("userdt", square_scene("")));
   const Model model = build_model(scene);
   const double dt = stable_step(model, 1.0, std::nullopt, false, scene.file).dt_critical;
   EXPECT_THROW(stable_step(model, 0.8, 1.01 * dt, false, scene.file), InputError);
@@ -86,7 +79,7 @@ TEST(StableStep, UserDtAboveTheBoundIsRefusedUnlessForced) {
 }
 
 TEST(StableStep, DampingShortensTheStep) {
-  const Scene scene = load_scene(write_scene("damped", square_scene("")));
+  const Scene scene = load_scene(fdemcl::testing::write_scene("damped", square_scene("")));
   Scene damped = scene;
   damped.materials[0].damping = 0.2;
   const double plain = stable_step(build_model(scene), 1, {}, false, scene.file).dt_critical;

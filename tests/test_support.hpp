@@ -1,5 +1,9 @@
-// Reads histories.csv (DESIGN.md "Outputs") into named columns, for validation tests.
+// What the validation tests share: a scene written to a fresh temporary folder, a quiet run into
+// a folder, and histories.csv (DESIGN.md "Outputs") read back into named columns.
 #pragma once
+
+#include "scene.hpp"
+#include "solver.hpp"
 
 #include <cstdlib>
 #include <filesystem>
@@ -32,6 +36,23 @@ read_histories_csv(const std::filesystem::path& f) {
       columns[names.at(i)].push_back(std::strtod(cell.c_str(), nullptr)); // strtod: denormals too
   }
   return columns;
+}
+
+// Writes `toml` as scene.toml in a fresh folder fdemcl_<name> of the temporary directory.
+inline std::filesystem::path write_scene(const std::string& name, const std::string& toml) {
+  const auto dir = std::filesystem::temp_directory_path() / ("fdemcl_" + name);
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "scene.toml") << toml;
+  return dir / "scene.toml";
+}
+
+// Runs `scene` without progress output, its results into `out`.
+inline RunResult run_quietly(const Scene& scene, const std::filesystem::path& out) {
+  RunOptions options;
+  options.out_dir = out;
+  options.quiet = true;
+  return run_scene(scene, options);
 }
 
 } // namespace fdemcl::testing
