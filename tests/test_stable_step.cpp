@@ -12,7 +12,6 @@
 #include <Eigen/Dense>
 
 #include <cmath>
-#include <fstream>
 #include <random>
 
 using namespace fdemcl;
