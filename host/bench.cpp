@@ -56,6 +56,9 @@ namespace fdemcl {
 
 namespace fs = std::filesystem;
 
+// Steps between status reads in the bench's scenes, as in a production run (the default).
+constexpr int status_interval = 50;
+
 // ---------------------------------------------------------------------------------------------
 // Global memory traffic of the step kernels, counted from their arguments (kernels/*.cl) for
 // the feature plans of the bench's scenes: no damping (tri_eta, tri_damping_work and the
@@ -122,18 +125,19 @@ constexpr TrafficRow traffic_table[] = {
   {k_tri, Per::triangle, "tri_lame: REAL2, read",                            0,  2, 0},
   {k_tri, Per::triangle, "u: 3 x REAL2 gathered, read",                      0,  6, 0},
   {k_tri, Per::triangle, "slot_force: 3 x REAL2, write",                     0,  6, 0},
-  // compute_joint_forces (joints.cl), per joint: 20 + 30 REAL + 2 ACC
+  // compute_joint_forces (joints.cl), per joint: 20 + 14 REAL
   {k_joint, Per::joint, "joint_nodes: int4, read",                          16,  0, 0},
   {k_joint, Per::joint, "joint_ref: REAL2, read",                            0,  2, 0},
   {k_joint, Per::joint, "joint_param: int, read",                            4,  0, 0},
   {k_joint, Per::joint, "u: 4 x REAL2 gathered, read",                       0,  8, 0},
-  {k_joint, Per::joint, "v: 4 x REAL2 gathered, read (work)",                0,  8, 0},
-  {k_joint, Per::joint, "slot_force: 2 x REAL2 read (last forces, work)",    0,  4, 0},
-  {k_joint, Per::joint, "slot_force: 4 x REAL2, write",                      0,  8, 0},
-  {k_joint, Per::joint, "joint_work: ACC, read + write",                     0,  0, 2},
-  // ... with WITH_FRACTURE, per joint: + 8 + 8 REAL
+  {k_joint, Per::joint, "slot_force: 2 x REAL2 (the a face's), write",       0,  4, 0},
+  // ... with WITH_FRACTURE (joints that can break keep their work), per joint: + 8 + 20 REAL
+  // + 2 ACC
   {k_joint, Per::joint_fracture, "joint_flags: int, read + write",           8,  0, 0},
   {k_joint, Per::joint_fracture, "joint_state: REAL4, read + write",         0,  8, 0},
+  {k_joint, Per::joint_fracture, "v: 4 x REAL2 gathered, read (work)",       0,  8, 0},
+  {k_joint, Per::joint_fracture, "slot_force: 2 x REAL2 read (last forces, work)", 0, 4, 0},
+  {k_joint, Per::joint_fracture, "joint_work: ACC, read + write",            0,  0, 2},
   // compute_contact_forces (contact.cl), per candidate pair in contact (no acting joint):
   // 44 + 72 REAL + 2 ACC. A pair an acting joint joins reads joint_flags (4), not X, u or the
   // springs (it writes them zero): 48 + 36 REAL + 2 ACC; counted as a full pair here.
@@ -146,7 +150,8 @@ constexpr TrafficRow traffic_table[] = {
   {k_contact, Per::pair, "friction: 6 x REAL, read + write",                 0, 12, 0},
   {k_contact, Per::pair, "contact_force: 6 x REAL2, read (work) + write",    0, 24, 0},
   {k_contact, Per::pair, "contact_work: ACC, read + write",                  0,  0, 2},
-  // integrate_nodes (nodes.cl): per node 8 + 9 REAL, per gathered slot 4 + 2 REAL
+  // integrate_nodes (nodes.cl): per node 8 + 9 REAL, per gathered slot 4 + 2 REAL (a joint's
+  // slot is gathered twice: by its a nodes and, negated, by its b nodes)
   {k_nodes, Per::node, "slot_offset: int, read (offset[i+1] is node i+1's offset[i])", 4, 0, 0},
   {k_nodes, Per::node, "inv_mass: REAL, read",                               0,  1, 0},
   {k_nodes, Per::node, "node_fix: int, read",                                4,  0, 0},
@@ -233,8 +238,10 @@ std::vector<long> bench_sizes(long min, long max) {
 }
 
 long bench_steps(long elements) {
-  const double target = 5e7;
-  return std::clamp(std::lround(target / double(std::max(1L, elements))), 100L, 2000L);
+  // about 1e8 updates, and at least 10 status intervals for the median
+  const double target = 1e8;
+  return std::clamp(std::lround(target / double(std::max(1L, elements))), 10L * status_interval,
+                    4000L);
 }
 
 namespace {
@@ -556,11 +563,11 @@ std::string scene_text(Kind kind, const MeshPlan& m, double dt, long steps) {
   const double end_time = dt > 0 ? double(steps) * dt : 1.0;
   std::string s = fmt::format(
       "# fdemcl bench: {} scene, {} triangles, {} joints (written by `fdemcl bench`)\n"
-      "[run]\nname = \"bench_{}_{}\"\nend_time = {:.17g}\ndt = {}\nstatus_interval = 50\n\n"
+      "[run]\nname = \"bench_{}_{}\"\nend_time = {:.17g}\ndt = {}\nstatus_interval = {}\n\n"
       "[mesh]\nfile = \"{}\"\nparameters = {}\n\n"
       "[[material]]\nregion = \"rock\"\ndensity = 2700.0\nyoung = 50.0e9\npoisson = 0.25\n",
       kind_name(kind), m.triangles, m.joints, kind_name(kind), m.triangles, end_time,
-      dt > 0 ? fmt::format("{:.17g}", dt) : std::string("\"auto\""),
+      dt > 0 ? fmt::format("{:.17g}", dt) : std::string("\"auto\""), status_interval,
       blocks ? "blocks.geo" : "rect.geo",
       blocks ? fmt::format("{{ bx = {0}, by = {0}, b = {1}, h = {2} }}", m.n, block_cells, cell)
              : fmt::format("{{ nx = {0}, ny = {0}, h = {1} }}", m.n, cell));
@@ -757,13 +764,21 @@ struct Runner {
     c.wall_seconds = r.wall_seconds;
     const double passes = double(r.steps + 1); // the last pass updates once more (solver.cpp)
     const double elements = double(c.triangles + c.joints);
-    const double per_pass = r.wall_seconds / passes;
+    c.mean_seconds_per_step = r.wall_seconds / passes;
+    c.seconds_per_step = c.mean_seconds_per_step;
+    if (r.interval_seconds.size() >= 3) {
+      std::vector<double> t = r.interval_seconds;
+      std::nth_element(t.begin(), t.begin() + t.size() / 2, t.end());
+      c.intervals = static_cast<int>(t.size());
+      c.seconds_per_step = t[t.size() / 2] / status_interval;
+    }
+    const double per_pass = c.seconds_per_step;
     c.updates_per_second = per_pass > 0 ? elements / per_pass : 0;
     StepCounts counts;
     counts.triangles = c.triangles;
     counts.joints = c.joints;
     counts.nodes = c.nodes;
-    counts.slots = 3 * c.triangles + 4 * c.joints; // no loaded boundary edges, no gas
+    counts.slots = 3 * c.triangles + 4 * c.joints; // gathers; no loaded boundary edges, no gas
     counts.contact_pairs = c.contact_pairs;
     counts.contact = contact_on;
     counts.fracture = kind == Kind::fractured;
@@ -969,25 +984,26 @@ std::string bench_json(const BenchReport& r) {
                               .set("gbps", k.seconds_per_step > 0
                                                ? k.bytes_per_step / k.seconds_per_step / 1e9
                                                : 0.0));
-    cases.items.push_back(
-        Json::object()
-            .set("kind", c.kind)
-            .set("precision", c.precision)
-            .set("status", c.status)
-            .set("target_triangles", c.target)
-            .set("triangles", c.triangles)
-            .set("joints", c.joints)
-            .set("nodes", c.nodes)
-            .set("contact_pairs", c.contact_pairs)
-            .set("steps", c.steps)
-            .set("dt", c.dt)
-            .set("wall_seconds", c.wall_seconds)
-            .set("seconds_per_step", c.steps > 0 ? c.wall_seconds / double(c.steps + 1) : 0.0)
-            .set("element_updates_per_second", c.updates_per_second)
-            .set("bytes_per_element_step", c.bytes_per_element_step)
-            .set("gbps", c.gbps)
-            .set("copy_fraction", c.copy_fraction)
-            .set("kernels", kernels));
+    cases.items.push_back(Json::object()
+                              .set("kind", c.kind)
+                              .set("precision", c.precision)
+                              .set("status", c.status)
+                              .set("target_triangles", c.target)
+                              .set("triangles", c.triangles)
+                              .set("joints", c.joints)
+                              .set("nodes", c.nodes)
+                              .set("contact_pairs", c.contact_pairs)
+                              .set("steps", c.steps)
+                              .set("dt", c.dt)
+                              .set("wall_seconds", c.wall_seconds)
+                              .set("seconds_per_step", c.seconds_per_step)
+                              .set("status_intervals", c.intervals)
+                              .set("mean_seconds_per_step", c.mean_seconds_per_step)
+                              .set("element_updates_per_second", c.updates_per_second)
+                              .set("bytes_per_element_step", c.bytes_per_element_step)
+                              .set("gbps", c.gbps)
+                              .set("copy_fraction", c.copy_fraction)
+                              .set("kernels", kernels));
   }
   root.set("cases", cases);
   std::string out;

@@ -73,8 +73,13 @@ struct BenchCase {
   long target = 0, triangles = 0, joints = 0, nodes = 0, contact_pairs = 0;
   long steps = 0; // as the solver counts them; the loop runs steps + 1 passes
   double dt = 0;
-  double wall_seconds = 0;           // of the step loop
-  double updates_per_second = 0;     // (triangles + joints) x passes / wall
+  double wall_seconds = 0; // of the step loop
+  // time per step: the median over the loop's status intervals (the whole loop's mean when
+  // it has fewer than 3), so that bursts of other work on a shared machine barely move it
+  double seconds_per_step = 0;
+  int intervals = 0;                 // status intervals behind the median (0: the mean)
+  double mean_seconds_per_step = 0;  // wall / passes, everything included
+  double updates_per_second = 0;     // (triangles + joints) / seconds_per_step
   double bytes_per_element_step = 0; // a step's traffic / (triangles + joints)
   double gbps = 0;                   // a step's traffic / time per pass
   double copy_fraction = 0;          // gbps / copy bandwidth

@@ -165,11 +165,14 @@ int main(int argc, char** argv) {
   bench->add_option("--device", bench_options.device, "auto | cpu | gpu | index | part of a name");
   bench->add_option("--max-triangles", bench_options.max_triangles, "largest mesh (default 1e5)")
       ->check(CLI::Range(1000L, 10000000L));
+  bench->add_option("--min-triangles", bench_options.min_triangles, "smallest mesh (default 1e3)")
+      ->check(CLI::Range(1000L, 10000000L));
   bench->add_option("--kinds", bench_options.kinds, "elastic,joints,fractured (default all)")
       ->delimiter(',');
   bench->add_option("--precision", bench_options.precisions, "float,double (default both)")
       ->delimiter(',');
-  bench->add_option("--steps", bench_options.steps, "steps per case (default ~5e7 updates)");
+  bench->add_option("--steps", bench_options.steps,
+                    "steps per case (default ~1e8 updates, at least 500)");
   bench->add_option("--json", bench_options.json, "results (default results/bench/bench.json)");
   bench->add_flag("--keep", bench_options.keep, "keep the generated meshes, scenes and runs");
 

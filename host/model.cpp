@@ -423,7 +423,7 @@ void add_joints(const Scene& scene, const Topology& topo, Model& model) {
 void build_gather(Model& model) {
   const int n_tri = static_cast<int>(model.triangles.size());
   model.joint_slot_base = 3 * n_tri;
-  model.edge_slot_base = model.joint_slot_base + 4 * static_cast<int>(model.joints.size());
+  model.edge_slot_base = model.joint_slot_base + 2 * static_cast<int>(model.joints.size());
   model.gas_slot_base = model.edge_slot_base + 2 * static_cast<int>(model.edges.size());
   model.n_slots = model.gas_slot_base + 2 * static_cast<int>(model.gas_faces.size());
   std::vector<std::vector<int>> slots(model.X.size());
@@ -431,9 +431,11 @@ void build_gather(Model& model) {
     for (int k = 0; k < 3; ++k)
       slots[model.triangles[t][k]].push_back(3 * t + k);
   for (std::size_t j = 0; j < model.joints.size(); ++j)
-    for (int k = 0; k < 4; ++k)
-      slots[model.joints[j].nodes[k]].push_back(model.joint_slot_base + 4 * static_cast<int>(j) +
-                                                k);
+    for (int k = 0; k < 2; ++k) {
+      const int slot = model.joint_slot_base + 2 * static_cast<int>(j) + k;
+      slots[model.joints[j].nodes[k]].push_back(slot);      // a0, a1
+      slots[model.joints[j].nodes[k + 2]].push_back(~slot); // b0, b1: minus the same force
+    }
   for (std::size_t e = 0; e < model.edges.size(); ++e) {
     slots[model.edges[e].a].push_back(model.edge_slot_base + 2 * static_cast<int>(e));
     slots[model.edges[e].b].push_back(model.edge_slot_base + 2 * static_cast<int>(e) + 1);

@@ -103,8 +103,10 @@ struct Model {
   std::optional<Gravity> gravity;
   std::vector<MonitorPoint> monitors;
 
-  // The gather of DESIGN.md: slots 3 t + k are triangle corners, then 4 per joint (a0, a1, b0,
-  // b1), then 2 per boundary edge; node i sums slot_index[slot_offset[i] .. slot_offset[i+1]).
+  // The gather of DESIGN.md: slots 3 t + k are triangle corners, then 2 per joint (a0, a1: the
+  // b face carries the opposite forces), then 2 per boundary edge, then 2 per gas face; node i
+  // sums the slots slot_index[slot_offset[i] .. slot_offset[i+1]), where an entry s < 0 means
+  // "subtract slot ~s" (the b nodes of joints).
   int joint_slot_base = 0;
   int edge_slot_base = 0; // gas faces follow the edges: gas_slot_base
   int n_slots = 0;

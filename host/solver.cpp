@@ -1063,6 +1063,8 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
   // Step k: forces of state k, its history sample, the leapfrog update to k+1. The last pass
   // (k = n_steps) also updates once more, for the kinetic energy at end_time (SPEC 5 energy).
   long step = 0;
+  long last_status_step = 0;
+  double last_status_time = 0;
   for (; step <= n_steps; ++step) {
     const double t = step * dt;
     const bool last = step == n_steps;
@@ -1103,6 +1105,13 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       k_reduce_nodes_.arg(7, gravity_at(t)).arg(9, status_row_);
       dev_.launch(k_reduce_nodes_, model_.n_nodes());
       read_samples(static_cast<int>(pending_times_.size()));
+      const double now = elapsed();
+      if (step % status_every == 0) {
+        if (step > 0 && step - last_status_step == status_every)
+          result.interval_seconds.push_back(now - last_status_time);
+        last_status_step = step;
+        last_status_time = now;
+      }
       result.message = check_status(step, t);
       collect_profile();
       progress(t, step, elapsed(), last || !result.message.empty(), quiet);

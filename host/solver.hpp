@@ -52,6 +52,9 @@ struct RunResult {
   long steps = 0;
   double wall_seconds = 0;
   double element_updates_per_second = 0;
+  // wall time of each full status interval (status_interval steps from one status read to the
+  // next): a benchmark takes their median, which a busy shared machine's bursts barely move
+  std::vector<double> interval_seconds;
   std::filesystem::path out_dir;
 };
 

@@ -1,12 +1,13 @@
 /* Joint elements (SPEC 3): 4-node zero-thickness elements between triangle faces, three
- * Simpson points (end 0, midpoint, end 1). Each joint writes its four node forces into its own
- * slots (no atomics); with WITH_FRACTURE the points fail or soften and elements break. */
+ * Simpson points (end 0, midpoint, end 1). Each joint writes the forces on its a face into its
+ * own two slots (no atomics); the b nodes gather the same slots negated (integrate_nodes).
+ * With WITH_FRACTURE the points fail or soften and elements break. */
 #include "joint_physics.h"
 
 typedef struct {
-  REAL2 t, n;     /* unit tangent and normal (towards triangle A) */
-  REAL h;         /* current length */
-  REAL2 d[3];     /* face separation x_a - x_b at end 0, midpoint, end 1 */
+  REAL2 t, n; /* unit tangent and normal (towards triangle A) */
+  REAL h;     /* current length */
+  REAL2 d[3]; /* face separation x_a - x_b at end 0, midpoint, end 1 */
 } JointGeometry;
 
 FDEM_FN JointGeometry joint_geometry(int4 nodes, REAL2 ref, __global const REAL2* u) {
@@ -15,7 +16,7 @@ FDEM_FN JointGeometry joint_geometry(int4 nodes, REAL2 ref, __global const REAL2
   /* reference part of x_a1 - x_a0 (= x_b1 - x_b0) precomputed: SPEC 1 */
   const REAL2 e = ref + (REAL)0.5 * ((ua1 - ua0) + (ub1 - ub0));
   g.h = length(e);
-  g.t = e / g.h;
+  g.t = e * (1 / g.h);
   g.n = (REAL2)(-g.t.y, g.t.x);
   g.d[0] = ua0 - ub0;
   g.d[2] = ua1 - ub1;
@@ -37,9 +38,8 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
                                    __global const fdem_int* joint_param,
                                    __global const REAL* params, __global fdem_int* joint_flags,
                                    __global REAL4* joint_state, __global ACC* joint_work,
-                                   __global const REAL2* u, __global const REAL2* v,
-                                   const REAL dt, __global REAL2* slot_force,
-                                   __global StatusBlock* status) {
+                                   __global const REAL2* u, __global const REAL2* v, const REAL dt,
+                                   __global REAL2* slot_force, __global StatusBlock* status) {
   const int j = get_global_id(0);
   if (j >= n_joints) return;
   const int4 nodes = joint_nodes[j];
@@ -65,8 +65,8 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
 #endif
     {
       int failed = (flags >> k) & 1;
-      q[k] = linear_joint_point(o, s, pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], &failed,
-                                &state[k], &new_mode);
+      q[k] = linear_joint_point(o, s, pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], &failed, &state[k],
+                                &new_mode);
       flags |= failed << k;
     }
     if (new_mode != MODE_NONE) mode = new_mode;
@@ -86,28 +86,33 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
     if ((o0 > h0 / 10 && o1 > h0 / 10) || fabs(s0) > h0 / 2 || fabs(s1) > h0 / 2)
       flags |= JOINT_HANDED;
   }
-  if (flags & JOINT_HANDED) q[0].sigma = q[0].tau = q[1].sigma = q[1].tau = q[2].sigma = q[2].tau = 0;
+  if (flags & JOINT_HANDED)
+    q[0].sigma = q[0].tau = q[1].sigma = q[1].tau = q[2].sigma = q[2].tau = 0;
 #endif
   joint_flags[j] = flags;
   joint_state[j] = (REAL4)(state[0], state[1], state[2], 0);
 #else
-  for (int k = 0; k < 3; ++k)
-    q[k] = (Traction){pr[0] * dot(g.d[k], g.n), pr[1] * dot(g.d[k], g.t)}; /* intact linear */
+  /* intact linear joints are plain springs */
+  q[0] = (Traction){pr[0] * dot(g.d[0], g.n), pr[1] * dot(g.d[0], g.t)};
+  q[1] = (Traction){pr[0] * dot(g.d[1], g.n), pr[1] * dot(g.d[1], g.t)};
+  q[2] = (Traction){pr[0] * dot(g.d[2], g.n), pr[1] * dot(g.d[2], g.t)};
 #endif
-  /* f_ak -= (h/6) q_k + (h/3) q_mid, f_bk = -f_ak (SPEC 3) */
+  /* f_ak = -(h/6) (q_k + 2 q_mid), f_bk = -f_ak (SPEC 3) */
   const REAL2 qv0 = q[0].sigma * g.n + q[0].tau * g.t;
   const REAL2 qvm = q[1].sigma * g.n + q[1].tau * g.t;
   const REAL2 qv1 = q[2].sigma * g.n + q[2].tau * g.t;
-  const REAL2 fa0 = -g.h * (qv0 / 6 + qvm / 3);
-  const REAL2 fa1 = -g.h * (qv1 / 6 + qvm / 3);
-  __global REAL2* slot = slot_force + slot_base + 4 * j;
-  /* work done on the joint, trapezoidal as for the boundary edges (nodes.cl) */
+  const REAL w = -g.h / 6;
+  const REAL2 fa0 = w * (qv0 + 2 * qvm);
+  const REAL2 fa1 = w * (qv1 + 2 * qvm);
+  __global REAL2* slot = slot_force + slot_base + 2 * j; /* f_a0, f_a1; f_b = -f_a */
+#if WITH_FRACTURE
+  /* work done on the joint, trapezoidal as for the boundary edges (nodes.cl). Joints that
+   * cannot break are elastic: what they absorb is what they store (reduce_joints). */
   const REAL2 rel0 = v[nodes.x] - v[nodes.z], rel1 = v[nodes.y] - v[nodes.w];
   joint_work[j] -= (ACC)((REAL)0.5 * dt * (dot(rel0, slot[0] + fa0) + dot(rel1, slot[1] + fa1)));
+#endif
   slot[0] = fa0;
   slot[1] = fa1;
-  slot[2] = -fa0;
-  slot[3] = -fa1;
 }
 
 /* Per work-group sums for row `row` (JOINT_SUMS per group, see fdem_shared.h); stored energy
@@ -153,15 +158,21 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
     }
     const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
     sums[cohesive] = (ACC)(g.h * (e[0] + 4 * e[1] + e[2]) / 6);
+#if WITH_FRACTURE
     sums[2 + cohesive] = joint_work[j];
+#else
+    sums[2 + cohesive] = sums[cohesive];
+#endif
     const int mode = (flags >> JOINT_MODE_SHIFT) & 3;
     if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL) sums[4] = (ACC)length(ref);
   }
-  for (int k = 0; k < JOINT_SUMS; ++k) scratch[k * nl + l] = sums[k];
+  for (int k = 0; k < JOINT_SUMS; ++k)
+    scratch[k * nl + l] = sums[k];
   barrier(CLK_LOCAL_MEM_FENCE);
   for (int s = nl / 2; s > 0; s >>= 1) {
     if (l < s)
-      for (int k = 0; k < JOINT_SUMS; ++k) scratch[k * nl + l] += scratch[k * nl + l + s];
+      for (int k = 0; k < JOINT_SUMS; ++k)
+        scratch[k * nl + l] += scratch[k * nl + l + s];
     barrier(CLK_LOCAL_MEM_FENCE);
   }
   if (l == 0)

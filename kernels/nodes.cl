@@ -17,20 +17,18 @@ FDEM_FN REAL2 viscous_input(__global const fdem_int* ei, __global const REAL* er
   REAL2 input = half_length * (REAL2)(er[4], er[5]); /* static traction of the initial stress */
   if (ei[3] >= 0) {
     const REAL vin = eval_history(hist_int, hist_real, hist_table, ei[3], t);
-    input += ei[4] == WAVE_P ? -half_length * 2 * er[2] * vin * n
-                             : half_length * 2 * er[3] * vin * tg;
+    input +=
+        ei[4] == WAVE_P ? -half_length * 2 * er[2] * vin * n : half_length * 2 * er[3] * vin * tg;
   }
   return input;
 }
 
-__kernel void apply_boundary_loads(const int n_edges, const int slot_base,
-                                   __global const fdem_int* edge_int,
-                                   __global const REAL* edge_real,
-                                   __global const fdem_int* hist_int,
-                                   __global const REAL* hist_real,
-                                   __global const REAL* hist_table, __global const REAL2* u,
-                                   __global const REAL2* v, const REAL t, const REAL dt,
-                                   __global ACC* edge_energy, __global REAL2* slot_force) {
+__kernel void
+apply_boundary_loads(const int n_edges, const int slot_base, __global const fdem_int* edge_int,
+                     __global const REAL* edge_real, __global const fdem_int* hist_int,
+                     __global const REAL* hist_real, __global const REAL* hist_table,
+                     __global const REAL2* u, __global const REAL2* v, const REAL t, const REAL dt,
+                     __global ACC* edge_energy, __global REAL2* slot_force) {
   const int e = get_global_id(0);
   if (e >= n_edges) return;
   __global const fdem_int* ei = edge_int + EDGE_INTS * e;
@@ -86,27 +84,31 @@ __kernel void apply_boundary_loads(const int n_edges, const int slot_base,
 /* Gathers each node's slot forces (CSR node -> slots, fixed order), adds gravity and advances
  * the leapfrog (SPEC 5): v += (f/m + g) dt, constraints, u += v dt. */
 __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_offset,
-                              __global const fdem_int* slot_index,
-                              __global const REAL2* slot_force, __global const REAL* inv_mass,
-                              __global const fdem_int* node_fix, const REAL2 gravity,
-                              const REAL dt, const REAL t_next,
+                              __global const fdem_int* slot_index, __global const REAL2* slot_force,
+                              __global const REAL* inv_mass, __global const fdem_int* node_fix,
+                              const REAL2 gravity, const REAL dt, const REAL t_next,
                               __global const fdem_int* node_velocity_hist,
-                              __global const fdem_int* hist_int,
-                              __global const REAL* hist_real, __global const REAL* hist_table,
-                              __global REAL2* u, __global REAL2* v,
+                              __global const fdem_int* hist_int, __global const REAL* hist_real,
+                              __global const REAL* hist_table, __global REAL2* u, __global REAL2* v,
                               __global const fdem_int* contact_offset,
                               __global const fdem_int* contact_index,
-                              __global const REAL2* contact_force,
-                              __global ACC* reaction_work) {
+                              __global const REAL2* contact_force, __global ACC* reaction_work) {
   const int i = get_global_id(0);
   if (i >= n_nodes) return;
   REAL2 f = (REAL2)(0, 0);
   const int end = slot_offset[i + 1];
-  for (int k = slot_offset[i]; k < end; ++k) f += slot_force[slot_index[k]];
+  for (int k = slot_offset[i]; k < end; ++k) {
+    const int s = slot_index[k]; /* s < 0: minus slot ~s (a joint's b face) */
+    if (s >= 0)
+      f += slot_force[s];
+    else
+      f -= slot_force[~s];
+  }
 #if WITH_CONTACT
   /* contact pairs change at each broad-phase rebuild, so they have their own node -> slots */
   const int contact_end = contact_offset[i + 1];
-  for (int k = contact_offset[i]; k < contact_end; ++k) f += contact_force[contact_index[k]];
+  for (int k = contact_offset[i]; k < contact_end; ++k)
+    f += contact_force[contact_index[k]];
 #endif
   const REAL2 v_old = v[i];
   const REAL2 v_free = v_old + (f * inv_mass[i] + gravity) * dt;
@@ -138,9 +140,8 @@ __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_o
 __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
                            __global const REAL2* u, __global const REAL2* v,
                            __global const REAL2* v_prev, __global const ACC* reaction_work,
-                           const REAL dt, const REAL2 gravity,
-                           __local ACC* scratch, const int row, __global ACC* partial,
-                           __global StatusBlock* status) {
+                           const REAL dt, const REAL2 gravity, __local ACC* scratch, const int row,
+                           __global ACC* partial, __global StatusBlock* status) {
   const int i = get_global_id(0);
   const int l = get_local_id(0);
   const int nl = get_local_size(0);
@@ -163,7 +164,8 @@ __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
       q[6] = reaction_work[i];
     }
   }
-  for (int k = 0; k < NODE_SUMS; ++k) scratch[k * nl + l] = q[k];
+  for (int k = 0; k < NODE_SUMS; ++k)
+    scratch[k * nl + l] = q[k];
   barrier(CLK_LOCAL_MEM_FENCE);
   for (int s = nl / 2; s > 0; s >>= 1) {
     if (l < s)

@@ -11,8 +11,7 @@ typedef struct {
  * only when the scene has them. */
 FDEM_FN TriangleState triangle_state(int t, __global const int4* tri_nodes,
                                      __global const REAL4* tri_f0inv,
-                                     __global const REAL2* tri_lame,
-                                     __global const REAL* tri_eta,
+                                     __global const REAL2* tri_lame, __global const REAL* tri_eta,
                                      __global const REAL4* tri_sigma0, __global const REAL2* u,
                                      __global const REAL2* v) {
   const int4 n = tri_nodes[t];
@@ -49,13 +48,11 @@ FDEM_FN TriangleState triangle_state(int t, __global const int4* tri_nodes,
 
 __kernel void compute_triangle_forces(const int n_triangles, __global const int4* tri_nodes,
                                       __global const REAL4* tri_f0inv,
-                                      __global const REAL* tri_area,
-                                      __global const REAL2* tri_lame,
+                                      __global const REAL* tri_area, __global const REAL2* tri_lame,
                                       __global const REAL* tri_eta,
-                                      __global const REAL4* tri_sigma0,
-                                      __global const REAL2* u, __global const REAL2* v,
-                                      const REAL dt, __global REAL2* slot_force,
-                                      __global ACC* tri_damping_work,
+                                      __global const REAL4* tri_sigma0, __global const REAL2* u,
+                                      __global const REAL2* v, const REAL dt,
+                                      __global REAL2* slot_force, __global ACC* tri_damping_work,
                                       __global StatusBlock* status) {
   const int t = get_global_id(0);
   if (t >= n_triangles) return;
@@ -63,7 +60,11 @@ __kernel void compute_triangle_forces(const int n_triangles, __global const int4
       triangle_state(t, tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v);
   if (!(st.j > 0)) atomic_min(&status->inverted_triangle, t);
   const REAL4 g = tri_f0inv[t];
+#if WITH_DAMPING || WITH_INITIAL_STRESS
   const Mat2 p = first_piola(st.f, st.s, st.j, st.finv, st.sigma_extra);
+#else
+  const Mat2 p = mat2_mul(st.f, st.s); /* no extra Cauchy stress: P = F S, and no F^-1 */
+#endif
   REAL f[6];
   corner_forces(p, mat2(g.x, g.y, g.z, g.w), tri_area[t], f);
   slot_force[3 * t] = (REAL2)(f[0], f[1]);
@@ -75,8 +76,7 @@ __kernel void compute_triangle_forces(const int n_triangles, __global const int4
   const REAL2 v0 = v[n.x];
   const REAL2 dv1 = v[n.y] - v0;
   const REAL2 dv2 = v[n.z] - v0;
-  const Mat2 d = rate_of_deformation(dv1.x, dv1.y, dv2.x, dv2.y, mat2(g.x, g.y, g.z, g.w),
-                                     st.finv);
+  const Mat2 d = rate_of_deformation(dv1.x, dv1.y, dv2.x, dv2.y, mat2(g.x, g.y, g.z, g.w), st.finv);
   const REAL dd = d.xx * d.xx + 2 * d.xy * d.xy + d.yy * d.yy;
   tri_damping_work[t] += (ACC)(dt * st.j * tri_area[t] * tri_eta[t] * dd);
 #endif
@@ -85,11 +85,9 @@ __kernel void compute_triangle_forces(const int n_triangles, __global const int4
 /* Cauchy stress (sxx, syy, sxy) and J of every triangle, for frames. */
 __kernel void compute_triangle_stress(const int n_triangles, __global const int4* tri_nodes,
                                       __global const REAL4* tri_f0inv,
-                                      __global const REAL2* tri_lame,
-                                      __global const REAL* tri_eta,
-                                      __global const REAL4* tri_sigma0,
-                                      __global const REAL2* u, __global const REAL2* v,
-                                      __global REAL4* stress) {
+                                      __global const REAL2* tri_lame, __global const REAL* tri_eta,
+                                      __global const REAL4* tri_sigma0, __global const REAL2* u,
+                                      __global const REAL2* v, __global REAL4* stress) {
   const int t = get_global_id(0);
   if (t >= n_triangles) return;
   const TriangleState st =
@@ -101,11 +99,11 @@ __kernel void compute_triangle_stress(const int n_triangles, __global const int4
 /* Values at the monitors (ux, uy, vx, vy, sxx, syy, sxy), interpolated by the area coordinates
  * of each monitor's point in the triangle that contains it, into row `sample` of `out`. */
 __kernel void sample_monitors(const int n_monitors, __global const int* monitor_triangle,
-                              __global const REAL4* monitor_weights,
-                              __global const int4* tri_nodes, __global const REAL4* tri_f0inv,
-                              __global const REAL2* tri_lame, __global const REAL* tri_eta,
-                              __global const REAL4* tri_sigma0, __global const REAL2* u,
-                              __global const REAL2* v, const int sample, __global REAL* out) {
+                              __global const REAL4* monitor_weights, __global const int4* tri_nodes,
+                              __global const REAL4* tri_f0inv, __global const REAL2* tri_lame,
+                              __global const REAL* tri_eta, __global const REAL4* tri_sigma0,
+                              __global const REAL2* u, __global const REAL2* v, const int sample,
+                              __global REAL* out) {
   const int m = get_global_id(0);
   if (m >= n_monitors) return;
   const int t = monitor_triangle[m];
@@ -130,9 +128,9 @@ __kernel void sample_monitors(const int n_monitors, __global const int* monitor_
  * energy A0 W(E) and the damping work accumulated so far. Any power-of-two work-group size. */
 __kernel void reduce_triangles(const int n_triangles, __global const int4* tri_nodes,
                                __global const REAL4* tri_f0inv, __global const REAL* tri_area,
-                               __global const REAL2* tri_lame,
-                               __global const ACC* tri_damping_work, __global const REAL2* u,
-                               __local ACC* scratch, const int row, __global ACC* partial) {
+                               __global const REAL2* tri_lame, __global const ACC* tri_damping_work,
+                               __global const REAL2* u, __local ACC* scratch, const int row,
+                               __global ACC* partial) {
   const int t = get_global_id(0);
   const int l = get_local_id(0);
   const int nl = get_local_size(0);

@@ -45,19 +45,22 @@ TEST(BenchTraffic, TriangleKernelFloat) {
 }
 
 TEST(BenchTraffic, JointKernel) {
-  // int4 nodes, REAL2 ref, int param; 4 REAL2 u and 4 REAL2 v gathered; 2 REAL2 slots read and
-  // 4 written; ACC work read + write. With fracture: int flags and REAL4 state read + write.
-  const long intact = 16 + 8 * 2 + 4 + 8 * 8 + 8 * 8 + 8 * 4 + 8 * 8 + 2 * 8;
+  // int4 nodes, REAL2 ref, int param; 4 REAL2 u gathered; 2 REAL2 slots written (the b face
+  // gathers them negated). Joints that can break (fracture) also read + write int flags and
+  // REAL4 state, and keep their work: 4 REAL2 v gathered, 2 REAL2 last forces, ACC read + write.
+  const long intact = 16 + 8 * 2 + 4 + 8 * 8 + 8 * 4;
+  const long fracture = 2 * 4 + 2 * 4 * 8 + 8 * 8 + 8 * 4 + 2 * 8;
   EXPECT_EQ(per_item(traffic_per_item(8, 8), "compute_joint_forces", "joint"), intact);
-  EXPECT_EQ(per_item(traffic_per_item(8, 8), "compute_joint_forces", "joint (fracture)"),
-            2 * 4 + 2 * 4 * 8);
+  EXPECT_EQ(per_item(traffic_per_item(8, 8), "compute_joint_forces", "joint (fracture)"), fracture);
   // float REAL with double ACC (a device with fp64)
-  EXPECT_EQ(per_item(traffic_per_item(4, 8), "compute_joint_forces", "joint"), 20 + 30 * 4 + 2 * 8);
+  EXPECT_EQ(per_item(traffic_per_item(4, 8), "compute_joint_forces", "joint"), 20 + 14 * 4);
+  EXPECT_EQ(per_item(traffic_per_item(4, 8), "compute_joint_forces", "joint (fracture)"),
+            8 + 20 * 4 + 2 * 8);
   StepCounts c;
   c.joints = 10;
   c.fracture = true;
   EXPECT_DOUBLE_EQ(kernel_bytes(step_traffic(c, 8, 8), "compute_joint_forces"),
-                   10.0 * (intact + 72));
+                   10.0 * (intact + fracture));
 }
 
 TEST(BenchTraffic, ContactAndNodes) {
@@ -88,9 +91,10 @@ TEST(BenchRules, SizesAndSteps) {
   EXPECT_EQ(bench_sizes(1000, 1000000),
             (std::vector<long>{1000, 3162, 10000, 31623, 100000, 1000000}));
   EXPECT_EQ(bench_sizes(1000, 250000).back(), 250000);
-  EXPECT_EQ(bench_steps(1000), 2000);
-  EXPECT_EQ(bench_steps(250000), 200);
-  EXPECT_EQ(bench_steps(10000000), 100);
+  EXPECT_EQ(bench_steps(1000), 4000);
+  EXPECT_EQ(bench_steps(250000), 500); // 10 status intervals of 50 steps for the median
+  EXPECT_EQ(bench_steps(10000000), 500);
+  EXPECT_EQ(bench_steps(100000), 1000);
 }
 
 TEST(BenchRun, TinyElasticRunGivesFinitePositiveFigures) {

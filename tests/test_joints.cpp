@@ -373,11 +373,13 @@ template <class Real> struct JointRig {
     Kernel k(program, "compute_joint_forces");
     k.args(1, 0, nodes, ref, param, params, flags, state, work, u, v, Real(0), slots, status);
     device->launch(k, 1);
-    std::array<Real2, 4> f{};
+    std::array<Real2, 2> f{}; // the a face's; the b face's are their negatives (model.hpp)
     device->read(slots, f.data(), sizeof f);
     std::array<std::array<double, 2>, 4> out{};
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < 2; ++i) {
       out[i] = {double(f[i][0]), double(f[i][1])};
+      out[i + 2] = {-double(f[i][0]), -double(f[i][1])};
+    }
     return out;
   }
   int read_flags() {
