@@ -302,7 +302,8 @@ Device::Device(const DeviceInfo& info) : info_(info) {
   local_size_ = std::min(local_size_, info.max_work_group);
   // the reductions halve the work-group: keep it a power of two
   std::size_t power = 1;
-  while (2 * power <= local_size_) power *= 2;
+  while (2 * power <= local_size_)
+    power *= 2;
   local_size_ = power;
 }
 

@@ -60,13 +60,13 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
       const int c = 3 * dir, t = 3 - c; /* contactor and target offsets */
       for (int e = 0; e < 3; ++e) {
         const int i0 = c + e, i1 = c + (e + 1) % 3;
-        const EdgeContact ec =
-            edge_contact(x[i0], x[i1], x[t], x[t + 1], x[t + 2], pc);
+        const EdgeContact ec = edge_contact(x[i0], x[i1], x[t], x[t + 1], x[t + 2], pc);
         REAL s = spring[3 * dir + e];
         if (ec.magnitude > 0) {
           f[i0] += (REAL2)(ec.f_edge[0].x, ec.f_edge[0].y);
           f[i1] += (REAL2)(ec.f_edge[1].x, ec.f_edge[1].y);
-          for (int k = 0; k < 3; ++k) f[t + k] += (REAL2)(ec.f_target[k].x, ec.f_target[k].y);
+          for (int k = 0; k < 3; ++k)
+            f[t + k] += (REAL2)(ec.f_target[k].x, ec.f_target[k].y);
           /* tangential spring at the point of application: slip of the contactor edge's point
            * against the target's material point there; capped by Coulomb (SPEC 4) */
           const REAL2 d = (REAL2)(x[i1].x - x[i0].x, x[i1].y - x[i0].y);
@@ -88,7 +88,8 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
           const REAL2 fv = ft * tg;
           f[i0] += (1 - a) * fv;
           f[i1] += a * fv;
-          for (int k = 0; k < 3; ++k) f[t + k] -= l[k] * fv;
+          for (int k = 0; k < 3; ++k)
+            f[t + k] -= l[k] * fv;
         } else {
           s = 0;
         }
@@ -96,11 +97,14 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
       }
     }
   } else {
-    for (int k = 0; k < 6; ++k) spring[k] = 0;
+    for (int k = 0; k < 6; ++k)
+      spring[k] = 0;
   }
   /* work done on the contact, trapezoidal with last step's forces (as in nodes.cl) */
   ACC w = 0;
-  for (int k = 0; k < 6; ++k) w += (ACC)dot(v[node[k]], slot[k] + f[k]);
+  for (int k = 0; k < 6; ++k)
+    w += (ACC)dot(v[node[k]], slot[k] + f[k]);
   contact_work[p] -= (ACC)0.5 * (ACC)dt * w;
-  for (int k = 0; k < 6; ++k) slot[k] = f[k];
+  for (int k = 0; k < 6; ++k)
+    slot[k] = f[k];
 }

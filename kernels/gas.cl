@@ -25,7 +25,8 @@ __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
   }
   /* work of the gas on the rock, trapezoidal with last step's forces (as in nodes.cl) */
   if (!first_step)
-    face_work[f] += (ACC)((REAL)0.5 * dt * (dot(v[n.x], slot[0] + force) + dot(v[n.y], slot[1] + force)));
+    face_work[f] +=
+        (ACC)((REAL)0.5 * dt * (dot(v[n.x], slot[0] + force) + dot(v[n.y], slot[1] + force)));
   slot[0] = force;
   slot[1] = force;
 }
@@ -38,8 +39,8 @@ __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
 __kernel void update_chambers(__global const fdem_int* segment_offset,
                               __global const int2* segments, __global const REAL2* X,
                               __global const REAL2* u, __global const REAL* chamber_real,
-                              const REAL t, __local REAL* scratch,
-                              __global REAL* chamber_pressure, __global REAL* chamber_area) {
+                              const REAL t, __local REAL* scratch, __global REAL* chamber_pressure,
+                              __global REAL* chamber_area) {
   const int c = get_group_id(0);
   const int l = get_local_id(0), nl = get_local_size(0);
   const int begin = segment_offset[c], end = segment_offset[c + 1];

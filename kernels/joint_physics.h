@@ -23,17 +23,19 @@ FDEM_FN REAL softening_z(REAL d) {
 
 /* Linear joint point (SPEC 3.1). `failed` and `slip_p` (plastic slip) are the point's state,
  * updated here; `new_mode` is set to MODE_TENSILE or MODE_SHEAR when the point fails now. */
-FDEM_FN Traction linear_joint_point(REAL o, REAL s, REAL kn, REAL ks, REAL ft, REAL c,
-                                    REAL tan_phi, REAL tan_phi_r, int* failed, REAL* slip_p,
-                                    int* new_mode) {
+FDEM_FN Traction linear_joint_point(REAL o, REAL s, REAL kn, REAL ks, REAL ft, REAL c, REAL tan_phi,
+                                    REAL tan_phi_r, int* failed, REAL* slip_p, int* new_mode) {
   Traction q;
   if (!*failed) {
     q.sigma = kn * o;
     q.tau = ks * s;
     const REAL shear_strength = c + tan_phi * fmax(-q.sigma, (REAL)0);
-    if (q.sigma > ft) *new_mode = MODE_TENSILE;
-    else if (fabs(q.tau) > shear_strength) *new_mode = MODE_SHEAR;
-    else return q;
+    if (q.sigma > ft)
+      *new_mode = MODE_TENSILE;
+    else if (fabs(q.tau) > shear_strength)
+      *new_mode = MODE_SHEAR;
+    else
+      return q;
     *failed = 1;
   }
   /* failed: no tension; Coulomb friction with plastic slip memory (return mapping) */
@@ -61,9 +63,12 @@ FDEM_FN Traction cohesive_joint_point(REAL o, REAL s, REAL h0, REAL p, REAL ft, 
   const REAL dn = (o - o_p) / (gi / (SOFTENING_IZ * ft));
   const REAL ds = (fabs(s) - s_p) / (gii / (SOFTENING_IZ * fs));
   REAL d = 0;
-  if (dn > 0 && ds > 0) d = sqrt(dn * dn + ds * ds);
-  else if (dn > 0) d = dn;
-  else if (ds > 0) d = ds;
+  if (dn > 0 && ds > 0)
+    d = sqrt(dn * dn + ds * ds);
+  else if (dn > 0)
+    d = dn;
+  else if (ds > 0)
+    d = ds;
   d = fmin(d, (REAL)1);
   if (d > *damage) {
     if (d >= 1) *new_mode = dn >= ds ? MODE_TENSILE : MODE_SHEAR;
@@ -71,11 +76,13 @@ FDEM_FN Traction cohesive_joint_point(REAL o, REAL s, REAL h0, REAL p, REAL ft, 
   }
   const REAL z = softening_z(*damage);
   Traction q;
-  if (o < 0) q.sigma = stiffness * o;
+  if (o < 0)
+    q.sigma = stiffness * o;
   else if (o <= o_p) {
     const REAL x = o / o_p;
     q.sigma = (2 * x - x * x) * z * ft;
-  } else q.sigma = z * ft;
+  } else
+    q.sigma = z * ft;
   const REAL y = fabs(s) / s_p;
   q.tau = copysign((y <= 1 ? 2 * y - y * y : (REAL)1) * z * fs, s);
   return q;

@@ -20,13 +20,17 @@ FDEM_FN Mat2 mat2(REAL xx, REAL xy, REAL yx, REAL yy) {
 }
 
 FDEM_FN Mat2 mat2_mul(Mat2 a, Mat2 b) {
-  return mat2(a.xx * b.xx + a.xy * b.yx, a.xx * b.xy + a.xy * b.yy,
-              a.yx * b.xx + a.yy * b.yx, a.yx * b.xy + a.yy * b.yy);
+  return mat2(a.xx * b.xx + a.xy * b.yx, a.xx * b.xy + a.xy * b.yy, a.yx * b.xx + a.yy * b.yx,
+              a.yx * b.xy + a.yy * b.yy);
 }
 
-FDEM_FN Mat2 mat2_transpose(Mat2 a) { return mat2(a.xx, a.yx, a.xy, a.yy); }
+FDEM_FN Mat2 mat2_transpose(Mat2 a) {
+  return mat2(a.xx, a.yx, a.xy, a.yy);
+}
 
-FDEM_FN REAL mat2_det(Mat2 a) { return a.xx * a.yy - a.xy * a.yx; }
+FDEM_FN REAL mat2_det(Mat2 a) {
+  return a.xx * a.yy - a.xy * a.yx;
+}
 
 /* H = [u1-u0, u2-u0] F0^-1: the columns of the first factor are the displacement differences
  * (SPEC 1: differences of displacements, never of positions, so float keeps small strains). */
