@@ -4,6 +4,7 @@
 #include <gmsh.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <filesystem>
 #include <unordered_map>
 
@@ -55,21 +56,64 @@ std::vector<std::size_t> element_nodes(int dim, int tag, int type) {
 
 // Geometry points and nodes of curves outside every physical surface carry no mass: drop them
 // and renumber, keeping the order of the rest.
-void drop_unused_nodes(Mesh& mesh) {
-  std::vector<int> renumber(mesh.nodes.size(), -1);
-  for (const auto& t : mesh.triangles)
-    for (int n : t)
-      renumber[n] = 0;
-  std::vector<std::array<double, 2>> kept;
-  for (std::size_t i = 0; i < renumber.size(); ++i)
-    if (renumber[i] == 0) {
-      renumber[i] = static_cast<int>(kept.size());
-      kept.push_back(mesh.nodes[i]);
+// Position of a point on a Z-order (Morton) curve over a 2^16 x 2^16 grid of the box.
+std::uint32_t morton_key(double x, double y, const std::array<double, 4>& box) {
+  const auto cell = [](double v, double lo, double hi) {
+    const double f = hi > lo ? (v - lo) / (hi - lo) : 0.0;
+    return static_cast<std::uint32_t>(std::clamp(f, 0.0, 1.0) * 65535.0);
+  };
+  const auto spread = [](std::uint32_t v) { // bit k to bit 2 k
+    v = (v | (v << 8)) & 0x00ff00ffu;
+    v = (v | (v << 4)) & 0x0f0f0f0fu;
+    v = (v | (v << 2)) & 0x33333333u;
+    return (v | (v << 1)) & 0x55555555u;
+  };
+  return spread(cell(x, box[0], box[2])) | (spread(cell(y, box[1], box[3])) << 1);
+}
+
+// Orders triangles along a Z-order curve of their centroids and numbers the nodes in the order
+// the triangles first use them, so that neighbours in space are neighbours in memory: the
+// kernels gather node data per element and element data per node, and gmsh's own order (fronts
+// for triangles, generation order for nodes) scatters both. Nodes in no triangle are dropped,
+// and curve edges that touch them.
+void order_for_locality(Mesh& mesh) {
+  std::array<double, 4> box{1e300, 1e300, -1e300, -1e300};
+  for (const auto& p : mesh.nodes)
+    box = {std::min(box[0], p[0]), std::min(box[1], p[1]), std::max(box[2], p[0]),
+           std::max(box[3], p[1])};
+  std::vector<std::pair<std::uint32_t, int>> order;
+  order.reserve(mesh.triangles.size());
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    double x = 0, y = 0;
+    for (int n : tri) {
+      x += mesh.nodes[n][0] / 3;
+      y += mesh.nodes[n][1] / 3;
     }
-  mesh.nodes = std::move(kept);
-  for (auto& t : mesh.triangles)
-    for (int& n : t)
+    order.push_back({morton_key(x, y, box), static_cast<int>(t)});
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<std::array<int, 3>> triangles;
+  std::vector<int> region;
+  triangles.reserve(order.size());
+  region.reserve(order.size());
+  std::vector<int> renumber(mesh.nodes.size(), -1);
+  std::vector<std::array<double, 2>> nodes;
+  for (const auto& [key, t] : order) {
+    auto tri = mesh.triangles[t];
+    for (int& n : tri) {
+      if (renumber[n] < 0) {
+        renumber[n] = static_cast<int>(nodes.size());
+        nodes.push_back(mesh.nodes[n]);
+      }
       n = renumber[n];
+    }
+    triangles.push_back(tri);
+    region.push_back(mesh.triangle_region[t]);
+  }
+  mesh.nodes = std::move(nodes);
+  mesh.triangles = std::move(triangles);
+  mesh.triangle_region = std::move(region);
   for (auto& [name, edges] : mesh.curves) {
     std::vector<std::array<int, 2>> on_body;
     for (const auto& e : edges)
@@ -133,7 +177,7 @@ Mesh read_current_model(const Scene& scene) {
   }
   if (mesh.triangles.empty())
     where("no triangles in any physical surface (name the rock's surface with Physical Surface)");
-  drop_unused_nodes(mesh);
+  order_for_locality(mesh);
   return mesh;
 }
 

@@ -22,7 +22,8 @@ struct Mesh {
 };
 
 // Meshes the scene's .geo (setting `size` and the scene's parameters as gmsh numbers first) or
-// reads its .msh. Throws InputError naming the scene file and mesh.file when the file is
+// reads its .msh, then orders triangles and nodes for locality (along a Z-order curve; nodes
+// in no triangle dropped). Throws InputError naming the scene file and mesh.file when the file is
 // missing or unreadable, or yields no triangles in named physical surfaces.
 Mesh load_mesh(const Scene& scene);
 
