@@ -98,11 +98,10 @@ __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_o
   REAL2 f = (REAL2)(0, 0);
   const int end = slot_offset[i + 1];
   for (int k = slot_offset[i]; k < end; ++k) {
-    const int s = slot_index[k]; /* s < 0: minus slot ~s (a joint's b face) */
-    if (s >= 0)
-      f += slot_force[s];
-    else
-      f -= slot_force[~s];
+    /* s < 0: minus slot ~s (a joint's b face); a select, not a branch, since the signs follow
+     * no pattern (and f + (-1) g is f - g exactly) */
+    const int s = slot_index[k];
+    f += (s < 0 ? (REAL)-1 : (REAL)1) * slot_force[s < 0 ? ~s : s];
   }
 #if WITH_CONTACT
   /* contact pairs change at each broad-phase rebuild, so they have their own node -> slots */
