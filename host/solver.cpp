@@ -4,6 +4,7 @@
 #include "blast.hpp"
 #include "contact.hpp"
 #include "fragments.hpp"
+#include "frame_writer.hpp"
 #include "mesh.hpp"
 #include "output.hpp"
 
@@ -260,8 +261,8 @@ private:
   int fractures_ = 0;     // at the latest sample
   double max_speed_ = 0;  // from the latest status read
   double last_mechanical_ = 0, last_input_ = 0;
-  std::vector<double> peak_speed_; // per monitor
-  std::vector<std::pair<double, std::vector<std::string>>> frames_;
+  std::vector<double> peak_speed_;    // per monitor
+  std::optional<FrameWriter> frames_; // when the scene writes frames
 };
 
 template <class Real> void Simulation<Real>::upload() {
@@ -850,14 +851,9 @@ void Simulation<Real>::write_frame(const std::filesystem::path& dir, int index, 
     f.material.push_back(model_.material[e]);
   }
   f.fragment = snap.fragment_of;
-  fdemcl::write_frame(dir, index, f);
-  std::vector<std::string> files{fmt::format("frames/triangles_{:04d}.vtu", index)};
-  if (plan_.joints) {
-    write_joint_frame(dir, index, joint_frame(snap, t));
-    files.push_back(fmt::format("frames/joints_{:04d}.vtu", index));
-  }
-  frames_.emplace_back(t, files);
-  write_pvd(dir, frames_);
+  if (!frames_) frames_.emplace(dir);
+  frames_->push(index, std::move(f),
+                plan_.joints ? std::optional<JointFrame>(joint_frame(snap, t)) : std::nullopt);
 }
 
 // Joints for ParaView: each a quad a0, a1, b1, b0 at current positions, its state, largest
@@ -1128,6 +1124,7 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
     if (last) break;
   }
   dev_.finish();
+  if (frames_) frames_->finish();
   result.completed = result.message.empty();
   result.steps = step;
   result.wall_seconds = elapsed();

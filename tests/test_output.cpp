@@ -1,7 +1,9 @@
 // Output files read back with the same libraries ParaView and h5py use, so a passing test means
 // the files are readable, not just that the writer ran.
+#include "frame_writer.hpp"
 #include "output.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <unistd.h>
@@ -24,6 +26,7 @@
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -493,6 +496,42 @@ TEST_F(OutputTest, PvdRejectsTimeWithoutFilesOrNonFiniteTime) {
       {std::numeric_limits<double>::quiet_NaN(), {"a.vtu", "b.vtu"}}};
   EXPECT_THROW(write_pvd(dir, nan), std::invalid_argument);
   EXPECT_TRUE(entries(dir).empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// FrameWriter: frames written on a background thread
+
+TEST_F(OutputTest, FrameWriterWritesEveryQueuedFrameAndThePvd) {
+  {
+    FrameWriter writer(dir, 1); // a queue of one: push waits for the writer
+    for (int k = 0; k < 5; ++k) {
+      Frame f = sample_frame();
+      f.time = 1e-3 * k;
+      writer.push(k, std::move(f),
+                  k % 2 ? std::optional<JointFrame>(sample_joint_frame()) : std::nullopt);
+    }
+    writer.finish();
+    const std::string pvd = read_text(dir / "frames.pvd"); // complete once finish returns
+    for (int k = 0; k < 5; ++k)
+      EXPECT_NE(pvd.find(fmt::format("file=\"frames/triangles_{:04d}.vtu\"", k)), std::string::npos)
+          << pvd;
+    EXPECT_NE(pvd.find("frames/joints_0003.vtu"), std::string::npos);
+    EXPECT_EQ(pvd.find("frames/joints_0002.vtu"), std::string::npos);
+  }
+  EXPECT_EQ(entries(dir / "frames"),
+            (std::vector<std::string>{"joints_0001.vtu", "joints_0003.vtu", "triangles_0000.vtu",
+                                      "triangles_0001.vtu", "triangles_0002.vtu",
+                                      "triangles_0003.vtu", "triangles_0004.vtu"}));
+  EXPECT_EQ(read_vtu(dir / "frames" / "triangles_0004.vtu")->GetNumberOfCells(), 2);
+}
+
+TEST_F(OutputTest, FrameWriterReportsTheWritersError) {
+  FrameWriter writer(dir);
+  Frame bad = sample_frame();
+  bad.stress.pop_back(); // write_frame refuses it on the writer's thread
+  writer.push(0, std::move(bad), std::nullopt);
+  EXPECT_THROW(writer.finish(), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir / "frames.pvd")); // nothing lists a frame that is not there
 }
 
 // ---------------------------------------------------------------------------------------------
