@@ -136,7 +136,7 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
     const REAL4 st = joint_state[j];
     const REAL state[3] = {st.x, st.y, st.z};
 #else
-    const int flags = 0;
+    int flags = 0; /* not const, or the conditions on it below are constants (-Werror) */
     const REAL state[3] = {0, 0, 0};
 #endif
     REAL e[3] = {0, 0, 0}; /* a joint handed over to contact stores nothing */

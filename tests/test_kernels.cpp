@@ -177,3 +177,20 @@ TEST(NodeKernel, ConservesMomentum) {
   EXPECT_NEAR(p[0], p0[0], 1e-12 * std::max(scale, scale0));
   EXPECT_NEAR(p[1], p0[1], 1e-12 * std::max(scale, scale0));
 }
+
+// The kernels compile without a warning (-Werror) in float and double, with every optional
+// feature off, all on, and fracture without contact: a warning in one feature combination is
+// often code that only that combination compiles wrongly.
+TEST(KernelBuild, EveryFeatureCombinationBuildsWithoutWarnings) {
+  Device device(select_device("cpu", "test"));
+  const std::vector<std::string> files{"triangles.cl", "nodes.cl", "joints.cl", "contact.cl",
+                                       "gas.cl"};
+  FeaturePlan none, all, fracture_only;
+  all.damping = all.initial_stress = all.prescribed_velocity = true;
+  all.fracture = all.cohesive = all.contact = true;
+  fracture_only.fracture = fracture_only.cohesive = true;
+  for (const FeaturePlan* plan : {&none, &all, &fracture_only})
+    for (Precision p : {Precision::single, Precision::double_})
+      EXPECT_NO_THROW(device.build(files, build_options(*plan, p, device.info().fp64) + " -Werror"))
+          << build_options(*plan, p, device.info().fp64);
+}
