@@ -56,7 +56,14 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
       x[k] = vec2((X[node[k]] - x0) + (u[node[k]] - u0));
       vel[k] = v[node[k]];
     }
-    for (int dir = 0; dir < 2; ++dir) {
+    /* Triangles whose bounding boxes are apart exert no force on each other: such candidate
+     * pairs (near, within the broad phase's buffer) skip the clipping, and their springs reset
+     * as the clipping would reset them (throw_blast's histories are bitwise the same). */
+    const bool apart = fmax(fmax(x[0].x, x[1].x), x[2].x) < fmin(fmin(x[3].x, x[4].x), x[5].x) ||
+                       fmax(fmax(x[3].x, x[4].x), x[5].x) < fmin(fmin(x[0].x, x[1].x), x[2].x) ||
+                       fmax(fmax(x[0].y, x[1].y), x[2].y) < fmin(fmin(x[3].y, x[4].y), x[5].y) ||
+                       fmax(fmax(x[3].y, x[4].y), x[5].y) < fmin(fmin(x[0].y, x[1].y), x[2].y);
+    for (int dir = 0; dir < 2 && !apart; ++dir) {
       const int c = 3 * dir, t = 3 - c; /* contactor and target offsets */
       for (int e = 0; e < 3; ++e) {
         const int i0 = c + e, i1 = c + (e + 1) % 3;
@@ -96,6 +103,9 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
         spring[3 * dir + e] = s;
       }
     }
+    if (apart)
+      for (int k = 0; k < 6; ++k)
+        spring[k] = 0;
   } else {
     for (int k = 0; k < 6; ++k)
       spring[k] = 0;
