@@ -7,11 +7,12 @@
 #   ctest.log      ctest --output-on-failure
 #   bench.txt      the bench's table and progress lines
 #   bench.json     the bench's results; bench.png their plot (tools/bench_plot.py)
-#   work_group_N.{txt,json}  the joints case at 3e5 triangles, float, work groups of N = 32 ... 512
+#   work_group_N.{txt,json}  the joints case at 3e5 triangles, float, work groups of N = 64, 128, 256
 #   status.txt     one line per stage: its exit code and seconds
 # Sized for under 8 minutes on 16 cores: build ~2 min from scratch, tests < 1 min, bench ~3-4
 # min (mostly the host's set-up of the 1e6-triangle meshes: meshing, node splitting, broad
-# phase), work-group sweep ~1-2 min (its set-up is the host's too). Each stage has its own time limit, so a slow stage leaves the others their time.
+# phase), work-group sweep ~1 min (its set-up is the host's too). Each stage has its own time
+# limit, so a slow stage leaves the others their time.
 # Usage: tools/device-check.sh [extra fdemcl bench options, e.g. --kinds elastic]
 # FDEMCL_CHECK_DEVICE (default gpu) and FDEMCL_CHECK_MAX_TRIANGLES (default 1000000) change the
 # bench's device and largest mesh (a dry run on a CPU: FDEMCL_CHECK_DEVICE=cpu ...=10000).
@@ -57,7 +58,7 @@ stage bench 330 build/host/fdemcl bench --device "${FDEMCL_CHECK_DEVICE:-gpu}" \
 bench_rc=$?
 cat "$out/bench.txt"
 # the work-group size, measured rather than assumed: joints on every edge at 3e5 triangles
-for wg in 32 64 128 256 512; do
+for wg in 64 128 256; do
   FDEMCL_WORK_GROUP=$wg stage "work-group $wg" 90 build/host/fdemcl bench \
     --device "${FDEMCL_CHECK_DEVICE:-gpu}" --kinds joints --precision float --min-triangles 300000 \
     --max-triangles 300000 --json "$out/work_group_$wg.json" >"$out/work_group_$wg.txt" 2>&1
