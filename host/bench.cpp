@@ -21,13 +21,15 @@
 // All three: rock of 2700 kg/m3, E = 50 GPa, nu = 0.25, cells of 0.1 m, gravity, the base
 // fixed; dt the solver's stable step ("auto", found once per kind on the smallest mesh, then
 // set, so every size runs exactly the same number of steps); histories sampled only at the
-// start and the end, no frames, the status block every 50 steps (the default). The step loop's
-// wall time (RunResult) therefore holds what a production run's loop holds apart from history
-// sampling: the step kernels, the status reads and their reductions.
+// start and the end, no frames, the status block every 50 steps (the default). A step's time
+// is the median over the loop's status intervals (RunResult::interval_seconds, at least 10 of
+// them) divided by 50, so it holds what a production run's loop holds apart from history
+// sampling (the step kernels, the status reads and their reductions) while bursts of other
+// work on a shared machine barely move it; the whole loop's mean is reported beside it.
 //
 // Each case runs in-process through load_scene + run_scene; the per-kernel split comes from
 // summary.json's kernel_time_share (OpenCL profiling events of one step per status read)
-// times the wall time per step, so each kernel also carries its share of the host's overhead.
+// times the time per step, so each kernel also carries its share of the host's overhead.
 #include "bench.hpp"
 
 #include "device.hpp"
@@ -932,8 +934,10 @@ std::string bench_table(const BenchReport& r) {
                      100 * c.copy_fraction, kernel_us(k_tri), kernel_us(k_joint),
                      kernel_us(k_contact), kernel_us(k_nodes));
   }
-  s += "(kernel columns: us per step, the profiled share of each step kernel times the wall time "
-       "per step; B/upd: bytes a step moves per triangle or joint, from the kernels' arguments)\n";
+  s += "(wall s: the whole step loop; Mupd/s, GB/s and the kernel columns from the median time per "
+       "step over the status intervals; kernel columns: us per step, the profiled share of each "
+       "step kernel times the time per step; B/upd: bytes a step moves per triangle or joint, "
+       "from the kernels' arguments)\n";
   return s;
 }
 
