@@ -20,7 +20,6 @@ import argparse
 import datetime
 import json
 import os
-import re
 import sys
 
 import numpy as np
@@ -163,17 +162,6 @@ def first_walls(results):
     return next(iter(results.values()))["walls"]
 
 
-def write_readme(text):
-    with open(CASE_README) as f:
-        content = f.read()
-    pattern = re.compile(re.escape(START) + r".*?" + re.escape(END), re.S)
-    if not pattern.search(content):
-        sys.exit("%s: markers %s ... %s not found" % (CASE_README, START, END))
-    new = pattern.sub(lambda _: START + "\n" + text + "\n" + END, content, count=1)
-    with open(CASE_README, "w") as f:
-        f.write(new)
-
-
 def analytic(t, x):
     tau = t - x / CP
     v = AMP * np.sin(2.0 * np.pi * FREQ * tau)
@@ -232,7 +220,7 @@ def main():
             results[(h, p)] = analyse(out, timings)
 
     text = table(results)
-    write_readme(text)
+    provenance.write_between_markers(CASE_README, START, END, text)
     plot(results[(0.5, "double")], 0.5, "double")
     print(text)
 

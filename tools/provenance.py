@@ -15,6 +15,7 @@ import datetime
 import hashlib
 import json
 import os
+import re
 import shlex
 import subprocess
 import sys
@@ -115,6 +116,19 @@ def load_json(path):
             return json.load(f)
     except (OSError, ValueError):
         return None
+
+
+def write_between_markers(path, start, end, text):
+    """Replaces what stands between the lines `start` and `end` of `path` (a case README) by
+    `text`; exits naming the file when either marker is missing, so a table is never lost."""
+    with open(path) as f:
+        content = f.read()
+    pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)
+    if not pattern.search(content):
+        sys.exit("%s: markers %s ... %s not found" % (path, start, end))
+    new = pattern.sub(lambda _: start + "\n" + text + "\n" + end, content, count=1)
+    with open(path, "w") as f:
+        f.write(new)
 
 
 def machine(device):

@@ -529,15 +529,7 @@ def stiff_table(results, meta):
 
 
 def write_readme(study, text):
-    start, end = MARKERS[study]
-    with open(CASE_README) as f:
-        content = f.read()
-    pattern = re.compile(re.escape(start) + r".*?" + re.escape(end), re.S)
-    if not pattern.search(content):
-        sys.exit("%s: markers %s ... %s not found" % (CASE_README, start, end))
-    new = pattern.sub(lambda _: start + "\n" + text + "\n" + end, content, count=1)
-    with open(CASE_README, "w") as f:
-        f.write(new)
+    provenance.write_between_markers(CASE_README, *MARKERS[study], text)
 
 
 # ---------------------------------------------------------------------------------------------

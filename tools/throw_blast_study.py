@@ -23,7 +23,6 @@ matplotlib, vtk):
 import argparse
 import datetime
 import os
-import re
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -166,17 +165,6 @@ def results_text(res, refresh, meta):
     return "\n".join(lines)
 
 
-def write_readme(text):
-    with open(CASE_README) as f:
-        readme = f.read()
-    if START not in readme or END not in readme:
-        raise SystemExit("%s: no %s ... %s markers" % (CASE_README, START, END))
-    new = re.sub(re.escape(START) + r".*?" + re.escape(END),
-                 lambda m: START + "\n" + text + "\n" + END, readme, count=1, flags=re.S)
-    with open(CASE_README, "w") as f:
-        f.write(new)
-
-
 # ---------------------------------------------------------------------------------------------
 
 def main():
@@ -207,7 +195,7 @@ def main():
         print("refresh 4 -> 2 steps: fractures %d -> %d (%+.2f %%; %s)"
               % (res["gas"]["fractures_total"], refresh["fractures_total"], 100 * change,
                  "within 5 %" if abs(change) < REFRESH_TOLERANCE else "NOT within 5 %"))
-    write_readme(results_text(res, refresh, meta))
+    provenance.write_between_markers(CASE_README, START, END, results_text(res, refresh, meta))
     print("figures in %s, tables in %s" % (os.path.relpath(CASE_DIR, ROOT),
                                            os.path.relpath(CASE_README, ROOT)))
 
