@@ -2,6 +2,7 @@
  * Simpson points (end 0, midpoint, end 1). Each joint writes the forces on its a face into its
  * own two slots (no atomics); the b nodes gather the same slots negated (integrate_nodes).
  * With WITH_FRACTURE the points fail or soften and elements break. */
+#include "group_sums.h"
 #include "joint_physics.h"
 
 typedef struct {
@@ -124,8 +125,6 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
                             __global const REAL2* u, __local ACC* scratch, const int row,
                             __global ACC* partial) {
   const int j = get_global_id(0);
-  const int l = get_local_id(0);
-  const int nl = get_local_size(0);
   ACC sums[JOINT_SUMS] = {0, 0, 0, 0, 0};
   if (j < n_joints) {
     const REAL2 ref = joint_ref[j];
@@ -166,16 +165,5 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
     const int mode = (flags >> JOINT_MODE_SHIFT) & 3;
     if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL) sums[4] = (ACC)length(ref);
   }
-  for (int k = 0; k < JOINT_SUMS; ++k)
-    scratch[k * nl + l] = sums[k];
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int s = nl / 2; s > 0; s >>= 1) {
-    if (l < s)
-      for (int k = 0; k < JOINT_SUMS; ++k)
-        scratch[k * nl + l] += scratch[k * nl + l + s];
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-  if (l == 0)
-    for (int k = 0; k < JOINT_SUMS; ++k)
-      partial[JOINT_SUMS * (row * get_num_groups(0) + get_group_id(0)) + k] = scratch[k * nl];
+  group_sums(sums, JOINT_SUMS, -1, scratch, row, partial);
 }

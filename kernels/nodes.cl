@@ -1,5 +1,6 @@
 /* Node kernels (SPEC 5, 6): boundary edge loads, the gather of all element slot forces and the
  * leapfrog update, and the reductions behind the status block. */
+#include "group_sums.h"
 #include "history.h"
 
 /* Loads of boundary edges, lumped half to each node, into two slots per edge:
@@ -142,8 +143,6 @@ __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
                            const REAL dt, const REAL2 gravity, __local ACC* scratch, const int row,
                            __global ACC* partial, __global StatusBlock* status) {
   const int i = get_global_id(0);
-  const int l = get_local_id(0);
-  const int nl = get_local_size(0);
   /* kinetic energy, gravity work, speed squared (max), momentum x, y, sum of |m v|, work of
    * the supports' reactions */
   ACC q[NODE_SUMS] = {0, 0, 0, 0, 0, 0, 0};
@@ -163,31 +162,13 @@ __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
       q[6] = reaction_work[i];
     }
   }
-  for (int k = 0; k < NODE_SUMS; ++k)
-    scratch[k * nl + l] = q[k];
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int s = nl / 2; s > 0; s >>= 1) {
-    if (l < s)
-      for (int k = 0; k < NODE_SUMS; ++k)
-        scratch[k * nl + l] = k == 2 ? fmax(scratch[k * nl + l], scratch[k * nl + l + s])
-                                     : scratch[k * nl + l] + scratch[k * nl + l + s];
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-  if (l == 0)
-    for (int k = 0; k < NODE_SUMS; ++k)
-      partial[NODE_SUMS * (row * get_num_groups(0) + get_group_id(0)) + k] = scratch[k * nl];
+  group_sums(q, NODE_SUMS, 2, scratch, row, partial); /* row 2: the largest speed squared */
 }
 
 /* Per work-group sums of an ACC array into row `row` of `partial` (one value per group). */
 __kernel void reduce_sum(const int n, __global const ACC* values, __local ACC* scratch,
                          const int row, __global ACC* partial) {
   const int i = get_global_id(0);
-  const int l = get_local_id(0);
-  scratch[l] = i < n ? values[i] : 0;
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int k = get_local_size(0) / 2; k > 0; k >>= 1) {
-    if (l < k) scratch[l] += scratch[l + k];
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-  if (l == 0) partial[row * get_num_groups(0) + get_group_id(0)] = scratch[0];
+  const ACC value = i < n ? values[i] : 0;
+  group_sums(&value, 1, -1, scratch, row, partial);
 }

@@ -1,5 +1,6 @@
 /* Triangle kernels (SPEC 2). Each triangle writes its three corner forces into its own slots;
  * integrate_nodes gathers them (no atomics, bitwise reproducible). */
+#include "group_sums.h"
 #include "triangle_physics.h"
 
 typedef struct {
@@ -132,8 +133,6 @@ __kernel void reduce_triangles(const int n_triangles, __global const int4* tri_n
                                __global const REAL2* u, __local ACC* scratch, const int row,
                                __global ACC* partial) {
   const int t = get_global_id(0);
-  const int l = get_local_id(0);
-  const int nl = get_local_size(0);
   ACC e = 0, d = 0;
   if (t < n_triangles) {
     const int4 n = tri_nodes[t];
@@ -148,19 +147,6 @@ __kernel void reduce_triangles(const int n_triangles, __global const int4* tri_n
     d = tri_damping_work[t];
 #endif
   }
-  scratch[l] = e;
-  scratch[nl + l] = d;
-  barrier(CLK_LOCAL_MEM_FENCE);
-  for (int s = nl / 2; s > 0; s >>= 1) {
-    if (l < s) {
-      scratch[l] += scratch[l + s];
-      scratch[nl + l] += scratch[nl + l + s];
-    }
-    barrier(CLK_LOCAL_MEM_FENCE);
-  }
-  if (l == 0) {
-    __global ACC* p = partial + TRIANGLE_SUMS * (row * get_num_groups(0) + get_group_id(0));
-    p[0] = scratch[0];
-    p[1] = scratch[nl];
-  }
+  const ACC sums[TRIANGLE_SUMS] = {e, d};
+  group_sums(sums, TRIANGLE_SUMS, -1, scratch, row, partial);
 }
