@@ -2,6 +2,8 @@
 // folder, checking the exit code (0 success, 2 bad input; DESIGN.md "Command line") and that
 // every bad-input message names the scene file, the dotted key and what was expected
 // (DESIGN.md "Scene file").
+#include "temp_folder.hpp"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -90,32 +92,18 @@ std::string edit(std::string text, const std::string& from, const std::string& t
   return text;
 }
 
-std::vector<std::string> entries(const fs::path& folder) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(folder))
-    names.push_back(entry.path().filename().string());
-  std::sort(names.begin(), names.end());
-  return names;
-}
+using fdemcl::testing::entries;
 
-class CliTest : public ::testing::Test {
+class CliTest : public fdemcl::testing::TempFolderTest {
 protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          ("fdemcl_test_cli_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    TempFolderTest::SetUp();
     fs::copy_file(fs::path(FDEMCL_SOURCE_DIR) / "cases/bar_wave/bar.geo", dir / "bar.geo");
     if (!std::getenv("POCL_CACHE_DIR")) {
       const auto cache = fs::temp_directory_path() / "fdemcl_test_cli_pocl_cache";
       fs::create_directories(cache);
       ::setenv("POCL_CACHE_DIR", cache.c_str(), 1);
     }
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir, ignored);
   }
 
   // Writes `text` as scene.toml in the test's folder and returns its absolute path.
@@ -162,8 +150,6 @@ protected:
         << "the message does not say \"" << expected << "\":\n"
         << r.output;
   }
-
-  fs::path dir;
 };
 
 TEST_F(CliTest, UnknownKey) {

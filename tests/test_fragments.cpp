@@ -4,10 +4,10 @@
 // random breakage against an independent flood fill, and 10^6 triangles in well under a second.
 #include "fragments.hpp"
 
+#include "temp_folder.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -371,19 +371,7 @@ TEST(Fragments, RandomBreakageMatchesFloodFill) {
     EXPECT_GE(f[i - 1].area, f[i].area);
 }
 
-class FragmentsCsv : public ::testing::Test {
-protected:
-  void SetUp() override {
-    dir = fs::temp_directory_path() / ("fdemcl_test_fragments_" + std::to_string(::getpid()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir, ignored);
-  }
-  fs::path dir;
-};
+using FragmentsCsv = fdemcl::testing::TempFolderTest;
 
 TEST_F(FragmentsCsv, RoundTrip) {
   // A random breakage of a 40 x 40 block grid with moving nodes, so every column is non-trivial.

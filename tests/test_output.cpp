@@ -2,11 +2,11 @@
 // the files are readable, not just that the writer ran.
 #include "frame_writer.hpp"
 #include "output.hpp"
+#include "temp_folder.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <vtkCellData.h>
 #include <vtkCellType.h>
@@ -37,31 +37,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh folder per test, removed afterwards.
-class OutputTest : public ::testing::Test {
-protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir = fs::temp_directory_path() /
-          ("fdemcl_test_output_" + std::to_string(::getpid()) + "_" + info->name());
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-  }
-  void TearDown() override {
-    std::error_code ignored;
-    fs::remove_all(dir, ignored);
-  }
+using testing::entries;
 
-  std::vector<std::string> entries(const fs::path& folder) const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(folder))
-      names.push_back(entry.path().filename().string());
-    std::sort(names.begin(), names.end());
-    return names;
-  }
-
-  fs::path dir;
-};
+using OutputTest = testing::TempFolderTest;
 
 std::string read_text(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);

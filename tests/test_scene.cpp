@@ -2,6 +2,7 @@
 // exactly, defaults follow the contract, histories evaluate as SPEC 6 says, --set overrides
 // edit the tree, and each kind of bad input is an InputError naming the file and the key.
 #include "scene.hpp"
+#include "temp_folder.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,32 +11,19 @@
 #include <fstream>
 #include <numbers>
 #include <string>
-#include <unistd.h>
 
 namespace fs = std::filesystem;
 using namespace fdemcl;
 
 namespace {
 
-// Each test gets its own folder under the system's temporary directory, removed afterwards.
-class SceneTest : public ::testing::Test {
+class SceneTest : public fdemcl::testing::TempFolderTest {
 protected:
-  void SetUp() override {
-    static int counter = 0;
-    dir_ = fs::temp_directory_path() /
-           ("fdemcl_test_scene_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
   fs::path write(const std::string& text, const std::string& name = "scene.toml") {
-    fs::path p = dir_ / name;
+    fs::path p = dir / name;
     std::ofstream(p) << text;
     return p;
   }
-  fs::path dir_;
 };
 
 // The smallest valid scene: the three required sections.
@@ -232,7 +220,7 @@ oversize = 0.8
   const Scene s = load_scene(file);
 
   EXPECT_EQ(s.file, file);
-  EXPECT_EQ(s.dir, fs::absolute(dir_).lexically_normal());
+  EXPECT_EQ(s.dir, fs::absolute(dir).lexically_normal());
   EXPECT_EQ(s.run.name, "full");
   EXPECT_DOUBLE_EQ(s.run.end_time, 0.15);
   ASSERT_TRUE(s.run.dt);
@@ -243,7 +231,7 @@ oversize = 0.8
   EXPECT_EQ(s.run.device, "gpu");
 
   // mesh.file is resolved against the scene's folder and normalised.
-  EXPECT_EQ(s.mesh.file, (fs::absolute(dir_) / "bar.geo").lexically_normal());
+  EXPECT_EQ(s.mesh.file, (fs::absolute(dir) / "bar.geo").lexically_normal());
   EXPECT_TRUE(s.mesh.file.is_absolute());
   ASSERT_TRUE(s.mesh.size);
   EXPECT_DOUBLE_EQ(*s.mesh.size, 0.5);
@@ -477,13 +465,13 @@ explosive = { density = 1150, detonation_velocity = 5000 }
 
 // A scene given by a relative path still resolves mesh.file against its own folder.
 TEST_F(SceneTest, MeshPathIsResolvedAgainstTheSceneFolder) {
-  fs::create_directories(dir_ / "case");
+  fs::create_directories(dir / "case");
   write(minimal, "case/scene.toml");
   const fs::path old = fs::current_path();
-  fs::current_path(dir_);
+  fs::current_path(dir);
   Scene s = load_scene("case/scene.toml");
   fs::current_path(old);
-  EXPECT_EQ(s.mesh.file, (fs::absolute(dir_) / "case" / "bar.geo").lexically_normal());
+  EXPECT_EQ(s.mesh.file, (fs::absolute(dir) / "case" / "bar.geo").lexically_normal());
   EXPECT_EQ(s.output.dir, fs::path("results/mini"));
 }
 
@@ -846,9 +834,9 @@ TEST_F(SceneTest, TomlSyntaxError) {
 
 // A missing scene file, and a folder given as the scene, cannot be read.
 TEST_F(SceneTest, MissingSceneFile) {
-  const fs::path file = dir_ / "nowhere.toml";
+  const fs::path file = dir / "nowhere.toml";
   EXPECT_EQ(error_of(file), file.string() + ": cannot read the scene file");
-  EXPECT_EQ(error_of(dir_), dir_.string() + ": cannot read the scene file");
+  EXPECT_EQ(error_of(dir), dir.string() + ": cannot read the scene file");
 }
 
 // A scene needs at least one [[material]].
