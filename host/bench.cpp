@@ -117,6 +117,7 @@ constexpr const char* k_tri = "compute_triangle_forces";
 constexpr const char* k_joint = "compute_joint_forces";
 constexpr const char* k_contact = "compute_contact_forces";
 constexpr const char* k_nodes = "integrate_nodes";
+constexpr const char* k_discrete = "update_discrete_triangles";
 
 // clang-format off
 constexpr TrafficRow traffic_table[] = {
@@ -165,6 +166,23 @@ constexpr TrafficRow traffic_table[] = {
   {k_nodes, Per::contact_node, "contact_offset: int, read",                  4,  0, 0},
   {k_nodes, Per::contact_slot, "contact_index: int, read",                   4,  0, 0},
   {k_nodes, Per::contact_slot, "contact_force: REAL2 gathered, read",        0,  2, 0},
+  // update_discrete_triangles (discrete.cl), in place of the triangle and node kernels on a
+  // fully discrete mesh: per triangle 28 + 34 REAL (its 3 nodes' u, v read + written, u read
+  // once), per gathered slot (not the triangle's own) 4 + 2 REAL
+  {k_discrete, Per::triangle, "tri_nodes: int4, read",                       16,  0, 0},
+  {k_discrete, Per::triangle, "tri_f0inv: REAL4, read",                       0,  4, 0},
+  {k_discrete, Per::triangle, "tri_area: REAL, read",                         0,  1, 0},
+  {k_discrete, Per::triangle, "tri_lame: REAL2, read",                        0,  2, 0},
+  {k_discrete, Per::triangle, "corner_offset: 3 x int, read",                12,  0, 0},
+  {k_discrete, Per::triangle, "inv_mass: 3 x REAL, read",                     0,  3, 0},
+  {k_discrete, Per::triangle, "node_fix: 3 x int, read",                     12,  0, 0},
+  {k_discrete, Per::triangle, "u: 3 x REAL2, read + write",                   0, 12, 0},
+  {k_discrete, Per::triangle, "v: 3 x REAL2, read + write",                   0, 12, 0},
+  {k_discrete, Per::slot, "corner_index: int, read",                          4,  0, 0},
+  {k_discrete, Per::slot, "slot_force: REAL2 gathered, read",                 0,  2, 0},
+  {k_discrete, Per::contact_node, "contact_offset: int, read",                4,  0, 0},
+  {k_discrete, Per::contact_slot, "contact_index: int, read",                 4,  0, 0},
+  {k_discrete, Per::contact_slot, "contact_force: REAL2 gathered, read",      0,  2, 0},
 };
 // clang-format on
 
@@ -213,8 +231,10 @@ std::vector<TrafficTerm> traffic_per_item(int real_bytes, int acc_bytes) {
 
 std::vector<KernelTraffic> step_traffic(const StepCounts& counts, int real_bytes, int acc_bytes) {
   std::vector<KernelTraffic> out;
-  for (const char* k : {k_tri, k_joint, k_contact, k_nodes}) {
+  for (const char* k : {k_tri, k_joint, k_contact, k_nodes, k_discrete}) {
     const std::string_view name = k;
+    if ((name == k_tri || name == k_nodes) && counts.discrete) continue;
+    if (name == k_discrete && !counts.discrete) continue;
     if (name == k_joint && counts.joints == 0) continue;
     if (name == k_contact && !(counts.contact && counts.contact_pairs > 0)) continue;
     KernelTraffic kt{k, 0.0};
@@ -729,6 +749,7 @@ struct Runner {
     RunOptions ro;
     ro.out_dir = out;
     ro.quiet = true;
+    ro.separate_kernels = o.separate_kernels;
     const RunResult r = run_scene(scene, ro);
     summary = JsonParser(read_file(out / "summary.json")).parse();
     std::error_code ignored;
@@ -780,7 +801,10 @@ struct Runner {
     counts.triangles = c.triangles;
     counts.joints = c.joints;
     counts.nodes = c.nodes;
-    counts.slots = 3 * c.triangles + 4 * c.joints; // gathers; no loaded boundary edges, no gas
+    const Json* shares = s.get("kernel_time_share");
+    counts.discrete = shares && shares->get(k_discrete);
+    // gathers; no loaded boundary edges, no gas
+    counts.slots = (counts.discrete ? 0 : 3 * c.triangles) + 4 * c.joints;
     counts.contact_pairs = c.contact_pairs;
     counts.contact = contact_on;
     counts.fracture = kind == Kind::fractured;
@@ -791,7 +815,6 @@ struct Runner {
       bytes += t.bytes;
     c.bytes_per_element_step = elements > 0 ? bytes / elements : 0;
     c.gbps = per_pass > 0 ? bytes / per_pass / 1e9 : 0;
-    const Json* shares = s.get("kernel_time_share");
     for (const auto& t : traffic) {
       BenchKernel k;
       k.name = t.kernel;
@@ -913,9 +936,10 @@ std::string bench_table(const BenchReport& r) {
                    r.launch_repeats, 1e6 * r.launch_wall, 1e6 * r.launch_event,
                    1e6 * r.launch_interval, 1e6 * r.launch_round_trip);
   s += fmt::format("{:<9} {:<6} {:>8} {:>8} {:>8} {:>7} {:>5} {:>7} {:>8} {:>6} {:>7} {:>6} | "
-                   "{:>8} {:>8} {:>8} {:>8}\n",
+                   "{:>8} {:>8} {:>8} {:>8} {:>9}\n",
                    "kind", "prec", "triangles", "joints", "nodes", "pairs", "steps", "wall s",
-                   "Mupd/s", "B/upd", "GB/s", "copy%", "triangle", "joint", "contact", "nodes");
+                   "Mupd/s", "B/upd", "GB/s", "copy%", "triangle", "joint", "contact", "nodes",
+                   "tri+nodes");
   for (const auto& c : r.cases) {
     if (c.status.rfind("completed", 0) != 0) {
       s += fmt::format("{:<9} {:<6} {:>8} {:>8}  {}\n", c.kind, c.precision, c.triangles, c.joints,
@@ -928,15 +952,17 @@ std::string bench_table(const BenchReport& r) {
       return fmt::format("{:>8}", "-");
     };
     s += fmt::format("{:<9} {:<6} {:>8} {:>8} {:>8} {:>7} {:>5} {:>7.3f} {:>8.2f} {:>6.1f} "
-                     "{:>7.2f} {:>5.0f}% | {} {} {} {}\n",
+                     "{:>7.2f} {:>5.0f}% | {} {} {} {} {:>9}\n",
                      c.kind, c.precision, c.triangles, c.joints, c.nodes, c.contact_pairs, c.steps,
                      c.wall_seconds, 1e-6 * c.updates_per_second, c.bytes_per_element_step, c.gbps,
                      100 * c.copy_fraction, kernel_us(k_tri), kernel_us(k_joint),
-                     kernel_us(k_contact), kernel_us(k_nodes));
+                     kernel_us(k_contact), kernel_us(k_nodes), kernel_us(k_discrete));
   }
   s += "(wall s: the whole step loop; Mupd/s, GB/s and the kernel columns from the median time per "
        "step over the status intervals; kernel columns: us per step, the profiled share of each "
-       "step kernel times the time per step; B/upd: bytes a step moves per triangle or joint, "
+       "step kernel times the time per step; tri+nodes: update_discrete_triangles, which "
+       "replaces the triangle and node kernels on a fully discrete mesh; B/upd: bytes a step moves "
+       "per triangle or joint, "
        "from the kernels' arguments)\n";
   return s;
 }

@@ -22,8 +22,9 @@ struct BenchOptions {
   std::filesystem::path json = "results/bench/bench.json";
   double copy_mib = 0; // size of each copy array; 0: 4 x the device's cache, at least 256 MiB
   int copy_repeats = 5, launch_repeats = 1000;
-  bool keep = false;  // keep the temporary folder (meshes, scenes, run outputs)
-  bool quiet = false; // no progress lines on stderr
+  bool keep = false;             // keep the temporary folder (meshes, scenes, run outputs)
+  bool separate_kernels = false; // as `run --separate-kernels`
+  bool quiet = false;            // no progress lines on stderr
 };
 
 // Target sizes: half decades from `min` (1000, 3162, 10000, ...) up to 1e5, whole decades
@@ -38,10 +39,12 @@ long bench_steps(long elements);
 struct StepCounts {
   long triangles = 0, joints = 0, nodes = 0;
   long slots = 0;         // element slots gathered by integrate_nodes: 3 per triangle, 4 per
-                          // joint, 2 per loaded boundary edge
+                          // joint, 2 per loaded boundary edge (update_discrete_triangles: all
+                          // but the triangles')
   long contact_pairs = 0; // candidate pairs (compute_contact_forces runs when > 0)
   bool fracture = false;  // WITH_FRACTURE: joint flags and state read and written
   bool contact = false;   // WITH_CONTACT: the node gather also reads the contact slots
+  bool discrete = false;  // update_discrete_triangles in place of the triangle and node kernels
 };
 
 // Bytes one step kernel moves per item (triangle, joint, pair, node, slot, ...), summed from

@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
 
   std::string scene_file, out_dir, device, precision;
   std::vector<std::string> overrides;
-  bool quiet = false, force_dt = false;
+  bool quiet = false, force_dt = false, separate_kernels = false;
 
   auto* run = app.add_subcommand("run", "run a scene");
   run->add_option("scene", scene_file, "scene file (.toml)")->required();
@@ -148,6 +148,8 @@ int main(int argc, char** argv) {
   run->add_option("--set", overrides, "override a scene key: dotted.key=value (repeatable)");
   run->add_flag("--force-dt", force_dt, "accept a dt above the stable step");
   run->add_flag("--quiet", quiet, "no progress output");
+  run->add_flag("--separate-kernels", separate_kernels,
+                "separate triangle and node kernels even on a fully discrete mesh (to compare)");
 
   auto* inf = app.add_subcommand("info", "list devices; for a scene: mesh, features, stable dt");
   inf->add_option("scene", scene_file, "scene file (.toml)");
@@ -175,6 +177,8 @@ int main(int argc, char** argv) {
                     "steps per case (default ~1e8 updates, at least 500)");
   bench->add_option("--json", bench_options.json, "results (default results/bench/bench.json)");
   bench->add_flag("--keep", bench_options.keep, "keep the generated meshes, scenes and runs");
+  bench->add_flag("--separate-kernels", bench_options.separate_kernels,
+                  "as run --separate-kernels");
 
   try {
     app.parse(argc, argv);
@@ -194,6 +198,7 @@ int main(int argc, char** argv) {
     options.out_dir = out_dir;
     options.quiet = quiet;
     options.force_dt = force_dt;
+    options.separate_kernels = separate_kernels;
     const RunResult r = run_scene(scene, options);
     if (!r.completed) {
       std::fprintf(stderr, "fdemcl: run stopped: %s\n  results so far are in %s\n",

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <stdexcept>
 
 namespace fdemcl {
 
@@ -37,6 +38,31 @@ double JointModel::shear_stiffness(double h0) const {
 }
 bool JointModel::can_break() const {
   return model == FractureModel::cohesive || std::isfinite(values[2]) || std::isfinite(values[3]);
+}
+
+bool Model::every_node_in_one_triangle() const {
+  std::vector<int> corners(X.size(), 0);
+  for (const auto& tri : triangles)
+    for (int n : tri)
+      ++corners[n];
+  return std::all_of(corners.begin(), corners.end(), [](int c) { return c == 1; });
+}
+
+CornerGather corner_gather(const Model& model) {
+  CornerGather g;
+  g.offset.reserve(3 * model.triangles.size() + 1);
+  g.offset.push_back(0);
+  for (std::size_t t = 0; t < model.triangles.size(); ++t)
+    for (int c = 0; c < 3; ++c) {
+      const int n = model.triangles[t][c];
+      const int begin = model.slot_offset[n], end = model.slot_offset[n + 1];
+      if (end == begin || model.slot_index[begin] != 3 * static_cast<int>(t) + c)
+        throw std::logic_error("corner_gather: a node whose first slot is not its triangle's");
+      g.index.insert(g.index.end(), model.slot_index.begin() + begin + 1,
+                     model.slot_index.begin() + end);
+      g.offset.push_back(static_cast<int>(g.index.size()));
+    }
+  return g;
 }
 
 bool Model::joints_can_break() const {

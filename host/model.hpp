@@ -112,6 +112,9 @@ struct Model {
   int n_slots = 0;
   std::vector<int> slot_offset, slot_index;
 
+  // Fully discrete (a joint on every edge): every node is a corner of exactly one triangle, so
+  // a triangle can advance its own nodes (kernels/discrete.cl).
+  bool every_node_in_one_triangle() const;
   bool has_prescribed_velocity() const;
   bool joints_can_break() const; // any breakable or failed joint, so fracture bookkeeping
   bool has_cohesive_joints() const;
@@ -119,6 +122,13 @@ struct Model {
   std::size_t n_nodes() const { return X.size(); }
   std::size_t n_triangles() const { return triangles.size(); }
 };
+
+// The gather of a fully discrete model per triangle corner 3 t + c: the slots of its node other
+// than the triangle's own (which comes first in the node's list), in the node's order.
+struct CornerGather {
+  std::vector<int> offset, index;
+};
+CornerGather corner_gather(const Model& model);
 
 // For each fracture region (SPEC 3.1): its effective modulus (1/E + sqrt(3)/(kn h))^-1 with h
 // the mean element size, and a warning when the largest load (borehole P0, initial stress,

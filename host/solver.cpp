@@ -22,7 +22,7 @@ namespace fdemcl {
 
 static_assert(sizeof(StatusBlock) == 32, "StatusBlock layout shared with the kernels");
 
-FeaturePlan plan_features(const Scene& scene, const Model& model) {
+FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
   FeaturePlan p;
   p.damping = !model.eta.empty();
   p.initial_stress = !model.sigma0.empty();
@@ -66,12 +66,19 @@ FeaturePlan plan_features(const Scene& scene, const Model& model) {
                            model.gas_faces.size())
        : scene.boreholes.empty() ? "no [[borehole]]: no gas or chamber machinery"
                                  : "boreholes without gas: the blast pulse on their walls only");
-  p.step_kernels.push_back("compute_triangle_forces");
+  const bool discrete = model.every_node_in_one_triangle();
+  p.discrete = discrete && fuse;
+  note("fused triangle + node update", p.discrete,
+       p.discrete ? "every node is a corner of one triangle (a joint on every edge): each "
+                    "triangle advances its own nodes"
+       : discrete ? "--separate-kernels"
+                  : "triangles share nodes: corner forces go through slots to integrate_nodes");
+  if (!p.discrete) p.step_kernels.push_back("compute_triangle_forces");
   if (p.joints) p.step_kernels.push_back("compute_joint_forces");
   if (p.contact) p.step_kernels.push_back("compute_contact_forces");
   if (p.gas) p.step_kernels.push_back("apply_gas_pressure");
   if (p.boundary_loads) p.step_kernels.push_back("apply_boundary_loads");
-  p.step_kernels.push_back("integrate_nodes");
+  p.step_kernels.push_back(p.discrete ? "update_discrete_triangles" : "integrate_nodes");
   return p;
 }
 
@@ -165,6 +172,7 @@ public:
     if (plan.joints) files.push_back("joints.cl");
     if (plan.contact) files.push_back("contact.cl");
     if (plan.gas) files.push_back("gas.cl");
+    if (plan.discrete) files.push_back("discrete.cl");
     cl_program program = dev_.build(files, options);
     acc_bytes_ = device.info().fp64 ? 8 : 4;
     upload();
@@ -222,6 +230,7 @@ private:
   Buffer stress_;
   Buffer joint_nodes_, joint_ref_, joint_param_, joint_params_, joint_flags_, joint_state_;
   Buffer joint_work_, joint_ring_, status_ring_;
+  Kernel k_discrete_; // with plan_.discrete, in place of k_tri_ and k_nodes_
   Kernel k_tri_, k_edges_, k_nodes_, k_reduce_nodes_, k_reduce_tri_, k_monitors_, k_stress_;
   Kernel k_joints_, k_reduce_joints_;
 
@@ -295,8 +304,14 @@ template <class Real> void Simulation<Real>::upload() {
   node_vhist_ = dev_.buffer(vhist);
   slot_force_ = dev_.buffer(static_cast<std::size_t>(m.n_slots) * sizeof(Real2));
   dev_.fill_zero(slot_force_);
-  slot_offset_ = dev_.buffer(m.slot_offset);
-  slot_index_ = dev_.buffer(m.slot_index);
+  if (plan_.discrete) { // per triangle corner, without the triangle's own slot
+    const CornerGather g = corner_gather(m);
+    slot_offset_ = dev_.buffer(g.offset);
+    slot_index_ = dev_.buffer(g.index);
+  } else {
+    slot_offset_ = dev_.buffer(m.slot_offset);
+    slot_index_ = dev_.buffer(m.slot_index);
+  }
 
   std::vector<int> ei;
   std::vector<double> er;
@@ -398,17 +413,26 @@ template <class Real> void Simulation<Real>::upload() {
 template <class Real> void Simulation<Real>::make_kernels(cl_program program) {
   const int nt = static_cast<int>(model_.n_triangles());
   const int nn = static_cast<int>(model_.n_nodes());
-  k_tri_ = Kernel(program, "compute_triangle_forces");
-  k_tri_.args(nt, tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_,
-              Real(step_.dt), slot_force_, tri_damping_work_, status_);
   k_edges_ = Kernel(program, "apply_boundary_loads");
   k_edges_.args(static_cast<int>(model_.edges.size()), model_.edge_slot_base, edge_int_, edge_real_,
                 hist_int_, hist_real_, hist_table_, u_, v_, Real(0), Real(step_.dt), edge_energy_,
                 slot_force_);
-  k_nodes_ = Kernel(program, "integrate_nodes");
-  k_nodes_.args(nn, slot_offset_, slot_index_, slot_force_, inv_mass_, node_fix_, Real2{0, 0},
-                Real(step_.dt), Real(0), node_vhist_, hist_int_, hist_real_, hist_table_, u_, v_,
-                contact_offset_, contact_index_, contact_force_, reaction_work_);
+  if (plan_.discrete) {
+    k_discrete_ = Kernel(program, "update_discrete_triangles");
+    k_discrete_.args(nt, tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_eta_, tri_sigma0_,
+                     tri_damping_work_, status_, slot_offset_, slot_index_, slot_force_, inv_mass_,
+                     node_fix_, Real2{0, 0}, Real(step_.dt), Real(0), node_vhist_, hist_int_,
+                     hist_real_, hist_table_, u_, v_, contact_offset_, contact_index_,
+                     contact_force_, reaction_work_);
+  } else {
+    k_tri_ = Kernel(program, "compute_triangle_forces");
+    k_tri_.args(nt, tri_nodes_, tri_f0inv_, tri_area_, tri_lame_, tri_eta_, tri_sigma0_, u_, v_,
+                Real(step_.dt), slot_force_, tri_damping_work_, status_);
+    k_nodes_ = Kernel(program, "integrate_nodes");
+    k_nodes_.args(nn, slot_offset_, slot_index_, slot_force_, inv_mass_, node_fix_, Real2{0, 0},
+                  Real(step_.dt), Real(0), node_vhist_, hist_int_, hist_real_, hist_table_, u_, v_,
+                  contact_offset_, contact_index_, contact_force_, reaction_work_);
+  }
   const std::size_t wg = dev_.work_group_size();
   k_reduce_nodes_ = Kernel(program, "reduce_nodes");
   k_reduce_nodes_.args(nn, inv_mass_, u_, v_, v_prev_, reaction_work_, Real(step_.dt), Real2{0, 0},
@@ -532,7 +556,10 @@ template <class Real> void Simulation<Real>::rebuild_contacts() {
                   contact_work_);
   k_reduce_contact_.args(static_cast<int>(n), contact_work_, Kernel::Local{wg * acc_bytes_}, 0,
                          contact_ring_);
-  k_nodes_.arg(15, contact_offset_).arg(16, contact_index_).arg(17, contact_force_);
+  if (plan_.discrete)
+    k_discrete_.arg(23, contact_offset_).arg(24, contact_index_).arg(25, contact_force_);
+  else
+    k_nodes_.arg(15, contact_offset_).arg(16, contact_index_).arg(17, contact_force_);
   pairs_ = std::move(next);
   max_pairs_ = std::max(max_pairs_, n);
   travel_since_build_ = 0;
@@ -1069,7 +1096,7 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       next_frame = (std::floor(t / frame_dt + 1e-9) + 1) * frame_dt;
     }
     const bool profile = step % status_every == 0;
-    launch_step_kernel(k_tri_, model_.n_triangles(), profile);
+    if (!plan_.discrete) launch_step_kernel(k_tri_, model_.n_triangles(), profile);
     if (plan_.joints) launch_step_kernel(k_joints_, model_.joints.size(), profile);
     if (plan_.contact && !pairs_.pairs.empty())
       launch_step_kernel(k_contact_, pairs_.pairs.size(), profile);
@@ -1092,8 +1119,13 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
       sample_before_update(row, t);
       next_sample = hist_dt > 0 ? (std::floor(t / hist_dt + 1e-9) + 1) * hist_dt : 0;
     }
-    k_nodes_.arg(6, gravity_at(t)).arg(8, Real(t + 0.5 * dt));
-    launch_step_kernel(k_nodes_, model_.n_nodes(), profile);
+    if (plan_.discrete) {
+      k_discrete_.arg(14, gravity_at(t)).arg(16, Real(t + 0.5 * dt));
+      launch_step_kernel(k_discrete_, model_.n_triangles(), profile);
+    } else {
+      k_nodes_.arg(6, gravity_at(t)).arg(8, Real(t + 0.5 * dt));
+      launch_step_kernel(k_nodes_, model_.n_nodes(), profile);
+    }
     if (sample_due) sample_after_update(row, t);
     const bool status_due =
         step % status_every == 0 || last || static_cast<int>(pending_times_.size()) >= status_row_;
@@ -1141,11 +1173,11 @@ RunResult Simulation<Real>::run(const std::filesystem::path& out_dir, bool quiet
 
 } // namespace
 
-std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt) {
+std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fuse) {
   auto setup = std::make_unique<RunSetup>();
   setup->model = build_model(scene);
   const Model& model = setup->model;
-  setup->plan = plan_features(scene, model);
+  setup->plan = plan_features(scene, model, fuse);
   setup->contact = contact_parameters(scene, model);
   ContactStiffness contact;
   if (setup->plan.contact) {
@@ -1158,7 +1190,7 @@ std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt) {
 }
 
 RunResult run_scene(const Scene& scene, const RunOptions& options) {
-  const auto setup = prepare_run(scene, options.force_dt);
+  const auto setup = prepare_run(scene, options.force_dt, !options.separate_kernels);
   const Model& model = setup->model;
   const StableStep& step = setup->step;
   const FeaturePlan& plan = setup->plan;

@@ -20,10 +20,13 @@ struct FeaturePlan {
   bool damping = false, initial_stress = false, prescribed_velocity = false;
   bool boundary_loads = false, gravity = false;
   bool joints = false, fracture = false, cohesive = false, contact = false, gas = false;
+  bool discrete = false; // every node in one triangle: update_discrete_triangles (discrete.cl)
   std::vector<std::string> step_kernels;                  // launched every step, in order
   std::vector<std::pair<std::string, std::string>> notes; // feature -> "on/off: why"
 };
-FeaturePlan plan_features(const Scene& scene, const Model& model);
+// fuse = false keeps compute_triangle_forces + integrate_nodes even on a fully discrete mesh
+// (`--separate-kernels`: to compare the two paths).
+FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse = true);
 
 // The -D option string for a plan and precision (STYLE 5); logged by `fdemcl info`.
 std::string build_options(const FeaturePlan& plan, Precision precision, bool fp64);
@@ -38,12 +41,13 @@ struct RunSetup {
   std::optional<BroadPhase> broad;
   StableStep step;
 };
-std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt);
+std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fuse = true);
 
 struct RunOptions {
   std::filesystem::path out_dir; // empty: the scene's output.dir
   bool quiet = false;
   bool force_dt = false;
+  bool separate_kernels = false; // no fused triangle + node update (plan_features)
 };
 
 struct RunResult {

@@ -2,6 +2,7 @@
  * leapfrog update, and the reductions behind the status block. */
 #include "group_sums.h"
 #include "history.h"
+#include "node_update.h"
 
 /* Loads of boundary edges, lumped half to each node, into two slots per edge:
  * viscous (Lysmer-Kuhlemeyer dashpots, incident wave input 2 rho C v_in, static traction),
@@ -83,7 +84,7 @@ apply_boundary_loads(const int n_edges, const int slot_base, __global const fdem
 }
 
 /* Gathers each node's slot forces (CSR node -> slots, fixed order), adds gravity and advances
- * the leapfrog (SPEC 5): v += (f/m + g) dt, constraints, u += v dt. */
+ * the leapfrog (SPEC 5). */
 __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_offset,
                               __global const fdem_int* slot_index, __global const REAL2* slot_force,
                               __global const REAL* inv_mass, __global const fdem_int* node_fix,
@@ -96,41 +97,11 @@ __kernel void integrate_nodes(const int n_nodes, __global const fdem_int* slot_o
                               __global const REAL2* contact_force, __global ACC* reaction_work) {
   const int i = get_global_id(0);
   if (i >= n_nodes) return;
-  REAL2 f = (REAL2)(0, 0);
-  const int end = slot_offset[i + 1];
-  for (int k = slot_offset[i]; k < end; ++k) {
-    /* s < 0: minus slot ~s (a joint's b face); a select, not a branch, since the signs follow
-     * no pattern (and f + (-1) g is f - g exactly) */
-    const int s = slot_index[k];
-    f += (s < 0 ? (REAL)-1 : (REAL)1) * slot_force[s < 0 ? ~s : s];
-  }
-#if WITH_CONTACT
-  /* contact pairs change at each broad-phase rebuild, so they have their own node -> slots */
-  const int contact_end = contact_offset[i + 1];
-  for (int k = contact_offset[i]; k < contact_end; ++k)
-    f += contact_force[contact_index[k]];
-#endif
-  const REAL2 v_old = v[i];
-  const REAL2 v_free = v_old + (f * inv_mass[i] + gravity) * dt;
-  REAL2 vi = v_free;
-  const int fix = node_fix[i];
-  if (fix & FIX_X) vi.x = 0;
-  if (fix & FIX_Y) vi.y = 0;
-  bool constrained = fix != 0;
-#if WITH_PRESCRIBED_VELOCITY
-  /* velocity histories at the mid-step time t + dt/2 that this velocity belongs to */
-  const int hx = node_velocity_hist[2 * i], hy = node_velocity_hist[2 * i + 1];
-  if (hx >= 0) vi.x = eval_history(hist_int, hist_real, hist_table, hx, t_next);
-  if (hy >= 0) vi.y = eval_history(hist_int, hist_real, hist_table, hy, t_next);
-  constrained = constrained || hx >= 0 || hy >= 0;
-#endif
-  if (constrained) {
-    /* work of the support's reaction m (v - v_free) / dt over the step, for the energy balance */
-    const REAL2 reaction = (vi - v_free) / (inv_mass[i] * dt);
-    reaction_work[i] += (ACC)(dot(reaction, (REAL)0.5 * (v_old + vi)) * dt);
-  }
-  v[i] = vi;
-  u[i] += vi * dt;
+  REAL2 f =
+      add_slot_forces((REAL2)(0, 0), slot_offset[i], slot_offset[i + 1], slot_index, slot_force);
+  f = add_contact_forces(f, i, contact_offset, contact_index, contact_force);
+  advance_node(i, f, inv_mass, node_fix, gravity, dt, t_next, node_velocity_hist, hist_int,
+               hist_real, hist_table, u, v, reaction_work);
 }
 
 /* Per work-group sums for row `row` of `partial` (NODE_SUMS values per group), run right after

@@ -86,6 +86,26 @@ TEST(BenchTraffic, ContactAndNodes) {
   EXPECT_EQ(kernel_bytes(step_traffic(c, 8, 8), "compute_contact_forces"), -1);
 }
 
+TEST(BenchTraffic, DiscreteUpdateReplacesTriangleAndNodeKernels) {
+  // update_discrete_triangles, per triangle: int4 nodes, REAL4 F0inv, REAL area, REAL2 lame,
+  // 3 int corner offsets, 3 REAL inverse masses, 3 int fixes, 3 REAL2 u and v read + written;
+  // per gathered slot (a joint's, not the triangle's own) int index + REAL2 force
+  EXPECT_EQ(per_item(traffic_per_item(8, 8), "update_discrete_triangles", "triangle"),
+            16 + 8 * (4 + 1 + 2) + 12 + 8 * 3 + 12 + 8 * 24);
+  StepCounts c;
+  c.triangles = 2;
+  c.joints = 1;
+  c.nodes = 6;
+  c.slots = 4; // the joint's a0, a1, b0, b1
+  c.discrete = true;
+  const auto t = step_traffic(c, 8, 8);
+  EXPECT_EQ(kernel_bytes(t, "compute_triangle_forces"), -1); // not launched
+  EXPECT_EQ(kernel_bytes(t, "integrate_nodes"), -1);
+  EXPECT_DOUBLE_EQ(kernel_bytes(t, "update_discrete_triangles"),
+                   2.0 * (16 + 56 + 12 + 24 + 12 + 192) + 4.0 * (4 + 16));
+  EXPECT_GT(kernel_bytes(t, "compute_joint_forces"), 0);
+}
+
 TEST(BenchRules, SizesAndSteps) {
   EXPECT_EQ(bench_sizes(1000, 100000), (std::vector<long>{1000, 3162, 10000, 31623, 100000}));
   EXPECT_EQ(bench_sizes(1000, 1000000),

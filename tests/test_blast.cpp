@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -38,11 +39,16 @@ struct SceneRun {
 };
 
 // Writes `toml` to a temp dir, runs it in-process and reads its histories.csv.
-SceneRun run_scene_text(const std::string& name, const std::string& toml) {
+SceneRun run_scene_text(const std::string& name, const std::string& toml,
+                        bool separate_kernels = false) {
   const auto file = fdemcl::testing::write_scene("blast_" + name, toml);
   const auto out = file.parent_path() / "out";
   const Scene scene = load_scene(file);
-  const RunResult r = fdemcl::testing::run_quietly(scene, out);
+  RunOptions options;
+  options.out_dir = out;
+  options.quiet = true;
+  options.separate_kernels = separate_kernels;
+  const RunResult r = run_scene(scene, options);
   SceneRun run{fdemcl::testing::read_histories_csv(out / "histories.csv"), r.completed, r.message,
                0, scene};
   std::ifstream in(out / "histories.csv");
@@ -475,4 +481,28 @@ TEST(Blast, RefreshIntervalHalvedChangesLittle) {
   EXPECT_LT(relative(k10, k5), 0.1);
   EXPECT_LE(w10, bound);
   EXPECT_LE(w5, bound);
+}
+
+// The fused update of a fully discrete mesh (discrete.cl: each triangle advances its own
+// nodes) computes the same sums in the same order as compute_triangle_forces + integrate_nodes:
+// the blast scene (joints breaking, contact, gas, viscous boundaries) gives bitwise the same
+// histories both ways.
+TEST(FusedUpdate, SameHistoriesAsSeparateKernels) {
+  const std::string scene = small_scene({});
+  const auto file = fdemcl::testing::write_scene("blast_fused_plan", scene);
+  EXPECT_TRUE(prepare_run(load_scene(file), false)->plan.discrete);
+  EXPECT_FALSE(prepare_run(load_scene(file), false, false)->plan.discrete);
+  const SceneRun& fused = cached_run("small_exact", scene);
+  const SceneRun separate = run_scene_text("small_exact_separate", scene, true);
+  ASSERT_TRUE(fused.completed) << fused.message;
+  ASSERT_TRUE(separate.completed) << separate.message;
+  EXPECT_GT(fused.c.at("fracture_total").back(), 0); // the fracture and contact paths ran
+  ASSERT_EQ(fused.c.size(), separate.c.size());
+  for (const auto& [name, values] : fused.c) {
+    const auto& other = separate.c.at(name);
+    ASSERT_EQ(values.size(), other.size()) << name;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      ASSERT_EQ(std::memcmp(&values[i], &other[i], sizeof(double)), 0)
+          << name << " sample " << i << ": " << values[i] << " vs " << other[i];
+  }
 }

@@ -183,8 +183,8 @@ TEST(NodeKernel, ConservesMomentum) {
 // often code that only that combination compiles wrongly.
 TEST(KernelBuild, EveryFeatureCombinationBuildsWithoutWarnings) {
   Device device(select_device("cpu", "test"));
-  const std::vector<std::string> files{"triangles.cl", "nodes.cl", "joints.cl", "contact.cl",
-                                       "gas.cl"};
+  const std::vector<std::string> files{"triangles.cl", "nodes.cl", "joints.cl",
+                                       "contact.cl",   "gas.cl",   "discrete.cl"};
   FeaturePlan none, all, fracture_only;
   all.damping = all.initial_stress = all.prescribed_velocity = true;
   all.fracture = all.cohesive = all.contact = true;

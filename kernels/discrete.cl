@@ -1,0 +1,44 @@
+/* The step of a fully discrete mesh (SPEC 2, 5): every node is a corner of exactly one
+ * triangle, as with a joint on every edge. Each triangle then owns its three nodes, so it can
+ * advance them itself with its corner forces: one kernel and no triangle slots in place of
+ * compute_triangle_forces + integrate_nodes, which would write the corner forces out and
+ * gather them back. Runs after the other force kernels (joints, contact, gas, boundary loads)
+ * of the step, as integrate_nodes does.
+ *
+ * corner_offset / corner_index: per corner 3t + c, the other slots of its node (joints,
+ * boundary edges, gas faces) in the node's fixed order. The triangle's own slot comes first in
+ * that order, so the sums, and the results, are bitwise those of the two separate kernels. */
+#include "node_update.h"
+#include "triangle_element.h"
+
+__kernel void update_discrete_triangles(
+    const int n_triangles, __global const int4* tri_nodes, __global const REAL4* tri_f0inv,
+    __global const REAL* tri_area, __global const REAL2* tri_lame, __global const REAL* tri_eta,
+    __global const REAL4* tri_sigma0, __global ACC* tri_damping_work, __global StatusBlock* status,
+    __global const fdem_int* corner_offset, __global const fdem_int* corner_index,
+    __global const REAL2* slot_force, __global const REAL* inv_mass,
+    __global const fdem_int* node_fix, const REAL2 gravity, const REAL dt, const REAL t_next,
+    __global const fdem_int* node_velocity_hist, __global const fdem_int* hist_int,
+    __global const REAL* hist_real, __global const REAL* hist_table, __global REAL2* u,
+    __global REAL2* v, __global const fdem_int* contact_offset,
+    __global const fdem_int* contact_index, __global const REAL2* contact_force,
+    __global ACC* reaction_work) {
+  const int t = get_global_id(0);
+  if (t >= n_triangles) return;
+  /* every force from u_k before any of the triangle's nodes moves */
+  REAL f[6];
+  triangle_corner_forces(t, tri_nodes, tri_f0inv, tri_area, tri_lame, tri_eta, tri_sigma0, u, v, dt,
+                         tri_damping_work, status, f);
+  const int4 n = tri_nodes[t];
+  const int node[3] = {n.x, n.y, n.z};
+  for (int c = 0; c < 3; ++c) {
+    const int i = node[c];
+    const int corner = 3 * t + c;
+    REAL2 fi = (REAL2)(0, 0) + (REAL2)(f[2 * c], f[2 * c + 1]);
+    fi = add_slot_forces(fi, corner_offset[corner], corner_offset[corner + 1], corner_index,
+                         slot_force);
+    fi = add_contact_forces(fi, i, contact_offset, contact_index, contact_force);
+    advance_node(i, fi, inv_mass, node_fix, gravity, dt, t_next, node_velocity_hist, hist_int,
+                 hist_real, hist_table, u, v, reaction_work);
+  }
+}

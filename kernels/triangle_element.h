@@ -1,0 +1,85 @@
+/* The triangle element of SPEC 2 as the step kernels use it: kinematics and stresses of one
+ * triangle, and its corner forces. Shared by compute_triangle_forces (triangles.cl) and
+ * update_discrete_triangles (discrete.cl). */
+#ifndef TRIANGLE_ELEMENT_H
+#define TRIANGLE_ELEMENT_H
+
+#include "fdem_shared.h"
+#include "triangle_physics.h"
+
+typedef struct {
+  Mat2 f, finv, s, sigma_extra;
+  REAL j;
+} TriangleState;
+
+/* Kinematics and stresses of triangle t. Damping (eta D) and initial stress are compiled in
+ * only when the scene has them. */
+FDEM_FN TriangleState triangle_state(int t, __global const int4* tri_nodes,
+                                     __global const REAL4* tri_f0inv,
+                                     __global const REAL2* tri_lame, __global const REAL* tri_eta,
+                                     __global const REAL4* tri_sigma0, __global const REAL2* u,
+                                     __global const REAL2* v) {
+  const int4 n = tri_nodes[t];
+  const REAL4 g = tri_f0inv[t];
+  const Mat2 f0inv = mat2(g.x, g.y, g.z, g.w);
+  const REAL2 u0 = u[n.x];
+  const REAL2 du1 = u[n.y] - u0;
+  const REAL2 du2 = u[n.z] - u0;
+  const Mat2 h = displacement_gradient(du1.x, du1.y, du2.x, du2.y, f0inv);
+  TriangleState st;
+  st.f = mat2(1 + h.xx, h.xy, h.yx, 1 + h.yy);
+  st.j = mat2_det(st.f);
+  st.finv = mat2_inverse(st.f, st.j);
+  const REAL2 lame = tri_lame[t];
+  st.s = svk_stress(green_strain(h), lame.x, lame.y);
+  st.sigma_extra = mat2(0, 0, 0, 0);
+#if WITH_DAMPING
+  const REAL2 v0 = v[n.x];
+  const REAL2 dv1 = v[n.y] - v0;
+  const REAL2 dv2 = v[n.z] - v0;
+  const Mat2 d = rate_of_deformation(dv1.x, dv1.y, dv2.x, dv2.y, f0inv, st.finv);
+  const REAL eta = tri_eta[t];
+  st.sigma_extra = mat2(eta * d.xx, eta * d.xy, eta * d.yx, eta * d.yy);
+#endif
+#if WITH_INITIAL_STRESS
+  const REAL4 s0 = tri_sigma0[t];
+  st.sigma_extra.xx += s0.x;
+  st.sigma_extra.yy += s0.y;
+  st.sigma_extra.xy += s0.z;
+  st.sigma_extra.yx += s0.z;
+#endif
+  return st;
+}
+
+/* Corner forces of triangle t from u_k (f: x, y of corners 0, 1, 2); flags an inverted
+ * triangle, and with damping adds the step's dissipated work (v_{k-1/2}). */
+FDEM_FN void triangle_corner_forces(int t, __global const int4* tri_nodes,
+                                    __global const REAL4* tri_f0inv, __global const REAL* tri_area,
+                                    __global const REAL2* tri_lame, __global const REAL* tri_eta,
+                                    __global const REAL4* tri_sigma0, __global const REAL2* u,
+                                    __global const REAL2* v, const REAL dt,
+                                    __global ACC* tri_damping_work, __global StatusBlock* status,
+                                    REAL f[6]) {
+  const TriangleState st =
+      triangle_state(t, tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v);
+  if (!(st.j > 0)) atomic_min(&status->inverted_triangle, t);
+  const REAL4 g = tri_f0inv[t];
+#if WITH_DAMPING || WITH_INITIAL_STRESS
+  const Mat2 p = first_piola(st.f, st.s, st.j, st.finv, st.sigma_extra);
+#else
+  const Mat2 p = mat2_mul(st.f, st.s); /* no extra Cauchy stress: P = F S, and no F^-1 */
+#endif
+  corner_forces(p, mat2(g.x, g.y, g.z, g.w), tri_area[t], f);
+#if WITH_DAMPING
+  /* Dissipated power J A0 eta D:D, with the damping stress recovered from P's extra part. */
+  const int4 n = tri_nodes[t];
+  const REAL2 v0 = v[n.x];
+  const REAL2 dv1 = v[n.y] - v0;
+  const REAL2 dv2 = v[n.z] - v0;
+  const Mat2 d = rate_of_deformation(dv1.x, dv1.y, dv2.x, dv2.y, mat2(g.x, g.y, g.z, g.w), st.finv);
+  const REAL dd = d.xx * d.xx + 2 * d.xy * d.xy + d.yy * d.yy;
+  tri_damping_work[t] += (ACC)(dt * st.j * tri_area[t] * tri_eta[t] * dd);
+#endif
+}
+
+#endif
