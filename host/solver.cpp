@@ -302,6 +302,7 @@ template <class Real> void Simulation<Real>::upload() {
     for (const auto& h : m.velocity_history)
       vhist.insert(vhist.end(), {h[0], h[1]});
   node_vhist_ = dev_.buffer(vhist);
+  // the model's slot numbering; with plan_.discrete the triangles' 3 nt slots stay unused (zero)
   slot_force_ = dev_.buffer(static_cast<std::size_t>(m.n_slots) * sizeof(Real2));
   dev_.fill_zero(slot_force_);
   if (plan_.discrete) { // per triangle corner, without the triangle's own slot
