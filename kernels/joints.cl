@@ -54,6 +54,9 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   REAL state[3] = {st.x, st.y, st.z};
   const int before = popcount(flags & 7);
   int mode = MODE_NONE;
+  /* unrolled, so q and state stay in registers: the joint kernel of the fractured bench at 1e5
+   * triangles (float) took 1.43-1.66 ms per step against 1.68-2.38 ms as a loop */
+#pragma unroll
   for (int k = 0; k < 3; ++k) {
     const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
     int new_mode = MODE_NONE;
