@@ -47,8 +47,9 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   const REAL2 ref = joint_ref[j];
   const JointGeometry g = joint_geometry(nodes, ref, u);
   __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
-  Traction q[3];
+  const REAL w = -g.h / 6;
 #if WITH_FRACTURE
+  Traction q[3];
   int flags = joint_flags[j];
   REAL4 st = joint_state[j];
   REAL state[3] = {st.x, st.y, st.z};
@@ -95,19 +96,22 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
 #endif
   joint_flags[j] = flags;
   joint_state[j] = (REAL4)(state[0], state[1], state[2], 0);
-#else
-  /* intact linear joints are plain springs */
-  q[0] = (Traction){pr[0] * dot(g.d[0], g.n), pr[1] * dot(g.d[0], g.t)};
-  q[1] = (Traction){pr[0] * dot(g.d[1], g.n), pr[1] * dot(g.d[1], g.t)};
-  q[2] = (Traction){pr[0] * dot(g.d[2], g.n), pr[1] * dot(g.d[2], g.t)};
-#endif
   /* f_ak = -(h/6) (q_k + 2 q_mid), f_bk = -f_ak (SPEC 3) */
   const REAL2 qv0 = q[0].sigma * g.n + q[0].tau * g.t;
   const REAL2 qvm = q[1].sigma * g.n + q[1].tau * g.t;
   const REAL2 qv1 = q[2].sigma * g.n + q[2].tau * g.t;
-  const REAL w = -g.h / 6;
   const REAL2 fa0 = w * (qv0 + 2 * qvm);
   const REAL2 fa1 = w * (qv1 + 2 * qvm);
+#else
+  /* intact linear joints are plain springs, linear in the separation: q_mid = (q_0 + q_1) / 2,
+   * so f_a0 = -(h/6) (2 q_0 + q_1) and f_a1 = -(h/6) (q_0 + 2 q_1) */
+  const REAL o0 = dot(g.d[0], g.n), s0 = dot(g.d[0], g.t);
+  const REAL o1 = dot(g.d[2], g.n), s1 = dot(g.d[2], g.t);
+  const REAL2 qv0 = pr[0] * o0 * g.n + pr[1] * s0 * g.t;
+  const REAL2 qv1 = pr[0] * o1 * g.n + pr[1] * s1 * g.t;
+  const REAL2 fa0 = w * (2 * qv0 + qv1);
+  const REAL2 fa1 = w * (qv0 + 2 * qv1);
+#endif
   __global REAL2* slot = slot_force + slot_base + 2 * j; /* f_a0, f_a1; f_b = -f_a */
 #if WITH_FRACTURE
   /* work done on the joint, trapezoidal as for the boundary edges (nodes.cl). Joints that
