@@ -34,6 +34,7 @@ __kernel void update_discrete_triangles(
   for (int c = 0; c < 3; ++c) {
     const int i = node[c];
     const int corner = 3 * t + c;
+    /* from zero, as integrate_nodes sums (0 + -0 is +0): bitwise the same */
     REAL2 fi = (REAL2)(0, 0) + (REAL2)(f[2 * c], f[2 * c + 1]);
     fi = add_slot_forces(fi, corner_offset[corner], corner_offset[corner + 1], corner_index,
                          slot_force);
