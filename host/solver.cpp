@@ -68,7 +68,7 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
                                  : "boreholes without gas: the blast pulse on their walls only");
   const bool discrete = model.every_node_in_one_triangle();
   p.discrete = discrete && fuse;
-  note("fused triangle + node update", p.discrete,
+  note("fused update", p.discrete,
        p.discrete ? "every node is a corner of one triangle (a joint on every edge): each "
                     "triangle advances its own nodes"
        : discrete ? "--separate-kernels"
