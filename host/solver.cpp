@@ -66,13 +66,17 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
                            model.gas_faces.size())
        : scene.boreholes.empty() ? "no [[borehole]]: no gas or chamber machinery"
                                  : "boreholes without gas: the blast pulse on their walls only");
+  // With damping the triangle kernel also adds the step's dissipated work, which a history
+  // sample of step k reads before the node update: fused into the update it would lag a step.
   const bool discrete = model.every_node_in_one_triangle();
-  p.discrete = discrete && fuse;
+  p.discrete = discrete && fuse && !p.damping;
   note("fused update", p.discrete,
-       p.discrete ? "every node is a corner of one triangle (a joint on every edge): each "
-                    "triangle advances its own nodes"
-       : discrete ? "--separate-kernels"
-                  : "triangles share nodes: corner forces go through slots to integrate_nodes");
+       p.discrete  ? "every node is a corner of one triangle (a joint on every edge): each "
+                     "triangle advances its own nodes"
+       : !discrete ? "triangles share nodes: corner forces go through slots to integrate_nodes"
+       : p.damping ? "damping: its work of step k must be in the sample of step k, taken "
+                     "before the node update"
+                   : "--separate-kernels");
   if (!p.discrete) p.step_kernels.push_back("compute_triangle_forces");
   if (p.joints) p.step_kernels.push_back("compute_joint_forces");
   if (p.contact) p.step_kernels.push_back("compute_contact_forces");

@@ -3,7 +3,8 @@
  * advance them itself with its corner forces: one kernel and no triangle slots in place of
  * compute_triangle_forces + integrate_nodes, which would write the corner forces out and
  * gather them back. Runs after the other force kernels (joints, contact, gas, boundary loads)
- * of the step, as integrate_nodes does.
+ * of the step, as integrate_nodes does. Not with damping: the step's dissipated work must be in
+ * the history sample of the step, taken before the node update (plan_features).
  *
  * corner_offset / corner_index: per corner 3t + c, the other slots of its node (joints,
  * boundary edges, gas faces) in the node's fixed order. The triangle's own slot comes first in

@@ -485,24 +485,53 @@ TEST(Blast, RefreshIntervalHalvedChangesLittle) {
 
 // The fused update of a fully discrete mesh (discrete.cl: each triangle advances its own
 // nodes) computes the same sums in the same order as compute_triangle_forces + integrate_nodes:
-// the blast scene (joints breaking, contact, gas, viscous boundaries) gives bitwise the same
-// histories both ways.
-TEST(FusedUpdate, SameHistoriesAsSeparateKernels) {
-  const std::string scene = small_scene({});
-  const auto file = fdemcl::testing::write_scene("blast_fused_plan", scene);
+// the blast scene (joints breaking, contact, gas, viscous boundaries), and the same scene with
+// gravity and a geostatic initial stress, give bitwise the same histories both ways.
+void expect_same_histories_both_ways(const std::string& name, const std::string& scene) {
+  const auto file = fdemcl::testing::write_scene("blast_" + name + "_plan", scene);
   EXPECT_TRUE(prepare_run(load_scene(file), false)->plan.discrete);
   EXPECT_FALSE(prepare_run(load_scene(file), false, false)->plan.discrete);
-  const SceneRun& fused = cached_run("small_exact", scene);
-  const SceneRun separate = run_scene_text("small_exact_separate", scene, true);
+  const SceneRun& fused = cached_run(name, scene);
+  const SceneRun separate = run_scene_text(name + "_separate", scene, true);
   ASSERT_TRUE(fused.completed) << fused.message;
   ASSERT_TRUE(separate.completed) << separate.message;
   EXPECT_GT(fused.c.at("fracture_total").back(), 0); // the fracture and contact paths ran
   ASSERT_EQ(fused.c.size(), separate.c.size());
-  for (const auto& [name, values] : fused.c) {
-    const auto& other = separate.c.at(name);
-    ASSERT_EQ(values.size(), other.size()) << name;
+  for (const auto& [column, values] : fused.c) {
+    const auto& other = separate.c.at(column);
+    ASSERT_EQ(values.size(), other.size()) << column;
     for (std::size_t i = 0; i < values.size(); ++i)
       ASSERT_EQ(std::memcmp(&values[i], &other[i], sizeof(double)), 0)
-          << name << " sample " << i << ": " << values[i] << " vs " << other[i];
+          << name << ": " << column << " sample " << i << ": " << values[i] << " vs " << other[i];
   }
+}
+
+TEST(FusedUpdate, SameHistoriesAsSeparateKernels) {
+  expect_same_histories_both_ways("small_exact", small_scene({}));
+}
+
+TEST(FusedUpdate, SameHistoriesWithGravityAndInitialStress) {
+  Settings s;
+  s.end_time = 1.0e-3;
+  const std::string scene = small_scene(s) +
+                            "[gravity]\ng = [0.0, -9.81]\n[initial_stress]\ntype = "
+                            "\"geostatic\"\nsurface_y = 1.0\nk0 = 0.5\n";
+  expect_same_histories_both_ways("small_loaded", scene);
+}
+
+// With damping the triangle kernel adds each step's dissipated work (over the interval that
+// ends at step k, from v_{k-1/2}), which the history sample of step k reads before the node
+// update: fused into the update, every sample would hold it one step late (measured on this
+// scene to 1 ms: energy/damping 649 against 720 J/m at the first sample, 3875.4 against 3877.1
+// at the end), so a damped discrete mesh keeps the separate kernels.
+TEST(FusedUpdate, DampingKeepsTheSeparateKernels) {
+  std::string scene = small_scene({});
+  const std::string material = "poisson = 0.25\nfracture";
+  ASSERT_NE(scene.find(material), std::string::npos);
+  scene.replace(scene.find(material), material.size(), "poisson = 0.25\ndamping = 0.1\nfracture");
+  const auto file = fdemcl::testing::write_scene("blast_damped_plan", scene);
+  const auto setup = prepare_run(load_scene(file), false);
+  EXPECT_TRUE(setup->model.every_node_in_one_triangle());
+  EXPECT_TRUE(setup->plan.damping);
+  EXPECT_FALSE(setup->plan.discrete);
 }
