@@ -295,8 +295,10 @@ Device::Device(const DeviceInfo& info) : info_(info) {
   check_cl(code, "clCreateContext");
   queue_ = clCreateCommandQueue(context_, info.id, CL_QUEUE_PROFILING_ENABLE, &code);
   check_cl(code, "clCreateCommandQueue");
-  // Work-group size: a multiple of the warp on GPUs; on CPUs PoCL vectorises across items.
-  // FDEMCL_WORK_GROUP overrides (rounded down to a power of two, which the kernels need).
+  // Work-group size: a multiple of the warp on GPUs; on CPUs 64 measured best (README
+  // "Performance"; PoCL 3.1 runs these kernels as scalar code, it does not vectorise them
+  // across items). FDEMCL_WORK_GROUP overrides (rounded down to a power of two, which the
+  // kernels need).
   local_size_ = info.is_gpu ? 128 : 64;
   if (const char* env = std::getenv("FDEMCL_WORK_GROUP")) local_size_ = std::stoul(env);
   local_size_ = std::min(local_size_, info.max_work_group);
