@@ -12,7 +12,8 @@ add_custom_command(
 add_library(fdemcl_core STATIC
   scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp topology.cpp
   fragments.cpp chamber.cpp blast.cpp bench.cpp frame_writer.cpp
-  contact.cpp
+  contact.cpp phase.cpp device_model.cpp element_update.cpp joint_phase.cpp contact_phase.cpp
+  gas_phase.cpp boundary_loads.cpp diagnostics.cpp snapshots.cpp progress.cpp run_summary.cpp
   ${embedded})
 target_include_directories(fdemcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_compile_options(fdemcl_core PUBLIC -Wall -Wextra)

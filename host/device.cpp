@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -270,13 +271,35 @@ Kernel::Kernel(cl_program program, const std::string& name) : name_(name) {
   cl_int code = CL_SUCCESS;
   kernel_ = clCreateKernel(program, name.c_str(), &code);
   check_cl(code, ("clCreateKernel(" + name + ")").c_str());
+  cl_uint n = 0;
+  check_cl(clGetKernelInfo(kernel_, CL_KERNEL_NUM_ARGS, sizeof n, &n, nullptr),
+           "clGetKernelInfo(CL_KERNEL_NUM_ARGS)");
+  is_set_.assign(n, false);
+  complete_ = n == 0;
+  for (cl_uint i = 0; i < n; ++i) {
+    std::size_t size = 0;
+    // without -cl-kernel-arg-info (a program built elsewhere) the names stay unknown
+    if (clGetKernelArgInfo(kernel_, i, CL_KERNEL_ARG_NAME, 0, nullptr, &size) != CL_SUCCESS) {
+      arg_names_.clear();
+      break;
+    }
+    std::string arg(size, '\0');
+    clGetKernelArgInfo(kernel_, i, CL_KERNEL_ARG_NAME, size, arg.data(), nullptr);
+    arg.resize(std::strlen(arg.c_str()));
+    arg_names_.push_back(arg);
+  }
 }
-Kernel::Kernel(Kernel&& o) noexcept : kernel_(o.kernel_), name_(std::move(o.name_)) {
+Kernel::Kernel(Kernel&& o) noexcept
+    : kernel_(o.kernel_), name_(std::move(o.name_)), arg_names_(std::move(o.arg_names_)),
+      is_set_(std::move(o.is_set_)), complete_(o.complete_) {
   o.kernel_ = nullptr;
 }
 Kernel& Kernel::operator=(Kernel&& o) noexcept {
   std::swap(kernel_, o.kernel_);
   std::swap(name_, o.name_);
+  std::swap(arg_names_, o.arg_names_);
+  std::swap(is_set_, o.is_set_);
+  std::swap(complete_, o.complete_);
   return *this;
 }
 Kernel::~Kernel() {
@@ -285,6 +308,25 @@ Kernel::~Kernel() {
 void Kernel::set_arg(cl_uint index, std::size_t size, const void* value) {
   check_cl(clSetKernelArg(kernel_, index, size, value),
            fmt::format("clSetKernelArg({}, {})", name_, index).c_str());
+  if (complete_) return;
+  is_set_.at(index) = true;
+  complete_ = std::all_of(is_set_.begin(), is_set_.end(), [](bool b) { return b; });
+}
+cl_uint Kernel::index_of(const std::string& arg) const {
+  const auto it = std::find(arg_names_.begin(), arg_names_.end(), arg);
+  if (it == arg_names_.end())
+    throw DeviceError(
+        fmt::format("kernel {} has no argument named {} (its arguments: {})", name_, arg,
+                    arg_names_.empty() ? "unknown, built without "
+                                         "-cl-kernel-arg-info"
+                                       : fmt::format("{}", fmt::join(arg_names_, ", "))));
+  return static_cast<cl_uint>(it - arg_names_.begin());
+}
+std::string Kernel::unset_argument() const {
+  if (complete_) return {};
+  for (std::size_t i = 0; i < is_set_.size(); ++i)
+    if (!is_set_[i]) return i < arg_names_.size() ? arg_names_[i] : fmt::format("#{}", i);
+  return {};
 }
 
 Device::Device(const DeviceInfo& info) : info_(info) {
@@ -328,7 +370,8 @@ cl_program Device::build(const std::vector<std::string>& files, const std::strin
   cl_program program = clCreateProgramWithSource(context_, 1, &text, nullptr, &code);
   check_cl(code, "clCreateProgramWithSource");
   programs_.push_back(program);
-  code = clBuildProgram(program, 1, &info_.id, options.c_str(), nullptr, nullptr);
+  const std::string all_options = options + " -cl-kernel-arg-info";
+  code = clBuildProgram(program, 1, &info_.id, all_options.c_str(), nullptr, nullptr);
   if (code != CL_SUCCESS) {
     std::size_t n = 0;
     clGetProgramBuildInfo(program, info_.id, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
@@ -373,10 +416,21 @@ void Device::fill_zero(const Buffer& b) {
 
 void Device::launch(const Kernel& kernel, std::size_t n, cl_event* event) {
   if (n == 0) return;
+  if (const std::string arg = kernel.unset_argument(); !arg.empty())
+    throw DeviceError(fmt::format("kernel {} launched with its argument {} never set (a bug: "
+                                  "please report it)",
+                                  kernel.name(), arg));
   const std::size_t global = (n + local_size_ - 1) / local_size_ * local_size_;
   check_cl(clEnqueueNDRangeKernel(queue_, kernel.get(), 1, nullptr, &global, &local_size_, 0,
                                   nullptr, event),
            ("clEnqueueNDRangeKernel(" + kernel.name() + ")").c_str());
+}
+
+void Device::copy(const Buffer& from, const Buffer& to, std::size_t bytes, std::size_t to_offset) {
+  if (bytes == 0) return;
+  check_cl(
+      clEnqueueCopyBuffer(queue_, from.get(), to.get(), 0, to_offset, bytes, 0, nullptr, nullptr),
+      "clEnqueueCopyBuffer");
 }
 
 void Device::finish() {

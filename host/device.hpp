@@ -72,6 +72,12 @@ private:
   std::size_t* counter_ = nullptr;
 };
 
+template <class T> class DeviceArray;
+
+// A kernel whose arguments are set by the names they have in the .cl source (the programs are
+// built with -cl-kernel-arg-info), so host and kernel cannot silently disagree on positions: an
+// unknown name throws, naming the kernel and its arguments, and a launch with an argument never
+// set throws before it reaches the device.
 class Kernel {
 public:
   Kernel() = default;
@@ -82,23 +88,16 @@ public:
   Kernel& operator=(const Kernel&) = delete;
   ~Kernel();
 
-  template <class T> Kernel& arg(cl_uint index, const T& value) {
-    set_arg(index, sizeof(T), &value);
-    return *this;
-  }
-  Kernel& arg(cl_uint index, const Buffer& buffer) {
-    cl_mem m = buffer.get();
-    set_arg(index, sizeof(cl_mem), &m);
-    return *this;
-  }
-  Kernel& local(cl_uint index, std::size_t bytes) {
-    set_arg(index, bytes, nullptr);
-    return *this;
-  }
-  // Sets arguments 0, 1, ... in order; a Local{bytes} argument reserves local memory.
+  // A __local argument's size in bytes.
   struct Local {
     std::size_t bytes;
   };
+  template <class T> Kernel& set(const std::string& arg, const T& value) {
+    set_one(index_of(arg), value);
+    return *this;
+  }
+  // Sets arguments 0, 1, ... in order: for kernels with a handful of arguments set in one place
+  // (tests, the benchmark's copy kernel).
   template <class... A> Kernel& args(const A&... a) {
     cl_uint i = 0;
     (set_one(i++, a), ...);
@@ -106,14 +105,24 @@ public:
   }
   cl_kernel get() const { return kernel_; }
   const std::string& name() const { return name_; }
+  // The name of an argument never set, or empty when all are.
+  std::string unset_argument() const;
 
 private:
-  template <class T> void set_one(cl_uint i, const T& v) { arg(i, v); }
-  void set_one(cl_uint i, const Buffer& b) { arg(i, b); }
-  void set_one(cl_uint i, const Local& l) { local(i, l.bytes); }
+  template <class T> void set_one(cl_uint i, const T& v) { set_arg(i, sizeof(T), &v); }
+  void set_one(cl_uint i, const Buffer& b) {
+    cl_mem m = b.get();
+    set_arg(i, sizeof(cl_mem), &m);
+  }
+  template <class T> void set_one(cl_uint i, const DeviceArray<T>& a) { set_one(i, a.buffer()); }
+  void set_one(cl_uint i, const Local& l) { set_arg(i, l.bytes, nullptr); }
   void set_arg(cl_uint index, std::size_t size, const void* value);
+  cl_uint index_of(const std::string& arg) const;
   cl_kernel kernel_ = nullptr;
   std::string name_;
+  std::vector<std::string> arg_names_; // by position, from clGetKernelArgInfo
+  std::vector<bool> is_set_;
+  bool complete_ = false; // every argument set at least once
 };
 
 // A context and an in-order profiling queue on one device.
@@ -129,7 +138,8 @@ public:
   cl_command_queue queue() const { return queue_; }
 
   // Builds one program from the given kernels/ files with `options` (which must include
-  // -cl-std=CL1.2). A failed build throws DeviceError with the options and the build log.
+  // -cl-std=CL1.2) and -cl-kernel-arg-info, so kernels can take their arguments by name. A failed
+  // build throws DeviceError with the options and the build log.
   cl_program build(const std::vector<std::string>& files, const std::string& options);
 
   Buffer buffer(std::size_t bytes, const void* data = nullptr);
@@ -142,9 +152,12 @@ public:
     read(b, out.data(), out.size() * sizeof(T));
   }
   void fill_zero(const Buffer& b);
+  // Enqueues a copy of `bytes` from the start of `from` to offset `to_offset` of `to`.
+  void copy(const Buffer& from, const Buffer& to, std::size_t bytes, std::size_t to_offset);
 
   // Enqueues `kernel` over n items, rounded up to the work-group size chosen for this device;
-  // kernels check their bounds. Returns the event when `profile` is set (caller releases).
+  // kernels check their bounds. With `event`, returns the launch's profiling event there (the
+  // caller releases it).
   void launch(const Kernel& kernel, std::size_t n, cl_event* event = nullptr);
   std::size_t work_group_size() const { return local_size_; }
   void finish();
@@ -158,6 +171,45 @@ private:
   std::vector<cl_program> programs_;
   std::size_t local_size_ = 64;
   std::size_t allocated_ = 0;
+};
+
+// A typed device array (FluidX3D's Memory<T>): its element type, its count and a host mirror
+// that read() fills, so no caller computes byte offsets or reinterprets raw bytes. T is a plain
+// layout type shared with the kernels (int, REAL, ACC, std::array<REAL, 2> for REAL2, ...).
+template <class T> class DeviceArray {
+public:
+  DeviceArray() = default;
+  DeviceArray(Device& device, std::size_t count) // zero-filled
+      : device_(&device), buffer_(device.buffer(count * sizeof(T))), count_(count) {
+    device.fill_zero(buffer_);
+  }
+  DeviceArray(Device& device, const std::vector<T>& values)
+      : device_(&device), buffer_(device.buffer(values)), count_(values.size()) {}
+
+  std::size_t size() const { return count_; }
+  const Buffer& buffer() const { return buffer_; }
+  // Reads elements [first, first + n) into the host mirror (resized to n) and returns it.
+  const std::vector<T>& read(std::size_t first, std::size_t n) {
+    host_.resize(n);
+    if (n) device_->read(buffer_, host_.data(), n * sizeof(T), first * sizeof(T));
+    return host_;
+  }
+  const std::vector<T>& read() { return read(0, count_); }
+  void write(const std::vector<T>& values, std::size_t first = 0) {
+    if (!values.empty())
+      device_->write(buffer_, values.data(), values.size() * sizeof(T), first * sizeof(T));
+  }
+  void fill_zero() { device_->fill_zero(buffer_); }
+  // Enqueues a copy of this array's first n elements into `to` from element `at` on.
+  void copy_to(const DeviceArray& to, std::size_t n, std::size_t at) const {
+    device_->copy(buffer_, to.buffer_, n * sizeof(T), at * sizeof(T));
+  }
+
+private:
+  Device* device_ = nullptr;
+  Buffer buffer_;
+  std::size_t count_ = 0;
+  std::vector<T> host_;
 };
 
 } // namespace fdemcl

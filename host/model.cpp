@@ -31,13 +31,14 @@ bool Model::has_prescribed_velocity() const {
 }
 
 double JointModel::normal_stiffness(double h0) const {
-  return model == FractureModel::cohesive ? values[0] / h0 : values[0];
+  return model == FractureModel::cohesive ? values[COHESIVE_PENALTY] / h0 : values[LINEAR_KN];
 }
 double JointModel::shear_stiffness(double h0) const {
-  return model == FractureModel::cohesive ? values[0] / h0 : values[1];
+  return model == FractureModel::cohesive ? values[COHESIVE_PENALTY] / h0 : values[LINEAR_KS];
 }
 bool JointModel::can_break() const {
-  return model == FractureModel::cohesive || std::isfinite(values[2]) || std::isfinite(values[3]);
+  return model == FractureModel::cohesive || std::isfinite(values[LINEAR_FT]) ||
+         std::isfinite(values[LINEAR_COHESION]);
 }
 
 bool Model::every_node_in_one_triangle() const {
@@ -404,6 +405,8 @@ double radians(double degrees) {
 JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
   JointModel m;
   m.model = p.model;
+  // in the order of kernels/fdem_shared.h: COHESIVE_PENALTY ... COHESIVE_GII, LINEAR_KN ...
+  // LINEAR_TAN_PHI_R
   if (p.model == FractureModel::cohesive)
     m.values = {p.penalty.value_or(10.0 * rock.young),
                 p.tensile_strength,

@@ -31,8 +31,8 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
                                      __global ACC* contact_work) {
   const int p = get_global_id(0);
   if (p >= n_pairs) return;
-  __global REAL2* slot = contact_force + 6 * p;
-  __global REAL* spring = friction + 6 * p;
+  __global REAL2* slot = contact_force + CONTACT_SLOTS * p;
+  __global REAL* spring = friction + CONTACT_SPRINGS * p;
   const int joint = pair_joint[p];
   REAL2 f[6] = {(REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0),
                 (REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0)};

@@ -37,14 +37,28 @@ typedef int32_t fdem_int;
 #define EDGE_TRACTION 1
 #define EDGE_PRESSURE 2
 #define EDGE_INTS 5
+#define EDGE_NODE_A 0
+#define EDGE_NODE_B 1
+#define EDGE_TYPE 2
+#define EDGE_HISTORY0 3
+#define EDGE_HISTORY1 4
 #define EDGE_REALS 6
+#define EDGE_NORMAL_X 0
+#define EDGE_NORMAL_Y 1
+#define EDGE_IMPEDANCE_P 2
+#define EDGE_IMPEDANCE_S 3
+#define EDGE_STATIC_TX 4
+#define EDGE_STATIC_TY 5
 /* For a viscous edge, history 0 is the incident wave's particle velocity and history 1 is the
  * wave kind (0 = P along the inward normal, 1 = S along the tangent) stored as an int. */
+#define EDGE_WAVE_KIND EDGE_HISTORY1
 #define WAVE_P 0
 #define WAVE_S 1
 
 /* Per-edge energy accumulators (ACC): work of the applied load, energy radiated by the dashpot. */
 #define EDGE_ENERGIES 2
+#define EDGE_ENERGY_WORK 0
+#define EDGE_ENERGY_RADIATED 1
 
 /* The status block, written by kernels and read by the host every status_interval steps.
  * Indices of the first offending element (FDEM_NONE when there is none) and fracture counts
@@ -69,27 +83,74 @@ typedef struct {
 #define JOINT_POINT0 1
 #define JOINT_POINT_MID 2
 #define JOINT_POINT1 4
+#define JOINT_POINTS 7 /* all three point bits */
 #define JOINT_BROKEN 8
 #define JOINT_MODE_SHIFT 4 /* mode in bits 4-5 */
+#define JOINT_MODE_MASK 3  /* after the shift */
 #define JOINT_COHESIVE 64  /* the element's model; linear otherwise */
 #define JOINT_HANDED 128   /* broken and separated: its faces belong to contact now (SPEC 3.1) */
 
 /* Parameters of one joint model in the device's table (JOINT_PARAMS reals each):
  * linear: kn, ks, ft, c, tan(phi), tan(phi_r); cohesive: p, ft, c, tan(phi), GI, GII. */
 #define JOINT_PARAMS 6
+#define LINEAR_KN 0
+#define LINEAR_KS 1
+#define LINEAR_FT 2
+#define LINEAR_COHESION 3
+#define LINEAR_TAN_PHI 4
+#define LINEAR_TAN_PHI_R 5
+#define COHESIVE_PENALTY 0
+#define COHESIVE_FT 1
+#define COHESIVE_COHESION 2
+#define COHESIVE_TAN_PHI 3
+#define COHESIVE_GI 4
+#define COHESIVE_GII 5
 
 /* Per work-group sums of reduce_joints (JOINT_SUMS per group): stored energy of linear and of
  * cohesive joints, energy absorbed (work done on them) by linear and by cohesive joints, length
  * of the joints broken during the run. */
 #define JOINT_SUMS 5
+#define JOINT_SUM_STORED_LINEAR 0
+#define JOINT_SUM_STORED_COHESIVE 1
+#define JOINT_SUM_ABSORBED_LINEAR 2
+#define JOINT_SUM_ABSORBED_COHESIVE 3
+#define JOINT_SUM_BROKEN_LENGTH 4
 
 /* Values per work-group in the reductions' rows: reduce_nodes (kinetic energy, gravity work,
  * largest speed squared, momentum x and y, sum of |m v|, work of the supports' reactions) and
  * reduce_triangles (elastic energy, damping work). */
 #define NODE_SUMS 7
+#define NODE_SUM_KINETIC 0
+#define NODE_SUM_GRAVITY_WORK 1
+#define NODE_SUM_SPEED2 2 /* the largest, not the sum */
+#define NODE_SUM_MOMENTUM_X 3
+#define NODE_SUM_MOMENTUM_Y 4
+#define NODE_SUM_MOMENTUM_ABS 5
+#define NODE_SUM_REACTION_WORK 6
 #define TRIANGLE_SUMS 2
+#define TRIANGLE_SUM_ELASTIC 0
+#define TRIANGLE_SUM_DAMPING 1
 
 /* Values sampled at a monitor: ux, uy, vx, vy, sxx, syy, sxy. */
 #define MONITOR_VALUES 7
+#define MONITOR_VX 2
+#define MONITOR_VY 3
+
+/* Contact (SPEC 4): each candidate pair writes the forces on its six nodes (the first triangle's
+ * three corners, then the second's) into CONTACT_SLOTS slots of its own, and keeps one
+ * tangential spring per contactor edge, both ways (CONTACT_SPRINGS reals). */
+#define CONTACT_SLOTS 6
+#define CONTACT_SPRINGS 6
+
+/* A gas chamber's constants in chamber_real (CHAMBER_REALS each, SPEC 7): its gas amount
+ * sum (P0 r)^(1/gamma) V0, gamma, the venting start and time constant (vent_time <= 0: none),
+ * the area at the last refresh and the smallest area the pressure law accepts. */
+#define CHAMBER_REALS 6
+#define CHAMBER_AMOUNT 0
+#define CHAMBER_GAMMA 1
+#define CHAMBER_VENT_START 2
+#define CHAMBER_VENT_TIME 3
+#define CHAMBER_AREA 4
+#define CHAMBER_FLOOR 5
 
 #endif

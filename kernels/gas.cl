@@ -62,10 +62,11 @@ __kernel void update_chambers(__global const fdem_int* segment_offset,
     barrier(CLK_LOCAL_MEM_FENCE);
   }
   if (l == 0) {
-    __global const REAL* r = chamber_real + 6 * c;
-    const REAL area = end > begin ? scratch[0] : r[4];
-    REAL p = pow(r[0] / fmax(area, r[5]), r[1]);
-    if (r[2] >= 0 && r[3] > 0) p *= exp(-(t - r[2]) / r[3]);
+    __global const REAL* r = chamber_real + CHAMBER_REALS * c;
+    const REAL area = end > begin ? scratch[0] : r[CHAMBER_AREA];
+    REAL p = pow(r[CHAMBER_AMOUNT] / fmax(area, r[CHAMBER_FLOOR]), r[CHAMBER_GAMMA]);
+    if (r[CHAMBER_VENT_START] >= 0 && r[CHAMBER_VENT_TIME] > 0)
+      p *= exp(-(t - r[CHAMBER_VENT_START]) / r[CHAMBER_VENT_TIME]);
     chamber_pressure[c] = p;
     chamber_area[c] = area;
   }

@@ -88,4 +88,33 @@ FDEM_FN Traction cohesive_joint_point(REAL o, REAL s, REAL h0, REAL p, REAL ft, 
   return q;
 }
 
+/* Stored (recoverable) energy per unit length of one point of a pre-peak-shaped cohesive
+ * branch: integral of (2x - x^2) z f from 0 to x, then z f beyond the peak. */
+FDEM_FN REAL cohesive_branch_energy(REAL x, REAL peak, REAL zf) {
+  if (x <= 0) return 0;
+  if (x <= 1) return zf * peak * (x * x - x * x * x / 3);
+  return zf * peak * ((REAL)2 / 3 + (x - 1));
+}
+
+/* Energy stored per unit length at one point of a cohesive joint (SPEC 3.2) of reference
+ * length h0 at opening o, slip s and damage d: the penalty's in compression, else the normal
+ * branch's, plus the shear branch's with the friction-raised shear strength. */
+FDEM_FN REAL cohesive_point_energy(REAL o, REAL s, REAL h0, REAL p, REAL ft, REAL c, REAL tan_phi,
+                                   REAL d) {
+  const REAL z = softening_z(d);
+  const REAL fs = c + tan_phi * (o < 0 ? -p / h0 * o : 0);
+  REAL e = o < 0 ? (REAL)0.5 * p / h0 * o * o
+                 : cohesive_branch_energy(o / (2 * h0 * ft / p), 2 * h0 * ft / p, z * ft);
+  e += cohesive_branch_energy(fabs(s) / (2 * h0 * fs / p), 2 * h0 * fs / p, z * fs);
+  return e;
+}
+
+/* Energy stored per unit length at one point of a linear joint (SPEC 3.1): its springs, with
+ * a failed point storing no tension and only the slip beyond its plastic slip. */
+FDEM_FN REAL linear_point_energy(REAL o, REAL s, REAL kn, REAL ks, int failed, REAL slip_p) {
+  const REAL on = failed ? fmin(o, (REAL)0) : o;
+  const REAL ds = s - (failed ? slip_p : 0);
+  return (REAL)0.5 * (kn * on * on + ks * ds * ds);
+}
+
 #endif

@@ -25,14 +25,6 @@ FDEM_FN JointGeometry joint_geometry(int4 nodes, REAL2 ref, __global const REAL2
   return g;
 }
 
-/* Stored (recoverable) energy per unit length of one point of a pre-peak-shaped cohesive
- * branch: integral of (2x - x^2) z f from 0 to x, then z f beyond the peak. */
-FDEM_FN REAL cohesive_branch_energy(REAL x, REAL peak, REAL zf) {
-  if (x <= 0) return 0;
-  if (x <= 1) return zf * peak * (x * x - x * x * x / 3);
-  return zf * peak * ((REAL)2 / 3 + (x - 1));
-}
-
 __kernel void compute_joint_forces(const int n_joints, const int slot_base,
                                    __global const int4* joint_nodes,
                                    __global const REAL2* joint_ref,
@@ -53,7 +45,7 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   int flags = joint_flags[j];
   REAL4 st = joint_state[j];
   REAL state[3] = {st.x, st.y, st.z};
-  const int before = popcount(flags & 7);
+  const int before = popcount(flags & JOINT_POINTS);
   int mode = MODE_NONE;
   /* unrolled, so q and state stay in registers: the joint kernel of the fractured bench at 1e5
    * triangles (float) took 1.43-1.66 ms per step against 1.68-2.38 ms as a loop */
@@ -63,20 +55,22 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
     int new_mode = MODE_NONE;
 #if WITH_COHESIVE
     if (flags & JOINT_COHESIVE) {
-      q[k] = cohesive_joint_point(o, s, length(ref), pr[0], pr[1], pr[2], pr[3], pr[4], pr[5],
-                                  &state[k], &new_mode);
+      q[k] = cohesive_joint_point(o, s, length(ref), pr[COHESIVE_PENALTY], pr[COHESIVE_FT],
+                                  pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], pr[COHESIVE_GI],
+                                  pr[COHESIVE_GII], &state[k], &new_mode);
       if (state[k] >= 1) flags |= 1 << k;
     } else
 #endif
     {
       int failed = (flags >> k) & 1;
-      q[k] = linear_joint_point(o, s, pr[0], pr[1], pr[2], pr[3], pr[4], pr[5], &failed, &state[k],
-                                &new_mode);
+      q[k] = linear_joint_point(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_FT],
+                                pr[LINEAR_COHESION], pr[LINEAR_TAN_PHI], pr[LINEAR_TAN_PHI_R],
+                                &failed, &state[k], &new_mode);
       flags |= failed << k;
     }
     if (new_mode != MODE_NONE) mode = new_mode;
   }
-  if (before < 2 && popcount(flags & 7) >= 2) { /* broken now: 2 of 3 points (SPEC 3) */
+  if (before < 2 && popcount(flags & JOINT_POINTS) >= 2) { /* broken now: 2 of 3 points (SPEC 3) */
     flags |= JOINT_BROKEN | (mode << JOINT_MODE_SHIFT);
     atomic_inc(&status->fractures_total);
     atomic_inc(mode == MODE_TENSILE ? &status->fractures_tensile : &status->fractures_shear);
@@ -107,8 +101,8 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
    * so f_a0 = -(h/6) (2 q_0 + q_1) and f_a1 = -(h/6) (q_0 + 2 q_1) */
   const REAL o0 = dot(g.d[0], g.n), s0 = dot(g.d[0], g.t);
   const REAL o1 = dot(g.d[2], g.n), s1 = dot(g.d[2], g.t);
-  const REAL2 qv0 = pr[0] * o0 * g.n + pr[1] * s0 * g.t;
-  const REAL2 qv1 = pr[0] * o1 * g.n + pr[1] * s1 * g.t;
+  const REAL2 qv0 = pr[LINEAR_KN] * o0 * g.n + pr[LINEAR_KS] * s0 * g.t;
+  const REAL2 qv1 = pr[LINEAR_KN] * o1 * g.n + pr[LINEAR_KS] * s1 * g.t;
   const REAL2 fa0 = w * (2 * qv0 + qv1);
   const REAL2 fa1 = w * (qv0 + 2 * qv1);
 #endif
@@ -148,29 +142,22 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
     REAL e[3] = {0, 0, 0}; /* a joint handed over to contact stores nothing */
     for (int k = 0; k < 3 && !(flags & JOINT_HANDED); ++k) {
       const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
-      if (flags & JOINT_COHESIVE) {
-        const REAL h0 = length(ref), p = pr[0], ft = pr[1];
-        const REAL z = softening_z(state[k]);
-        const REAL fs = pr[2] + pr[3] * (o < 0 ? -p / h0 * o : 0);
-        e[k] = o < 0 ? (REAL)0.5 * p / h0 * o * o
-                     : cohesive_branch_energy(o / (2 * h0 * ft / p), 2 * h0 * ft / p, z * ft);
-        e[k] += cohesive_branch_energy(fabs(s) / (2 * h0 * fs / p), 2 * h0 * fs / p, z * fs);
-      } else {
-        const bool failed = (flags >> k) & 1;
-        const REAL on = failed ? fmin(o, (REAL)0) : o;
-        const REAL ds = s - (failed ? state[k] : 0);
-        e[k] = (REAL)0.5 * (pr[0] * on * on + pr[1] * ds * ds);
-      }
+      if (flags & JOINT_COHESIVE)
+        e[k] = cohesive_point_energy(o, s, length(ref), pr[COHESIVE_PENALTY], pr[COHESIVE_FT],
+                                     pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], state[k]);
+      else
+        e[k] = linear_point_energy(o, s, pr[LINEAR_KN], pr[LINEAR_KS], (flags >> k) & 1, state[k]);
     }
     const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
-    sums[cohesive] = (ACC)(g.h * (e[0] + 4 * e[1] + e[2]) / 6);
+    sums[JOINT_SUM_STORED_LINEAR + cohesive] = (ACC)(g.h * (e[0] + 4 * e[1] + e[2]) / 6);
 #if WITH_FRACTURE
-    sums[2 + cohesive] = joint_work[j];
+    sums[JOINT_SUM_ABSORBED_LINEAR + cohesive] = joint_work[j];
 #else
-    sums[2 + cohesive] = sums[cohesive];
+    sums[JOINT_SUM_ABSORBED_LINEAR + cohesive] = sums[JOINT_SUM_STORED_LINEAR + cohesive];
 #endif
-    const int mode = (flags >> JOINT_MODE_SHIFT) & 3;
-    if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL) sums[4] = (ACC)length(ref);
+    const int mode = (flags >> JOINT_MODE_SHIFT) & JOINT_MODE_MASK;
+    if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL)
+      sums[JOINT_SUM_BROKEN_LENGTH] = (ACC)length(ref);
   }
   group_sums(sums, JOINT_SUMS, -1, scratch, row, partial);
 }

@@ -16,11 +16,13 @@ FDEM_FN REAL2 viscous_input(__global const fdem_int* ei, __global const REAL* er
                             __global const fdem_int* hist_int, __global const REAL* hist_real,
                             __global const REAL* hist_table, REAL2 n, REAL2 tg, REAL half_length,
                             REAL t) {
-  REAL2 input = half_length * (REAL2)(er[4], er[5]); /* static traction of the initial stress */
-  if (ei[3] >= 0) {
-    const REAL vin = eval_history(hist_int, hist_real, hist_table, ei[3], t);
-    input +=
-        ei[4] == WAVE_P ? -half_length * 2 * er[2] * vin * n : half_length * 2 * er[3] * vin * tg;
+  REAL2 input =
+      half_length *
+      (REAL2)(er[EDGE_STATIC_TX], er[EDGE_STATIC_TY]); /* static traction of the initial stress */
+  if (ei[EDGE_HISTORY0] >= 0) {
+    const REAL vin = eval_history(hist_int, hist_real, hist_table, ei[EDGE_HISTORY0], t);
+    input += ei[EDGE_WAVE_KIND] == WAVE_P ? -half_length * 2 * er[EDGE_IMPEDANCE_P] * vin * n
+                                          : half_length * 2 * er[EDGE_IMPEDANCE_S] * vin * tg;
   }
   return input;
 }
@@ -35,8 +37,9 @@ apply_boundary_loads(const int n_edges, const int slot_base, __global const fdem
   if (e >= n_edges) return;
   __global const fdem_int* ei = edge_int + EDGE_INTS * e;
   __global const REAL* er = edge_real + EDGE_REALS * e;
-  const int a = ei[0], b = ei[1], type = ei[2];
-  const REAL2 n0 = (REAL2)(er[0], er[1]); /* reference outward normal times length */
+  const int a = ei[EDGE_NODE_A], b = ei[EDGE_NODE_B], type = ei[EDGE_TYPE];
+  const REAL2 n0 =
+      (REAL2)(er[EDGE_NORMAL_X], er[EDGE_NORMAL_Y]); /* reference outward normal times length */
   const REAL2 va = v[a], vb = v[b];
   __global REAL2* slot = slot_force + slot_base + 2 * e;
   const REAL2 fa_old = slot[0], fb_old = slot[1];
@@ -47,7 +50,7 @@ apply_boundary_loads(const int n_edges, const int slot_base, __global const fdem
     const REAL len = length(n0);
     const REAL2 n = n0 / len;
     const REAL2 tg = (REAL2)(-n.y, n.x); /* outward normal turned +90 degrees */
-    const REAL zp = er[2], zs = er[3];
+    const REAL zp = er[EDGE_IMPEDANCE_P], zs = er[EDGE_IMPEDANCE_S];
     const REAL half_length = (REAL)0.5 * len;
     const REAL2 input =
         viscous_input(ei, er, hist_int, hist_real, hist_table, n, tg, half_length, t);
@@ -59,24 +62,28 @@ apply_boundary_loads(const int n_edges, const int slot_base, __global const fdem
       const REAL2 input_old =
           viscous_input(ei, er, hist_int, hist_real, hist_table, n, tg, half_length, t - dt);
       const REAL h = (REAL)0.5 * dt;
-      edge_energy[EDGE_ENERGIES * e] +=
+      edge_energy[EDGE_ENERGIES * e + EDGE_ENERGY_WORK] +=
           (ACC)(h * (dot(va, input_old + input) + dot(vb, input_old + input)));
-      edge_energy[EDGE_ENERGIES * e + 1] -=
+      edge_energy[EDGE_ENERGIES * e + EDGE_ENERGY_RADIATED] -=
           (ACC)(h * (dot(va, fa_old - input_old + da) + dot(vb, fb_old - input_old + db)));
     }
   } else {
     if (type == EDGE_TRACTION) {
       const REAL len = length(n0);
-      const REAL tx = ei[3] >= 0 ? eval_history(hist_int, hist_real, hist_table, ei[3], t) : 0;
-      const REAL ty = ei[4] >= 0 ? eval_history(hist_int, hist_real, hist_table, ei[4], t) : 0;
+      const REAL tx = ei[EDGE_HISTORY0] >= 0
+                          ? eval_history(hist_int, hist_real, hist_table, ei[EDGE_HISTORY0], t)
+                          : 0;
+      const REAL ty = ei[EDGE_HISTORY1] >= 0
+                          ? eval_history(hist_int, hist_real, hist_table, ei[EDGE_HISTORY1], t)
+                          : 0;
       fa = fb = (REAL)0.5 * len * (REAL2)(tx, ty);
     } else { /* pressure on the current edge: -p n L, with n L = (dy, -dx) of a -> b */
-      const REAL p = eval_history(hist_int, hist_real, hist_table, ei[3], t);
+      const REAL p = eval_history(hist_int, hist_real, hist_table, ei[EDGE_HISTORY0], t);
       const REAL2 d = (REAL2)(-n0.y, n0.x) + (u[b] - u[a]); /* current a -> b */
       fa = fb = (REAL)-0.5 * p * (REAL2)(d.y, -d.x);
     }
     if (!first_step)
-      edge_energy[EDGE_ENERGIES * e] +=
+      edge_energy[EDGE_ENERGIES * e + EDGE_ENERGY_WORK] +=
           (ACC)((REAL)0.5 * dt * (dot(va, fa_old + fa) + dot(vb, fb_old + fb)));
   }
   slot[0] = fa;
@@ -124,16 +131,16 @@ __kernel void reduce_nodes(const int n_nodes, __global const REAL* inv_mass,
       atomic_min(&status->nonfinite_node, i);
     } else {
       const ACC m = (ACC)1 / (ACC)inv_mass[i];
-      q[0] = (ACC)0.5 * m * (ACC)dot(v_prev[i], vi);
-      q[1] = m * (ACC)dot(gravity, u[i] - vi * dt);
-      q[2] = s2;
-      q[3] = m * (ACC)vi.x;
-      q[4] = m * (ACC)vi.y;
-      q[5] = m * (ACC)sqrt(s2);
-      q[6] = reaction_work[i];
+      q[NODE_SUM_KINETIC] = (ACC)0.5 * m * (ACC)dot(v_prev[i], vi);
+      q[NODE_SUM_GRAVITY_WORK] = m * (ACC)dot(gravity, u[i] - vi * dt);
+      q[NODE_SUM_SPEED2] = s2;
+      q[NODE_SUM_MOMENTUM_X] = m * (ACC)vi.x;
+      q[NODE_SUM_MOMENTUM_Y] = m * (ACC)vi.y;
+      q[NODE_SUM_MOMENTUM_ABS] = m * (ACC)sqrt(s2);
+      q[NODE_SUM_REACTION_WORK] = reaction_work[i];
     }
   }
-  group_sums(q, NODE_SUMS, 2, scratch, row, partial); /* row 2: the largest speed squared */
+  group_sums(q, NODE_SUMS, NODE_SUM_SPEED2, scratch, row, partial); /* its largest, not sum */
 }
 
 /* Per work-group sums of an ACC array into row `row` of `partial` (one value per group). */

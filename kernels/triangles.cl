@@ -54,10 +54,10 @@ __kernel void sample_monitors(const int n_monitors, __global const int* monitor_
       triangle_state(t, tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v);
   const Mat2 sigma = cauchy_stress(st.f, st.s, st.j, st.sigma_extra);
   __global REAL* o = out + (sample * n_monitors + m) * MONITOR_VALUES;
-  o[0] = um.x;
+  o[0] = um.x; /* the order of MONITOR_VALUES */
   o[1] = um.y;
-  o[2] = vm.x;
-  o[3] = vm.y;
+  o[MONITOR_VX] = vm.x;
+  o[MONITOR_VY] = vm.y;
   o[4] = sigma.xx;
   o[5] = sigma.yy;
   o[6] = sigma.xy;

@@ -8,7 +8,7 @@ from pathlib import Path
 
 # summary.json fields that measure the run, not the physics
 TIMING = {"wall_time", "steps_per_second", "element_updates_per_second", "kernel_time_share",
-          "phase_time_share", "device_memory_bytes", "share_of_step_time", "broad_phase"}
+          "phase_time_share", "phase_seconds", "device_memory_bytes", "share_of_step_time", "broad_phase"}
 
 
 def histories(folder):

@@ -1,0 +1,148 @@
+#include "contact_phase.hpp"
+
+#include <map>
+
+namespace fdemcl {
+
+template <class Real, class Acc>
+ContactPhase<Real, Acc>::ContactPhase(Device& device, cl_program program, const Model& model,
+                                      DeviceModel<Real, Acc>& dm,
+                                      const DeviceArray<int>& joint_flags, const BroadPhase& broad,
+                                      const ContactParameters& parameters, double dt, int ring_rows)
+    : device_(device), model_(model), dm_(dm), joint_flags_(joint_flags), broad_(broad),
+      parameters_(parameters), dt_(dt), ring_rows_(ring_rows) {
+  forces_ = Kernel(program, "compute_contact_forces");
+  reduce_ = Kernel(program, "reduce_sum");
+  forces_.set("joint_flags", joint_flags_)
+      .set("tri_nodes", dm.tri_nodes)
+      .set("X", dm.X)
+      .set("u", dm.u)
+      .set("v", dm.v)
+      .set("pc", Real(parameters.penalty))
+      .set("pt", Real(parameters.tangential_penalty))
+      .set("mu", Real(parameters.friction))
+      .set("dt", Real(dt));
+  reduce_.set("scratch", Kernel::Local{device.work_group_size() * sizeof(Acc)}).set("row", 0);
+}
+
+template <class Real, class Acc> void ContactPhase<Real, Acc>::compute_forces(PhaseTimer& timer) {
+  timer.launch(phase, forces_, pairs_.pairs.size());
+}
+
+template <class Real, class Acc>
+void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& x,
+                                      const std::vector<int>& joint_flags, int fractures) {
+  const std::size_t nn = model_.n_nodes(), old_n = pairs_.pairs.size();
+  ContactPairs next = broad_.find(x, joint_flags);
+  fractures_at_build_ = fractures;
+  const std::size_t n = next.pairs.size();
+
+  std::vector<Real> old_springs, old_force;
+  std::vector<Acc> old_work;
+  if (old_n) {
+    old_springs = springs_.read();
+    for (const Real2& f : force_.read())
+      old_force.insert(old_force.end(), {f[0], f[1]});
+    old_work = work_.read();
+  }
+  std::map<std::array<int, 2>, std::size_t> old_index;
+  for (std::size_t p = 0; p < old_n; ++p)
+    old_index[pairs_.pairs[p]] = p;
+  std::vector<Real> springs(CONTACT_SPRINGS * n, Real(0));
+  std::vector<Real2> force(CONTACT_SLOTS * n, Real2{0, 0});
+  std::vector<Acc> work(n, Acc(0));
+  std::vector<bool> carried(old_n, false);
+  for (std::size_t p = 0; p < n; ++p) {
+    const auto it = old_index.find(next.pairs[p]);
+    if (it == old_index.end()) continue;
+    const std::size_t q = it->second;
+    carried[q] = true;
+    std::copy_n(&old_springs[CONTACT_SPRINGS * q], CONTACT_SPRINGS, &springs[CONTACT_SPRINGS * p]);
+    for (int s = 0; s < CONTACT_SLOTS; ++s)
+      force[CONTACT_SLOTS * p + s] = {old_force[2 * (CONTACT_SLOTS * q + s)],
+                                      old_force[2 * (CONTACT_SLOTS * q + s) + 1]};
+    work[p] = old_work[q];
+  }
+  for (std::size_t q = 0; q < old_n; ++q)
+    if (!carried[q]) work_dropped_ += double(old_work[q]);
+
+  // node -> contact slots: pair p writes CONTACT_SLOTS p + k for the nodes of its first triangle
+  // and CONTACT_SLOTS p + 3 + k for those of its second
+  std::vector<std::vector<int>> slots(nn);
+  for (std::size_t p = 0; p < n; ++p)
+    for (int side = 0; side < 2; ++side)
+      for (int k = 0; k < 3; ++k)
+        slots[model_.triangles[next.pairs[p][side]][k]].push_back(
+            static_cast<int>(CONTACT_SLOTS * p + 3 * side + k));
+  std::vector<int> offset{0}, index;
+  for (const auto& sl : slots) {
+    index.insert(index.end(), sl.begin(), sl.end());
+    offset.push_back(static_cast<int>(index.size()));
+  }
+  pairs_buffer_ = {device_, next.pairs};
+  pair_joint_ = {device_, next.joint};
+  springs_ = {device_, springs};
+  force_ = {device_, force};
+  work_ = {device_, work};
+  offset_ = {device_, offset};
+  index_ = {device_, index};
+  const std::size_t wg = device_.work_group_size();
+  groups_ = (n + wg - 1) / wg;
+  ring_ = {device_, ring_rows_ * groups_};
+  forces_.set("n_pairs", static_cast<int>(n))
+      .set("pairs", pairs_buffer_)
+      .set("pair_joint", pair_joint_)
+      .set("friction", springs_)
+      .set("contact_force", force_)
+      .set("contact_work", work_);
+  reduce_.set("n", static_cast<int>(n)).set("values", work_).set("partial", ring_);
+  pairs_ = std::move(next);
+  max_pairs_ = std::max(max_pairs_, n);
+  travel_ = 0;
+  ++rebuilds_;
+}
+
+template <class Real, class Acc>
+bool ContactPhase<Real, Acc>::rebuild_due(double max_speed, int steps, int fractures) {
+  travel_ += max_speed * dt_ * steps;
+  return travel_ > 0.5 * parameters_.buffer || fractures != fractures_at_build_;
+}
+
+template <class Real, class Acc> void ContactPhase<Real, Acc>::sample(int row) {
+  if (pairs_.pairs.empty()) return;
+  reduce_.set("row", row);
+  device_.launch(reduce_, pairs_.pairs.size());
+}
+
+template <class Real, class Acc>
+std::vector<double> ContactPhase<Real, Acc>::read_samples(int rows) {
+  const std::vector<Acc>& raw = ring_.read(0, rows * groups_);
+  std::vector<double> out(rows);
+  for (int r = 0; r < rows; ++r) {
+    double w = work_dropped_;
+    for (std::size_t g = 0; g < groups_; ++g)
+      w += double(raw[r * groups_ + g]);
+    out[r] = w;
+  }
+  return out;
+}
+
+template <class Real, class Acc>
+JsonObject ContactPhase<Real, Acc>::summary(double share_of_step_time) const {
+  return {{"active", true},
+          {"candidate_triangles", static_cast<std::int64_t>(broad_.n_candidate_triangles())},
+          {"candidate_pairs", static_cast<std::int64_t>(pairs_.pairs.size())},
+          {"candidate_pairs_max", static_cast<std::int64_t>(max_pairs_)},
+          {"rebuilds", rebuilds_},
+          {"share_of_step_time", share_of_step_time},
+          {"penalty", parameters_.penalty},
+          {"tangential_penalty", parameters_.tangential_penalty},
+          {"friction", parameters_.friction},
+          {"buffer", parameters_.buffer}};
+}
+
+#define INSTANTIATE(R, A) template class ContactPhase<R, A>;
+FDEMCL_FOR_EACH_PRECISION(INSTANTIATE)
+#undef INSTANTIATE
+
+} // namespace fdemcl

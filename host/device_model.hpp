@@ -1,0 +1,51 @@
+// The model's arrays on the device (DESIGN.md "Data layout"): what every phase reads or writes
+// (triangles, nodes, the slot gather, the time histories, the status block), packed once from
+// the host Model into the layouts of kernels/fdem_shared.h. Phase-specific arrays (joints,
+// contact, gas, edges, monitors) belong to their phases.
+#pragma once
+
+#include "../kernels/fdem_shared.h"
+#include "device.hpp"
+#include "model.hpp"
+#include "solver.hpp"
+
+#include <array>
+
+namespace fdemcl {
+
+template <class Real, class Acc> struct DeviceModel {
+  using Real2 = std::array<Real, 2>;
+  using Real4 = std::array<Real, 4>;
+
+  DeviceModel(Device& device, const Model& model, const FeaturePlan& plan);
+
+  // triangles (SPEC 2): nodes and material, F0^-1, A0, Lame constants, viscosity, initial stress
+  DeviceArray<std::array<int, 4>> tri_nodes;
+  DeviceArray<Real4> tri_f0inv;
+  DeviceArray<Real> tri_area;
+  DeviceArray<Real2> tri_lame;
+  DeviceArray<Real> tri_eta;
+  DeviceArray<Real4> tri_sigma0;
+  DeviceArray<Acc> tri_damping_work; // empty without damping
+
+  // nodes (SPEC 5): displacement u_k, velocity v_{k-1/2} and its copy at the last sample, 1/m,
+  // fixed components, prescribed velocity histories, work of the supports' reactions
+  DeviceArray<Real2> u, v, v_prev;
+  DeviceArray<Real> inv_mass;
+  DeviceArray<int> node_fix, node_velocity_history;
+  DeviceArray<Acc> reaction_work;
+  DeviceArray<Real2> X; // reference positions: only contact and the gas chambers need them
+
+  // the gather (DESIGN.md): each element writes its node forces into slots, each node sums its
+  // slots in a fixed order; on a fully discrete mesh, per triangle corner (corner_gather)
+  DeviceArray<Real2> slot_force;
+  DeviceArray<int> slot_offset, slot_index;
+
+  // time histories (SPEC 6), evaluated on the device (kernels/history.h)
+  DeviceArray<int> hist_int;
+  DeviceArray<Real> hist_real, hist_table;
+
+  DeviceArray<StatusBlock> status;
+};
+
+} // namespace fdemcl

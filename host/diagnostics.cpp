@@ -1,0 +1,281 @@
+#include "diagnostics.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace fdemcl {
+
+template <class Real, class Acc>
+Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Scene& scene,
+                                    const Model& m, DeviceModel<Real, Acc>& dm,
+                                    SampledPhases<Real, Acc> phases, double dt)
+    : device_(device), scene_(scene), model_(m), dm_(dm), phases_(phases), dt_(dt) {
+  const std::size_t wg = device.work_group_size();
+  node_groups_ = (m.n_nodes() + wg - 1) / wg;
+  tri_groups_ = (m.n_triangles() + wg - 1) / wg;
+  // history samples kept on the device between status reads, + the status row
+  const int ring_rows = scene.run.status_interval + 2;
+  status_row_ = ring_rows - 1;
+
+  std::vector<int> triangle;
+  std::vector<std::array<Real, 4>> weights;
+  for (const auto& mon : m.monitors) {
+    triangle.push_back(mon.triangle);
+    weights.push_back({Real(mon.weights[0]), Real(mon.weights[1]), Real(mon.weights[2]), 0});
+  }
+  monitor_triangle_ = {device, triangle};
+  monitor_weights_ = {device, weights};
+  monitor_ring_ = {device, ring_rows * m.monitors.size() * MONITOR_VALUES};
+  node_ring_ = {device, ring_rows * node_groups_ * NODE_SUMS};
+  triangle_ring_ = {device, ring_rows * tri_groups_ * TRIANGLE_SUMS};
+  status_ring_ = {device, static_cast<std::size_t>(ring_rows)};
+
+  monitors_ = Kernel(program, "sample_monitors");
+  monitors_.set("n_monitors", static_cast<int>(m.monitors.size()))
+      .set("monitor_triangle", monitor_triangle_)
+      .set("monitor_weights", monitor_weights_)
+      .set("tri_nodes", dm.tri_nodes)
+      .set("tri_f0inv", dm.tri_f0inv)
+      .set("tri_lame", dm.tri_lame)
+      .set("tri_eta", dm.tri_eta)
+      .set("tri_sigma0", dm.tri_sigma0)
+      .set("u", dm.u)
+      .set("v", dm.v)
+      .set("sample", 0)
+      .set("out", monitor_ring_);
+  reduce_nodes_ = Kernel(program, "reduce_nodes");
+  reduce_nodes_.set("n_nodes", static_cast<int>(m.n_nodes()))
+      .set("inv_mass", dm.inv_mass)
+      .set("u", dm.u)
+      .set("v", dm.v)
+      .set("v_prev", dm.v_prev)
+      .set("reaction_work", dm.reaction_work)
+      .set("dt", Real(dt))
+      .set("gravity", Real2{0, 0})
+      .set("scratch", Kernel::Local{NODE_SUMS * wg * sizeof(Acc)})
+      .set("row", 0)
+      .set("partial", node_ring_)
+      .set("status", dm.status);
+  reduce_triangles_ = Kernel(program, "reduce_triangles");
+  reduce_triangles_.set("n_triangles", static_cast<int>(m.n_triangles()))
+      .set("tri_nodes", dm.tri_nodes)
+      .set("tri_f0inv", dm.tri_f0inv)
+      .set("tri_area", dm.tri_area)
+      .set("tri_lame", dm.tri_lame)
+      .set("tri_damping_work", dm.tri_damping_work)
+      .set("u", dm.u)
+      .set("scratch", Kernel::Local{TRIANGLE_SUMS * wg * sizeof(Acc)})
+      .set("row", 0)
+      .set("partial", triangle_ring_);
+
+  // history columns (docs/outputs.md)
+  col_monitor_ = histories_.series.size();
+  for (const auto& mon : m.monitors)
+    for (const char* q : {"ux", "uy", "vx", "vy", "sxx", "syy", "sxy"})
+      histories_.add(fmt::format("monitor/{}/{}", mon.name, q));
+  col_energy_ = histories_.series.size();
+  for (const char* q : {"kinetic", "elastic", "external_work", "gas_work", "radiated", "damping",
+                        "friction", "fracture", "balance_error"})
+    histories_.add(fmt::format("energy/{}", q));
+  col_fracture_ = histories_.series.size();
+  for (const char* q : {"total", "tensile", "shear", "length"})
+    histories_.add(fmt::format("fracture/{}", q));
+  col_max_speed_ = histories_.add("max_speed"); // largest node speed anywhere (m/s)
+  // work done on the contact penalties: stored while pressed, friction once released
+  col_contact_ = histories_.add("energy/contact");
+  col_borehole_ = histories_.series.size();
+  if (phases_.gas)
+    for (std::size_t i = 0; i < m.holes.size(); ++i)
+      for (const char* q : {"pressure", "area", "front_radius"})
+        histories_.add(fmt::format("borehole/{}/{}", i, q));
+  // total momentum (N s per m of thickness) and the sum of |m v| that scales its round-off
+  col_momentum_ = histories_.add("momentum/x");
+  histories_.add("momentum/y");
+  histories_.add("momentum/magnitude_sum");
+  peak_speed_.assign(m.monitors.size(), 0.0);
+}
+
+template <class Real, class Acc> bool Diagnostics<Real, Acc>::sample_due(double t, bool last) {
+  const double interval = scene_.output.history_interval;
+  if (!(interval <= 0 || t >= next_sample_ - 1e-9 * dt_ || last)) return false;
+  next_sample_ = interval > 0 ? (std::floor(t / interval + 1e-9) + 1) * interval : 0;
+  return true;
+}
+
+template <class Real, class Acc> void Diagnostics<Real, Acc>::sample_before_update(double t) {
+  const int row = static_cast<int>(pending_times_.size());
+  if (!model_.monitors.empty()) {
+    monitors_.set("sample", row);
+    device_.launch(monitors_, model_.monitors.size());
+  }
+  reduce_triangles_.set("row", row);
+  device_.launch(reduce_triangles_, model_.n_triangles());
+  if (phases_.joints) phases_.joints->sample(row);
+  if (phases_.contact) phases_.contact->sample(row);
+  if (phases_.gas) phases_.gas->sample(row);
+  dm_.status.copy_to(status_ring_, 1, row);
+  if (phases_.loads) phases_.loads->sample(row);
+  dm_.v.copy_to(dm_.v_prev, model_.n_nodes(), 0);
+  pending_times_.push_back(t);
+}
+
+template <class Real, class Acc> void Diagnostics<Real, Acc>::sample_after_update(Real2 gravity) {
+  reduce_nodes_.set("gravity", gravity).set("row", static_cast<int>(pending_times_.size()) - 1);
+  device_.launch(reduce_nodes_, model_.n_nodes());
+}
+
+template <class Real, class Acc>
+std::string Diagnostics<Real, Acc>::read_and_check(PhaseTimer& timer, long step, double t,
+                                                   Real2 gravity) {
+  reduce_nodes_.set("gravity", gravity).set("row", status_row_);
+  device_.launch(reduce_nodes_, model_.n_nodes());
+  {
+    const HostTime wait(timer, wait_phase);
+    device_.finish();
+  }
+  const HostTime host(timer, phase);
+  read_samples();
+  return check_status(step, t);
+}
+
+// Appends the pending sample rows to the histories (sums in double).
+template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
+  const int rows = static_cast<int>(pending_times_.size());
+  if (rows == 0) return;
+  const std::size_t nm = model_.monitors.size();
+  const std::vector<Real>& mon = monitor_ring_.read(0, rows * nm * MONITOR_VALUES);
+  const std::vector<Acc> nodes = node_ring_.read(0, rows * node_groups_ * NODE_SUMS);
+  const std::vector<Acc>& tris = triangle_ring_.read(0, rows * tri_groups_ * TRIANGLE_SUMS);
+  const std::vector<StatusBlock>& statuses = status_ring_.read(0, rows);
+  using JointSums = typename JointPhase<Real, Acc>::Sums;
+  const auto joint_sums = phases_.joints ? phases_.joints->read_samples(rows)
+                                         : std::vector<JointSums>(rows, JointSums{});
+  const auto contact_work =
+      phases_.contact ? phases_.contact->read_samples(rows) : std::vector<double>(rows, 0.0);
+  using GasSample = typename GasPhase<Real, Acc>::Sample;
+  const auto gas = phases_.gas ? phases_.gas->read_samples(rows) : std::vector<GasSample>(rows);
+  using EdgeEnergies = typename BoundaryLoads<Real, Acc>::Energies;
+  const auto edges =
+      phases_.loads ? phases_.loads->read_samples(rows) : std::vector<EdgeEnergies>(rows);
+  auto& s = histories_.series;
+  for (int r = 0; r < rows; ++r) {
+    histories_.time.push_back(pending_times_[r]);
+    for (std::size_t k = 0; k < nm * MONITOR_VALUES; ++k)
+      s[col_monitor_ + k].second.push_back(double(mon[r * nm * MONITOR_VALUES + k]));
+    for (std::size_t m = 0; m < nm; ++m) {
+      const double vx = mon[(r * nm + m) * MONITOR_VALUES + MONITOR_VX];
+      const double vy = mon[(r * nm + m) * MONITOR_VALUES + MONITOR_VY];
+      peak_speed_[m] = std::max(peak_speed_[m], std::hypot(vx, vy));
+    }
+    double kinetic = 0, gravity_work = 0, elastic = 0, damping = 0;
+    double speed2 = 0, momentum[3] = {0, 0, 0}, reaction_work = 0;
+    for (std::size_t g = 0; g < node_groups_; ++g) {
+      const Acc* q = &nodes[(r * node_groups_ + g) * NODE_SUMS];
+      kinetic += double(q[NODE_SUM_KINETIC]);
+      gravity_work += double(q[NODE_SUM_GRAVITY_WORK]);
+      speed2 = std::max(speed2, double(q[NODE_SUM_SPEED2]));
+      momentum[0] += double(q[NODE_SUM_MOMENTUM_X]);
+      momentum[1] += double(q[NODE_SUM_MOMENTUM_Y]);
+      momentum[2] += double(q[NODE_SUM_MOMENTUM_ABS]);
+      reaction_work += double(q[NODE_SUM_REACTION_WORK]);
+    }
+    s[col_max_speed_].second.push_back(std::sqrt(speed2));
+    for (int k = 0; k < 3; ++k)
+      s[col_momentum_ + k].second.push_back(momentum[k]);
+    for (std::size_t g = 0; g < tri_groups_; ++g) {
+      elastic += double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_ELASTIC]);
+      damping += double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_DAMPING]);
+    }
+    double external = edges[r].work;
+    const double radiated = edges[r].radiated;
+    const JointSums& joint = joint_sums[r];
+    // joints: stored energy is elastic; what they absorbed beyond it was dissipated, by
+    // friction in linear joints and by softening in cohesive ones (SPEC 3, 8)
+    elastic += joint[JOINT_SUM_STORED_LINEAR] + joint[JOINT_SUM_STORED_COHESIVE];
+    const double friction = joint[JOINT_SUM_ABSORBED_LINEAR] - joint[JOINT_SUM_STORED_LINEAR];
+    const double fracture = joint[JOINT_SUM_ABSORBED_COHESIVE] - joint[JOINT_SUM_STORED_COHESIVE];
+    s[col_contact_].second.push_back(contact_work[r]);
+    const double gas_work = gas[r].work;
+    for (std::size_t i = 0; i < gas[r].boreholes.size(); ++i)
+      for (int k = 0; k < 3; ++k)
+        s[col_borehole_ + 3 * i + k].second.push_back(gas[r].boreholes[i][k]);
+    if (histories_.time.size() == 1) energy_in0_ = kinetic + elastic;
+    external += gravity_work + reaction_work;
+    const double balance = energy_in0_ + external + gas_work - kinetic - elastic - damping -
+                           friction - fracture - radiated - contact_work[r];
+    const double values[] = {kinetic, elastic,  external, gas_work, radiated,
+                             damping, friction, fracture, balance};
+    for (std::size_t k = 0; k < std::size(values); ++k)
+      s[col_energy_ + k].second.push_back(values[k]);
+    const StatusBlock& st = statuses[r];
+    const double counts[] = {double(st.fractures_total), double(st.fractures_tensile),
+                             double(st.fractures_shear), joint[JOINT_SUM_BROKEN_LENGTH]};
+    for (std::size_t k = 0; k < std::size(counts); ++k)
+      s[col_fracture_ + k].second.push_back(counts[k]);
+    fractures_ = st.fractures_total;
+    last_mechanical_ = kinetic + elastic;
+    last_input_ = energy_in0_ + external + gas_work;
+  }
+  pending_times_.clear();
+}
+
+// Turns a failure in the status block into a message that says when, where and what to change
+// (SPEC 5); empty when all is well.
+template <class Real, class Acc>
+std::string Diagnostics<Real, Acc>::check_status(long step, double t) {
+  const StatusBlock status = dm_.status.read()[0];
+  status_fractures_ = status.fractures_total;
+  const std::vector<Acc>& row =
+      node_ring_.read(status_row_ * node_groups_ * NODE_SUMS, node_groups_ * NODE_SUMS);
+  double s2 = 0;
+  for (std::size_t g = 0; g < node_groups_; ++g)
+    s2 = std::max(s2, double(row[g * NODE_SUMS + NODE_SUM_SPEED2]));
+  max_speed_ = std::sqrt(s2);
+  const auto when = fmt::format("at step {} (t = {:.6g} s)", step, t);
+  const std::string advice = "reduce run.dt_safety (now " +
+                             fmt::format("{}", scene_.run.dt_safety) +
+                             "), refine the mesh there, or check the loads and material constants";
+  if (status.nonfinite_node != FDEM_NONE) {
+    const auto& x = model_.X[status.nonfinite_node];
+    return fmt::format("the solution became NaN or infinite {} at node {} ({:.6g}, {:.6g}): {}",
+                       when, status.nonfinite_node, x[0], x[1], advice);
+  }
+  if (status.inverted_triangle != FDEM_NONE) {
+    const auto& n = model_.triangles[status.inverted_triangle];
+    const auto& x = model_.X[n[0]];
+    return fmt::format("triangle {} near ({:.6g}, {:.6g}) inverted (J <= 0) {}: use a smaller dt "
+                       "(run.dt_safety), a finer mesh there, or a stiffer contact",
+                       status.inverted_triangle, x[0], x[1], when);
+  }
+  // Runaway energy: the mechanical energy far above everything put in (an unstable step grows
+  // it exponentially, so the factor only sets how early it is caught).
+  const double scale = std::max(std::abs(last_input_), 1e-30);
+  if (last_mechanical_ > 10.0 * scale && last_mechanical_ > 1e-20)
+    return fmt::format("the energy ran away {}: kinetic + elastic = {:.4g} J against {:.4g} J put "
+                       "in; {}",
+                       when, last_mechanical_, last_input_, advice);
+  return {};
+}
+
+template <class Real, class Acc> double Diagnostics<Real, Acc>::balance_error() const {
+  const auto& v = histories_.series[col_energy_ + 8].second;
+  return v.empty() ? 0.0 : v.back();
+}
+
+template <class Real, class Acc> JsonObject Diagnostics<Real, Acc>::fracture_summary() const {
+  const auto last = [&](std::size_t k) {
+    const auto& v = histories_.series[col_fracture_ + k].second;
+    return v.empty() ? 0.0 : v.back();
+  };
+  return {{"total", static_cast<std::int64_t>(last(0))},
+          {"tensile", static_cast<std::int64_t>(last(1))},
+          {"shear", static_cast<std::int64_t>(last(2))},
+          {"length", last(3)}};
+}
+
+#define INSTANTIATE(R, A) template class Diagnostics<R, A>;
+FDEMCL_FOR_EACH_PRECISION(INSTANTIATE)
+#undef INSTANTIATE
+
+} // namespace fdemcl

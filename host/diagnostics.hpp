@@ -1,0 +1,89 @@
+// Diagnostics (SPEC 5 energy balance, DESIGN.md "Outputs"): history samples of the monitors,
+// the energies and their balance, fracture counts, borehole pressures, largest speed and
+// momentum, taken on the device into rows of ring buffers and read at status reads; and the
+// status check that stops a run that went unstable, saying when, where and what to change.
+#pragma once
+
+#include "boundary_loads.hpp"
+#include "contact_phase.hpp"
+#include "device_model.hpp"
+#include "gas_phase.hpp"
+#include "joint_phase.hpp"
+#include "output.hpp"
+#include "phase.hpp"
+
+namespace fdemcl {
+
+// The optional phases whose sums a sample includes (null when the plan leaves them out).
+template <class Real, class Acc> struct SampledPhases {
+  JointPhase<Real, Acc>* joints = nullptr;
+  ContactPhase<Real, Acc>* contact = nullptr;
+  GasPhase<Real, Acc>* gas = nullptr;
+  BoundaryLoads<Real, Acc>* loads = nullptr;
+};
+
+template <class Real, class Acc> class Diagnostics {
+public:
+  using Real2 = std::array<Real, 2>;
+
+  Diagnostics(Device& device, cl_program program, const Scene& scene, const Model& model,
+              DeviceModel<Real, Acc>& dm, SampledPhases<Real, Acc> phases, double dt);
+
+  // Whether state k at time t is sampled (every history_interval, and the last step).
+  bool sample_due(double t, bool last);
+  // A sample of state k in two parts around the node update: before it, monitors, elastic
+  // energy of u_k, the loads' work through f_k and a copy of v_{k-1/2}; after it, the nodes'
+  // sums, which need v_{k+1/2} for leapfrog's kinetic energy.
+  void sample_before_update(double t);
+  void sample_after_update(Real2 gravity);
+  // Whether the rows are full, so the samples must be read before the next.
+  bool rows_full() const { return static_cast<int>(pending_times_.size()) >= status_row_; }
+
+  // At a status read: the node sums into the status row, the pending samples appended to the
+  // histories, then the status block checked. Returns why the run must stop, or empty.
+  std::string read_and_check(PhaseTimer& timer, long step, double t, Real2 gravity);
+
+  const Histories& histories() const { return histories_; }
+  double max_speed() const { return max_speed_; }            // m/s, at the latest status read
+  int fractures() const { return fractures_; }               // at the latest sample
+  int status_fractures() const { return status_fractures_; } // at the latest status read
+  double energy_in() const { return last_input_; }           // put in up to the latest sample
+  double balance_error() const;                              // at the latest sample
+  const std::vector<double>& peak_speeds() const { return peak_speed_; } // per monitor
+  JsonObject fracture_summary() const;
+
+  static constexpr const char* phase = "sampling";
+  static constexpr const char* wait_phase = "waiting for the device";
+
+private:
+  void read_samples();
+  std::string check_status(long step, double t);
+
+  Device& device_;
+  const Scene& scene_;
+  const Model& model_;
+  DeviceModel<Real, Acc>& dm_;
+  SampledPhases<Real, Acc> phases_;
+  double dt_;
+  std::size_t node_groups_ = 0, tri_groups_ = 0;
+  int status_row_ = 0; // the rings' last row: node sums for the status check
+  DeviceArray<int> monitor_triangle_;
+  DeviceArray<std::array<Real, 4>> monitor_weights_;
+  DeviceArray<Real> monitor_ring_;
+  DeviceArray<Acc> node_ring_, triangle_ring_;
+  DeviceArray<StatusBlock> status_ring_;
+  Kernel monitors_, reduce_nodes_, reduce_triangles_;
+
+  Histories histories_;
+  std::vector<double> pending_times_;
+  double next_sample_ = 0;
+  std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
+  std::size_t col_contact_ = 0, col_borehole_ = 0, col_momentum_ = 0;
+  double energy_in0_ = 0; // kinetic energy at t = 0 (initial velocities)
+  int fractures_ = 0, status_fractures_ = 0;
+  double max_speed_ = 0;
+  double last_mechanical_ = 0, last_input_ = 0;
+  std::vector<double> peak_speed_;
+};
+
+} // namespace fdemcl

@@ -1,0 +1,95 @@
+#include "element_update.hpp"
+
+namespace fdemcl {
+
+namespace {
+
+// The arguments the triangle kernels share, by their names in triangle_element.h's kernels.
+template <class Real, class Acc>
+void set_triangle_args(Kernel& k, const Model& m, DeviceModel<Real, Acc>& dm, double dt) {
+  k.set("n_triangles", static_cast<int>(m.n_triangles()))
+      .set("tri_nodes", dm.tri_nodes)
+      .set("tri_f0inv", dm.tri_f0inv)
+      .set("tri_area", dm.tri_area)
+      .set("tri_lame", dm.tri_lame)
+      .set("tri_eta", dm.tri_eta)
+      .set("tri_sigma0", dm.tri_sigma0)
+      .set("tri_damping_work", dm.tri_damping_work)
+      .set("status", dm.status)
+      .set("u", dm.u)
+      .set("v", dm.v)
+      .set("dt", Real(dt));
+}
+
+// The arguments of the node update (node_update.h), shared by integrate_nodes and the fused
+// kernel.
+template <class Real, class Acc>
+void set_node_args(Kernel& k, DeviceModel<Real, Acc>& dm, double dt) {
+  k.set("slot_force", dm.slot_force)
+      .set("inv_mass", dm.inv_mass)
+      .set("node_fix", dm.node_fix)
+      .set("gravity", std::array<Real, 2>{0, 0})
+      .set("dt", Real(dt))
+      .set("t_next", Real(0))
+      .set("node_velocity_hist", dm.node_velocity_history)
+      .set("hist_int", dm.hist_int)
+      .set("hist_real", dm.hist_real)
+      .set("hist_table", dm.hist_table)
+      .set("u", dm.u)
+      .set("v", dm.v)
+      .set("reaction_work", dm.reaction_work);
+}
+
+} // namespace
+
+template <class Real, class Acc>
+ElementUpdate<Real, Acc>::ElementUpdate(cl_program program, const Model& model,
+                                        const FeaturePlan& plan, DeviceModel<Real, Acc>& dm,
+                                        double dt)
+    : model_(model), plan_(plan), dt_(dt) {
+  if (plan.discrete) {
+    discrete_ = Kernel(program, "update_discrete_triangles");
+    set_triangle_args(discrete_, model, dm, dt);
+    set_node_args(discrete_, dm, dt);
+    discrete_.set("corner_offset", dm.slot_offset).set("corner_index", dm.slot_index);
+  } else {
+    triangles_ = Kernel(program, "compute_triangle_forces");
+    set_triangle_args(triangles_, model, dm, dt);
+    triangles_.set("slot_force", dm.slot_force);
+    nodes_ = Kernel(program, "integrate_nodes");
+    set_node_args(nodes_, dm, dt);
+    nodes_.set("n_nodes", static_cast<int>(model.n_nodes()))
+        .set("slot_offset", dm.slot_offset)
+        .set("slot_index", dm.slot_index);
+  }
+  // without contact the kernels never read these (WITH_CONTACT = 0); with it, contact binds its
+  // lists before the first step
+  use_contact_forces({}, {}, {});
+}
+
+template <class Real, class Acc> void ElementUpdate<Real, Acc>::compute_forces(PhaseTimer& timer) {
+  if (!plan_.discrete) timer.launch(phase, triangles_, model_.n_triangles());
+}
+
+template <class Real, class Acc>
+void ElementUpdate<Real, Acc>::update_nodes(PhaseTimer& timer, Real2 gravity, double t) {
+  Kernel& k = update_kernel();
+  k.set("gravity", gravity).set("t_next", Real(t + 0.5 * dt_));
+  timer.launch(phase, k, plan_.discrete ? model_.n_triangles() : model_.n_nodes());
+}
+
+template <class Real, class Acc>
+void ElementUpdate<Real, Acc>::use_contact_forces(const DeviceArray<int>& offset,
+                                                  const DeviceArray<int>& index,
+                                                  const DeviceArray<Real2>& force) {
+  update_kernel()
+      .set("contact_offset", offset)
+      .set("contact_index", index)
+      .set("contact_force", force);
+}
+
+#define INSTANTIATE(R, A) template class ElementUpdate<R, A>;
+FDEMCL_FOR_EACH_PRECISION(INSTANTIATE)
+#undef INSTANTIATE
+
+} // namespace fdemcl

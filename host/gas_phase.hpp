@@ -1,0 +1,55 @@
+// Detonation gas (SPEC 7): the chambers found on the host from positions pulled back every
+// refresh_interval steps (crack coalescence), their area and pressure recomputed on the device
+// every step in between (update_chambers), and the chamber pressure on the gas faces
+// (apply_gas_pressure). Left out of a scene without gas.
+#pragma once
+
+#include "blast.hpp"
+#include "device_model.hpp"
+#include "phase.hpp"
+
+namespace fdemcl {
+
+template <class Real, class Acc> class GasPhase {
+public:
+  using Real2 = std::array<Real, 2>;
+
+  GasPhase(Device& device, cl_program program, const Scene& scene, const Model& model,
+           DeviceModel<Real, Acc>& dm, double dt, int ring_rows);
+
+  bool refresh_due(long step) const { return step % blast_.refresh_interval() == 0; }
+  // Finds the chambers from current positions and joint flags and uploads which chamber loads
+  // each gas face, and the chambers' loops and constants.
+  void refresh(double t, const std::vector<std::array<double, 2>>& x,
+               const std::vector<int>& joint_flags);
+  // Chamber areas and pressures at t, then the pressure on the faces.
+  void apply(PhaseTimer& timer, long step, double t);
+
+  void sample(int row);
+  struct Sample {
+    double work = 0;                              // gas work so far
+    std::vector<std::array<double, 3>> boreholes; // per hole: pressure, area, front radius
+  };
+  std::vector<Sample> read_samples(int rows);
+
+  const Blast& blast() const { return blast_; }
+
+  static constexpr const char* phase = "gas";
+  static constexpr const char* refresh_phase = "gas chamber refresh";
+
+private:
+  Device& device_;
+  const Model& model_;
+  Blast blast_;
+  std::size_t faces_ = 0, holes_ = 0, groups_ = 0;
+  std::size_t chambers_ = 0, segment_capacity_ = 0;
+  DeviceArray<std::array<int, 2>> face_nodes_, segments_;
+  DeviceArray<Real2> face_ref_;
+  DeviceArray<int> face_chamber_, segment_offset_;
+  DeviceArray<Real> pressure_, area_, chamber_real_, chamber_ring_;
+  DeviceArray<Acc> work_, ring_;
+  Kernel chambers_kernel_, faces_kernel_, reduce_;
+  std::vector<std::vector<HoleState>> pending_holes_; // the holes' state at each pending sample
+};
+
+} // namespace fdemcl

@@ -1,0 +1,81 @@
+#include "joint_phase.hpp"
+
+namespace fdemcl {
+
+template <class Real, class Acc>
+JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Model& m,
+                                  const FeaturePlan& plan, DeviceModel<Real, Acc>& dm, double dt,
+                                  int ring_rows)
+    : device_(device), n_(m.joints.size()),
+      groups_((n_ + device.work_group_size() - 1) / device.work_group_size()) {
+  std::vector<std::array<int, 4>> nodes;
+  std::vector<Real2> ref;
+  std::vector<int> model_index, initial_flags;
+  std::vector<Real> params;
+  for (const auto& j : m.joints) {
+    nodes.push_back(j.nodes);
+    ref.push_back({Real(j.ref[0]), Real(j.ref[1])});
+    model_index.push_back(j.model);
+    int f = m.joint_models[j.model].model == FractureModel::cohesive ? JOINT_COHESIVE : 0;
+    if (j.failed) f |= JOINT_POINTS | JOINT_BROKEN | (MODE_INITIAL << JOINT_MODE_SHIFT);
+    initial_flags.push_back(f);
+  }
+  for (const auto& jm : m.joint_models)
+    for (double value : jm.values)
+      params.push_back(Real(value));
+  nodes_ = {device, nodes};
+  ref_ = {device, ref};
+  model_index_ = {device, model_index};
+  params_ = {device, params};
+  flags = {device, initial_flags};
+  state = {device, plan.fracture ? n_ : 0};
+  work_ = {device, n_};
+  ring_ = {device, ring_rows * groups_ * JOINT_SUMS};
+
+  forces_ = Kernel(program, "compute_joint_forces");
+  reduce_ = Kernel(program, "reduce_joints");
+  for (Kernel* k : {&forces_, &reduce_})
+    k->set("n_joints", static_cast<int>(n_))
+        .set("joint_nodes", nodes_)
+        .set("joint_ref", ref_)
+        .set("joint_param", model_index_)
+        .set("params", params_)
+        .set("joint_flags", flags)
+        .set("joint_state", state)
+        .set("joint_work", work_)
+        .set("u", dm.u);
+  forces_.set("slot_base", m.joint_slot_base)
+      .set("v", dm.v)
+      .set("dt", Real(dt))
+      .set("slot_force", dm.slot_force)
+      .set("status", dm.status);
+  reduce_.set("scratch", Kernel::Local{JOINT_SUMS * device.work_group_size() * sizeof(Acc)})
+      .set("row", 0)
+      .set("partial", ring_);
+}
+
+template <class Real, class Acc> void JointPhase<Real, Acc>::compute_forces(PhaseTimer& timer) {
+  timer.launch(phase, forces_, n_);
+}
+
+template <class Real, class Acc> void JointPhase<Real, Acc>::sample(int row) {
+  reduce_.set("row", row);
+  device_.launch(reduce_, n_);
+}
+
+template <class Real, class Acc>
+std::vector<typename JointPhase<Real, Acc>::Sums> JointPhase<Real, Acc>::read_samples(int rows) {
+  const std::vector<Acc>& raw = ring_.read(0, rows * groups_ * JOINT_SUMS);
+  std::vector<Sums> out(rows, Sums{});
+  for (int r = 0; r < rows; ++r)
+    for (std::size_t g = 0; g < groups_; ++g)
+      for (int k = 0; k < JOINT_SUMS; ++k)
+        out[r][k] += double(raw[(r * groups_ + g) * JOINT_SUMS + k]);
+  return out;
+}
+
+#define INSTANTIATE(R, A) template class JointPhase<R, A>;
+FDEMCL_FOR_EACH_PRECISION(INSTANTIATE)
+#undef INSTANTIATE
+
+} // namespace fdemcl

@@ -1,0 +1,52 @@
+#include "phase.hpp"
+
+#include <algorithm>
+
+namespace fdemcl {
+
+void PhaseTimer::note(const std::string& phase) {
+  if (std::find(order_.begin(), order_.end(), phase) == order_.end()) order_.push_back(phase);
+}
+
+void PhaseTimer::begin_step(bool profile) {
+  profile_ = profile;
+  if (profile) ++profiled_steps_;
+}
+
+void PhaseTimer::launch(const std::string& phase, const Kernel& kernel, std::size_t n) {
+  note(phase);
+  if (!profile_ || n == 0) return device_.launch(kernel, n);
+  cl_event e = nullptr;
+  device_.launch(kernel, n, &e);
+  if (e) pending_.push_back({phase, &kernel, e});
+}
+
+void PhaseTimer::collect() {
+  for (const auto& p : pending_) {
+    cl_ulong start = 0, end = 0;
+    clGetEventProfilingInfo(p.event, CL_PROFILING_COMMAND_START, sizeof start, &start, nullptr);
+    clGetEventProfilingInfo(p.event, CL_PROFILING_COMMAND_END, sizeof end, &end, nullptr);
+    const double s = 1e-9 * double(end - start);
+    kernel_seconds_[p.kernel->name()] += s;
+    phase_device_[p.phase] += s;
+    clReleaseEvent(p.event);
+  }
+  pending_.clear();
+}
+
+std::vector<PhaseTimer::PhaseSeconds> PhaseTimer::phase_seconds(long steps) const {
+  const double scale = profiled_steps_ > 0 ? double(steps) / double(profiled_steps_) : 0.0;
+  std::vector<std::string> phases = order_;
+  for (const auto& [phase, s] : host_)
+    if (std::find(phases.begin(), phases.end(), phase) == phases.end()) phases.push_back(phase);
+  std::vector<PhaseSeconds> out;
+  for (const auto& phase : phases) {
+    const auto d = phase_device_.find(phase);
+    const auto h = host_.find(phase);
+    out.push_back({phase, d != phase_device_.end() ? d->second * scale : 0.0,
+                   h != host_.end() ? h->second : 0.0});
+  }
+  return out;
+}
+
+} // namespace fdemcl

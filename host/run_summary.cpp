@@ -1,0 +1,110 @@
+#include "run_summary.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace fdemcl {
+
+namespace {
+
+// Each step kernel's share of the step time, from the profiled steps.
+JsonObject kernel_shares(const std::map<std::string, double>& seconds) {
+  double total = 0;
+  for (const auto& [name, s] : seconds)
+    total += s;
+  JsonObject o;
+  for (const auto& [name, s] : seconds)
+    o.emplace_back(name, total > 0 ? s / total : 0.0);
+  return o;
+}
+
+// Each phase's share of the time all phases took (device kernels scaled from the profiled
+// steps, host work measured), and the seconds behind it.
+JsonObject phase_shares(const std::vector<PhaseTimer::PhaseSeconds>& phases) {
+  double total = 0;
+  for (const auto& p : phases)
+    total += p.device + p.host;
+  JsonObject o;
+  for (const auto& p : phases)
+    o.emplace_back(p.phase, total > 0 ? (p.device + p.host) / total : 0.0);
+  return o;
+}
+
+JsonObject phase_seconds(const std::vector<PhaseTimer::PhaseSeconds>& phases) {
+  JsonObject o;
+  for (const auto& p : phases)
+    o.emplace_back(p.phase, JsonObject{{"device", p.device}, {"host", p.host}});
+  return o;
+}
+
+} // namespace
+
+JsonObject write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
+  const Scene& scene = *r.scene;
+  const Model& model = *r.model;
+  const StableStep& step = *r.step;
+  const RunResult& result = *r.result;
+  const long steps = result.steps;
+  // fragments of the final state (SPEC 8)
+  write_fragments_csv(dir / "fragments.csv", r.final_state.fragments);
+  FinalState state;
+  state.time = steps * step.dt;
+  state.x = r.final_state.x;
+  state.v = r.final_state.v;
+  state.triangles.assign(model.triangles.begin(), model.triangles.end());
+  for (const auto& j : model.joints)
+    state.joint_nodes.push_back(j.nodes);
+  state.joint_flags = r.final_state.joint_flags;
+  state.oversize = scene.output.oversize;
+  write_final_state(dir, state);
+  JsonObject fragments =
+      fragment_summary(fragment_stats(r.final_state.fragments, scene.output.oversize));
+  write_histories(dir, *r.histories,
+                  {{"scene", scene.file.string()},
+                   {"version", "0.1.0"},
+                   {"device", r.device},
+                   {"precision", r.precision},
+                   {"dt", fmt::format("{:.17g}", step.dt)},
+                   {"steps", fmt::format("{}", steps)},
+                   {"wall_time", fmt::format("{:.6g}", result.wall_seconds)}});
+  JsonObject monitors;
+  for (std::size_t m = 0; m < model.monitors.size(); ++m)
+    monitors.emplace_back(model.monitors[m].name,
+                          JsonObject{{"point", fmt::format("({}, {})", model.monitors[m].point[0],
+                                                           model.monitors[m].point[1])},
+                                     {"peak_particle_velocity", r.peak_speeds[m]}});
+  JsonObject summary{
+      {"scene", scene.file.string()},
+      {"status", result.completed ? "completed" : "unstable"},
+      {"message", result.message},
+      {"device", r.device},
+      {"precision", r.precision},
+      {"nodes", static_cast<std::int64_t>(model.n_nodes())},
+      {"triangles", static_cast<std::int64_t>(model.n_triangles())},
+      {"joints", static_cast<std::int64_t>(model.joints.size())},
+      {"dt", step.dt},
+      {"dt_critical", step.dt_critical},
+      {"dt_limit", step.limit},
+      {"steps", static_cast<std::int64_t>(steps)},
+      {"simulated_time", steps * step.dt},
+      {"wall_time", result.wall_seconds},
+      {"steps_per_second", result.wall_seconds > 0 ? steps / result.wall_seconds : 0.0},
+      {"element_updates_per_second", result.element_updates_per_second},
+      {"fractures", r.fractures},
+      {"energy_balance_error", r.balance_error},
+      {"energy_balance_error_relative", r.balance_error / std::max(std::abs(r.energy_in), 1e-300)},
+      {"monitors", monitors},
+      {"kernel_time_share", kernel_shares(r.kernel_seconds)},
+      {"phase_time_share", phase_shares(r.phase_seconds)},
+      {"phase_seconds", phase_seconds(r.phase_seconds)},
+      {"device_memory_bytes", static_cast<std::int64_t>(r.device_memory_bytes)},
+      {"contact", r.contact},
+      {"fragments", fragments},
+      {"warnings", r.warnings}};
+  write_summary(dir, summary);
+  return summary;
+}
+
+} // namespace fdemcl
