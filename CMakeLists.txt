@@ -17,6 +17,7 @@ find_package(Gmsh REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(fmt REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 add_subdirectory(host)
 

@@ -10,14 +10,17 @@ add_custom_command(
   COMMENT "Embedding kernels/")
 
 add_library(fdemcl_core STATIC
-  scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp topology.cpp
-  fragments.cpp chamber.cpp blast.cpp bench.cpp frame_writer.cpp
+  scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp topology.cpp
+  fragments.cpp chamber.cpp blast.cpp frame_writer.cpp
   contact.cpp
+  atomic_file.cpp hdf5_file.cpp json.cpp histories.cpp vtk_frames.cpp state_file.cpp output.cpp
+  bench.cpp bench_scenes.cpp bench_traffic.cpp
   ${embedded})
 target_include_directories(fdemcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_compile_options(fdemcl_core PUBLIC -Wall -Wextra)
 target_link_libraries(fdemcl_core PUBLIC OpenCL::OpenCL Eigen3::Eigen HDF5::HDF5
-  VTK::CommonCore VTK::CommonDataModel VTK::IOXML Gmsh::Gmsh tomlplusplus::tomlplusplus fmt::fmt)
+  VTK::CommonCore VTK::CommonDataModel VTK::IOXML Gmsh::Gmsh tomlplusplus::tomlplusplus fmt::fmt
+  nlohmann_json::nlohmann_json)
 
 add_executable(fdemcl main.cpp)
 target_link_libraries(fdemcl PRIVATE fdemcl_core CLI11::CLI11)

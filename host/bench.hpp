@@ -1,10 +1,13 @@
 // `fdemcl bench`, the standard benchmark (DESIGN.md "Performance principles": measure, don't
-// guess). Three generated scenes (elastic continuum; joints on every edge; fractured blocks in
-// contact) in float and double for growing mesh sizes, each run through the real solver for a
-// fixed number of steps. Reports element updates per second, the global memory traffic of a
-// step counted from the kernels' arguments (the table in bench.cpp), the bandwidth that traffic
-// achieves, and the device's own copy bandwidth and launch overhead measured in the same run.
+// guess). Three generated scenes (bench_scenes.hpp: elastic continuum; joints on every edge;
+// fractured blocks in contact) in float and double for growing mesh sizes, each run through the
+// real solver for a fixed number of steps. Reports element updates per second, the global memory
+// traffic of a step counted from the kernels' arguments (bench_traffic.hpp), the bandwidth that
+// traffic achieves, and the device's own copy bandwidth and launch overhead measured in the same
+// run.
 #pragma once
+
+#include "bench_traffic.hpp"
 
 #include <filesystem>
 #include <string>
@@ -20,7 +23,9 @@ struct BenchOptions {
   std::vector<std::string> precisions; // float, double; empty: both
   long steps = 0;                      // steps per case; 0: bench_steps(elements)
   std::filesystem::path json = "results/bench/bench.json";
-  double copy_mib = 0; // size of each copy array; 0: 4 x the device's cache, at least 256 MiB
+  // size of each copy array; 0: 4 x the device's cache, at least 256 MiB; at most one
+  // allocation and a quarter of the device's memory
+  double copy_mib = 0;
   int copy_repeats = 5, launch_repeats = 1000;
   bool keep = false;             // keep the temporary folder (meshes, scenes, run outputs)
   bool separate_kernels = false; // as `run --separate-kernels`
@@ -31,42 +36,14 @@ struct BenchOptions {
 // above, and `max` itself when it lies well past the last of them.
 std::vector<long> bench_sizes(long min, long max);
 
-// Default steps of a case with this many triangles + joints: about 5e7 element updates,
-// at least 100 and at most 2000 steps.
+// Default steps of a case with this many triangles + joints: about 1e8 element updates, at
+// least 500 (10 status intervals of 50 steps, for the median time per step) and at most 4000.
 long bench_steps(long elements);
-
-// What one step's global memory traffic depends on.
-struct StepCounts {
-  long triangles = 0, joints = 0, nodes = 0;
-  long slots = 0;         // element slots gathered by integrate_nodes: 3 per triangle, 4 per
-                          // joint, 2 per loaded boundary edge (update_discrete_triangles: all
-                          // but the triangles')
-  long contact_pairs = 0; // candidate pairs (compute_contact_forces runs when > 0)
-  bool fracture = false;  // WITH_FRACTURE: joint flags and state read and written
-  bool contact = false;   // WITH_CONTACT: the node gather also reads the contact slots
-  bool discrete = false;  // update_discrete_triangles in place of the triangle and node kernels
-};
-
-// Bytes one step kernel moves per item (triangle, joint, pair, node, slot, ...), summed from
-// the table in bench.cpp for REAL of `real_bytes` and ACC of `acc_bytes` (8 where the device has
-// fp64, else 4).
-struct TrafficTerm {
-  std::string kernel, per; // per: "triangle", "joint", "joint (fracture)", "pair", "node", ...
-  long bytes = 0;          // per item
-};
-std::vector<TrafficTerm> traffic_per_item(int real_bytes, int acc_bytes);
-
-// Bytes each step kernel reads and writes in one step (kernels in launch order).
-struct KernelTraffic {
-  std::string kernel;
-  double bytes = 0;
-};
-std::vector<KernelTraffic> step_traffic(const StepCounts& counts, int real_bytes, int acc_bytes);
 
 struct BenchKernel {
   std::string name;
-  double share = 0;            // of the profiled step-kernel time (summary.json)
-  double seconds_per_step = 0; // share x wall time per step
+  double share = 0;            // of the profiled step-kernel time (kernel_time_share)
+  double seconds_per_step = 0; // share x the case's seconds_per_step
   double bytes_per_step = 0;   // from step_traffic
 };
 

@@ -1,10 +1,11 @@
 #include "fragments.hpp"
 
+#include "atomic_file.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <iterator>
 #include <limits>
 #include <numbers>
@@ -231,7 +232,7 @@ FragmentStats fragment_stats(const std::vector<Fragment>& fragments, double over
   return stats;
 }
 
-JsonObject fragment_summary(const FragmentStats& stats) {
+Json fragment_summary(const FragmentStats& stats) {
   return {{"count", stats.count},       {"x50", stats.x50},
           {"x80", stats.x80},           {"largest", stats.largest},
           {"oversize", stats.oversize}, {"oversize_fraction", stats.oversize_fraction}};
@@ -246,13 +247,7 @@ void write_fragments_csv(const fs::path& file, const std::vector<Fragment>& frag
   for (const Fragment& f : fragments)
     fmt::format_to(text, "{},{},{},{},{},{},{},{}\n", f.id, f.area, f.equivalent_diameter,
                    f.centroid[0], f.centroid[1], f.velocity[0], f.velocity[1], f.triangles);
-  write_atomically(file, [&](const fs::path& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error(fmt::format("{}: cannot open for writing", file.string()));
-    out.write(buffer.data(), static_cast<std::streamsize>(buffer.size()));
-    out.close();
-    if (!out) throw std::runtime_error(fmt::format("{}: write failed", file.string()));
-  });
+  write_text_atomically(file, {buffer.data(), buffer.size()});
 }
 
 } // namespace fdemcl

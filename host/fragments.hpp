@@ -5,7 +5,7 @@
 // runs on whatever the solver last read back from the device; writes fragments.csv.
 #pragma once
 
-#include "output.hpp"
+#include "json.hpp"
 
 #include <array>
 #include <filesystem>
@@ -60,12 +60,12 @@ FragmentStats fragment_stats(const std::vector<Fragment>& fragments, double over
 double passing_size(const std::vector<Fragment>& fragments, double p);
 
 // summary.json entries: count, x50, x80, largest, oversize, oversize_fraction (sizes in m).
-JsonObject fragment_summary(const FragmentStats& stats);
+Json fragment_summary(const FragmentStats& stats);
 
 // Writes `file` (fragments.csv) with the header
 // id,area,equivalent_diameter,centroid_x,centroid_y,velocity_x,velocity_y,triangles
 // and one row per fragment in the given order; numbers in the shortest text that reads back
-// exactly. Atomic (write_atomically).
+// exactly. Atomic (write_text_atomically).
 void write_fragments_csv(const std::filesystem::path& file, const std::vector<Fragment>& fragments);
 
 } // namespace fdemcl

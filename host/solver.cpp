@@ -213,10 +213,10 @@ private:
   double acc_at(const std::vector<unsigned char>& raw, std::size_t i) const;
   std::string check_status(long step, double t);
   void progress(double t, long step, double wall, bool final, bool quiet);
-  JsonObject fracture_summary() const;
-  JsonObject kernel_shares() const;
-  JsonObject contact_summary() const;
-  void write_results(const std::filesystem::path& dir, const RunResult& r, long steps,
+  Json fracture_summary() const;
+  Json kernel_shares() const;
+  Json contact_summary() const;
+  void write_results(const std::filesystem::path& dir, RunResult& r, long steps,
                      const std::vector<std::string>& warnings);
 
   const Scene& scene_;
@@ -939,7 +939,7 @@ void Simulation<Real>::progress(double t, long step, double wall, bool final, bo
   }
 }
 
-template <class Real> JsonObject Simulation<Real>::fracture_summary() const {
+template <class Real> Json Simulation<Real>::fracture_summary() const {
   const auto last = [&](std::size_t k) {
     const auto& v = histories_.series[col_fracture_ + k].second;
     return v.empty() ? 0.0 : v.back();
@@ -951,17 +951,17 @@ template <class Real> JsonObject Simulation<Real>::fracture_summary() const {
 }
 
 // Each step kernel's share of the step time, from the profiled steps.
-template <class Real> JsonObject Simulation<Real>::kernel_shares() const {
+template <class Real> Json Simulation<Real>::kernel_shares() const {
   double total = 0;
   for (const auto& [name, sec] : kernel_seconds_)
     total += sec;
-  JsonObject o;
+  Json o = Json::object();
   for (const auto& [name, sec] : kernel_seconds_)
-    o.emplace_back(name, total > 0 ? sec / total : 0.0);
+    o[name] = total > 0 ? sec / total : 0.0;
   return o;
 }
 
-template <class Real> JsonObject Simulation<Real>::contact_summary() const {
+template <class Real> Json Simulation<Real>::contact_summary() const {
   if (!plan_.contact) return {{"active", false}};
   double total = 0;
   for (const auto& [name, sec] : kernel_seconds_)
@@ -981,8 +981,8 @@ template <class Real> JsonObject Simulation<Real>::contact_summary() const {
 }
 
 template <class Real>
-void Simulation<Real>::write_results(const std::filesystem::path& dir, const RunResult& r,
-                                     long steps, const std::vector<std::string>& warnings) {
+void Simulation<Real>::write_results(const std::filesystem::path& dir, RunResult& r, long steps,
+                                     const std::vector<std::string>& warnings) {
   const char* precision = std::is_same_v<Real, double> ? "double" : "float";
   const std::string device = dev_.info().describe();
   // fragments of the final state (SPEC 8)
@@ -998,8 +998,7 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
   state.joint_flags = final_state.joint_flags;
   state.oversize = scene_.output.oversize;
   write_final_state(dir, state);
-  JsonObject fragments =
-      fragment_summary(fragment_stats(final_state.fragments, scene_.output.oversize));
+  Json fragments = fragment_summary(fragment_stats(final_state.fragments, scene_.output.oversize));
   write_histories(dir, histories_,
                   {{"scene", scene_.file.string()},
                    {"version", "0.1.0"},
@@ -1008,17 +1007,17 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
                    {"dt", fmt::format("{:.17g}", step_.dt)},
                    {"steps", fmt::format("{}", steps)},
                    {"wall_time", fmt::format("{:.6g}", r.wall_seconds)}});
-  JsonObject monitors;
+  Json monitors = Json::object();
   for (std::size_t m = 0; m < model_.monitors.size(); ++m)
-    monitors.emplace_back(model_.monitors[m].name,
-                          JsonObject{{"point", fmt::format("({}, {})", model_.monitors[m].point[0],
-                                                           model_.monitors[m].point[1])},
-                                     {"peak_particle_velocity", peak_speed_[m]}});
+    monitors[model_.monitors[m].name] = {
+        {"point",
+         fmt::format("({}, {})", model_.monitors[m].point[0], model_.monitors[m].point[1])},
+        {"peak_particle_velocity", peak_speed_[m]}};
   const auto& energy_series = histories_.series;
   const double balance = energy_series[col_energy_ + 8].second.empty()
                              ? 0.0
                              : energy_series[col_energy_ + 8].second.back();
-  JsonObject summary{
+  Json summary = {
       {"scene", scene_.file.string()},
       {"status", r.completed ? "completed" : "unstable"},
       {"message", r.message},
@@ -1045,6 +1044,7 @@ void Simulation<Real>::write_results(const std::filesystem::path& dir, const Run
       {"fragments", fragments},
       {"warnings", warnings}};
   write_summary(dir, summary);
+  r.summary = std::move(summary);
 }
 
 template <class Real>

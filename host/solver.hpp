@@ -4,6 +4,7 @@
 
 #include "contact.hpp"
 #include "device.hpp"
+#include "json.hpp"
 #include "model.hpp"
 #include "scene.hpp"
 #include "stable_step.hpp"
@@ -60,6 +61,7 @@ struct RunResult {
   // next): a benchmark takes their median, which a busy shared machine's bursts barely move
   std::vector<double> interval_seconds;
   std::filesystem::path out_dir;
+  Json summary; // what summary.json holds, for callers that want figures without reading it
 };
 
 // Builds the model, runs it to end_time on the chosen device and writes the outputs.

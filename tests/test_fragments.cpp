@@ -296,12 +296,15 @@ TEST(Fragments, OversizeFractionIsStrictlyAbove) {
   EXPECT_NEAR(fragment_stats(f, 1.5).oversize_fraction, 29.0 / 30.0, 1e-12);
   EXPECT_DOUBLE_EQ(fragment_stats(f, 4.0).oversize_fraction, 0.0);
 
-  const JsonObject summary = fragment_summary(fragment_stats(f, 3.0));
-  ASSERT_EQ(summary.size(), 6u);
-  EXPECT_EQ(summary[0].first, "count");
-  EXPECT_EQ(summary[0].second.integer, 4);
-  EXPECT_EQ(summary[5].first, "oversize_fraction");
-  EXPECT_NEAR(summary[5].second.number, 16.0 / 30.0, 1e-12);
+  const Json summary = fragment_summary(fragment_stats(f, 3.0));
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : summary.items())
+    keys.push_back(key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"count", "x50", "x80", "largest", "oversize",
+                                            "oversize_fraction"}));
+  EXPECT_TRUE(summary.at("count").is_number_integer());
+  EXPECT_EQ(summary.at("count").get<int>(), 4);
+  EXPECT_NEAR(summary.at("oversize_fraction").get<double>(), 16.0 / 30.0, 1e-12);
 }
 
 // Fragments by an independent flood fill over triangle adjacency (shared node, intact joint).

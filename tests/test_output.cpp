@@ -516,57 +516,65 @@ TEST_F(OutputTest, FrameWriterReportsTheWritersError) {
 // summary.json
 
 TEST(Json, EscapesStrings) {
-  const std::string json = to_json({{"text", "say \"hi\"\\path\nnext\ttab\x01"}});
+  const std::string json = json_text({{"text", "say \"hi\"\\path\nnext\ttab\x01"}});
   EXPECT_EQ(json, "{\n  \"text\": \"say \\\"hi\\\"\\\\path\\nnext\\ttab\\u0001\"\n}");
+}
+
+TEST(Json, BytesThatAreNotUtf8AreReplaced) {
+  // A scene path need not be UTF-8; the summary of a finished run must still be written.
+  const std::string json = json_text({{"scene", "rock\xff.toml"}});
+  EXPECT_EQ(json, "{\n  \"scene\": \"rock\xEF\xBF\xBD.toml\"\n}");
 }
 
 TEST(Json, IntegersAndDoubles) {
   const std::string json =
-      to_json({{"steps", std::int64_t{1234567890123}}, {"n", 3}, {"whole", 2.0}, {"dt", 0.1}});
+      json_text({{"steps", std::int64_t{1234567890123}}, {"n", 3}, {"whole", 2.0}, {"dt", 0.1}});
   EXPECT_EQ(json, "{\n  \"steps\": 1234567890123,\n  \"n\": 3,\n  \"whole\": 2.0,\n"
                   "  \"dt\": 0.1\n}");
 }
 
 TEST(Json, NonFiniteIsNull) {
-  const std::string json = to_json({{"nan", std::numeric_limits<double>::quiet_NaN()},
-                                    {"inf", -std::numeric_limits<double>::infinity()}});
+  const std::string json = json_text({{"nan", std::numeric_limits<double>::quiet_NaN()},
+                                      {"inf", -std::numeric_limits<double>::infinity()}});
   EXPECT_EQ(json, "{\n  \"nan\": null,\n  \"inf\": null\n}");
 }
 
 TEST(Json, DoublesRoundTrip) {
   const double value = 1.0 / 3.0;
-  const std::string json = to_json({{"x", value}, {"big", 1e300}});
+  const std::string json = json_text({{"x", value}, {"big", 1e300}});
   const std::string prefix = "{\n  \"x\": ";
   ASSERT_EQ(json.rfind(prefix, 0), 0u);
   EXPECT_EQ(std::strtod(json.c_str() + prefix.size(), nullptr), value);
   EXPECT_NE(json.find("\"big\": 1e+300"), std::string::npos) << json;
+  for (const double x : {0.1, 1e-300, 4.9e-324, std::numbers::pi, 6.02214076e23, -0.0, 1e21})
+    EXPECT_EQ(Json::parse(json_text({{"x", x}})).at("x").get<double>(), x) << x;
 }
 
-TEST(Json, NestedValues) {
-  const JsonObject object = {
+TEST(Json, NestedValuesKeepTheirOrder) {
+  const Json object = {
       {"ok", true},
       {"warnings", std::vector<std::string>{"a", "b"}},
       {"none", std::vector<std::string>{}},
-      {"fracture", JsonObject{{"total", 5}, {"empty", JsonObject{}}}},
+      {"fracture", {{"total", 5}, {"empty", Json::object()}}},
   };
-  EXPECT_EQ(to_json(object), "{\n"
-                             "  \"ok\": true,\n"
-                             "  \"warnings\": [\n"
-                             "    \"a\",\n"
-                             "    \"b\"\n"
-                             "  ],\n"
-                             "  \"none\": [],\n"
-                             "  \"fracture\": {\n"
-                             "    \"total\": 5,\n"
-                             "    \"empty\": {}\n"
-                             "  }\n"
-                             "}");
+  EXPECT_EQ(json_text(object), "{\n"
+                               "  \"ok\": true,\n"
+                               "  \"warnings\": [\n"
+                               "    \"a\",\n"
+                               "    \"b\"\n"
+                               "  ],\n"
+                               "  \"none\": [],\n"
+                               "  \"fracture\": {\n"
+                               "    \"total\": 5,\n"
+                               "    \"empty\": {}\n"
+                               "  }\n"
+                               "}");
 }
 
 TEST_F(OutputTest, WriteSummaryWritesJsonFile) {
-  const JsonObject summary = {{"scene", "blast"}, {"steps", 10}};
+  const Json summary = {{"scene", "blast"}, {"steps", 10}};
   write_summary(dir, summary);
-  EXPECT_EQ(read_text(dir / "summary.json"), to_json(summary) + "\n");
+  EXPECT_EQ(read_text(dir / "summary.json"), json_text(summary) + "\n");
   EXPECT_EQ(entries(dir), std::vector<std::string>{"summary.json"});
 }
 

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo
   libeigen3-dev gmsh libgmsh-dev libhdf5-dev libvtk9-dev
-  libcli11-dev libtomlplusplus-dev libfmt-dev libgtest-dev
+  libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libgtest-dev
   python3-numpy python3-matplotlib python3-h5py python3-vtk9
 )
 
