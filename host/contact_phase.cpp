@@ -128,7 +128,7 @@ std::vector<double> ContactPhase<Real, Acc>::read_samples(int rows) {
 }
 
 template <class Real, class Acc>
-JsonObject ContactPhase<Real, Acc>::summary(double share_of_step_time) const {
+Json ContactPhase<Real, Acc>::summary(double share_of_step_time) const {
   return {{"active", true},
           {"candidate_triangles", static_cast<std::int64_t>(broad_.n_candidate_triangles())},
           {"candidate_pairs", static_cast<std::int64_t>(pairs_.pairs.size())},

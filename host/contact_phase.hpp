@@ -38,7 +38,7 @@ public:
   const DeviceArray<int>& node_index() const { return index_; }
   const DeviceArray<Real2>& force() const { return force_; }
 
-  JsonObject summary(double share_of_step_time) const;
+  Json summary(double share_of_step_time) const;
 
   static constexpr const char* phase = "contact";
   static constexpr const char* broad_phase = "contact broad phase";

@@ -263,7 +263,7 @@ template <class Real, class Acc> double Diagnostics<Real, Acc>::balance_error() 
   return v.empty() ? 0.0 : v.back();
 }
 
-template <class Real, class Acc> JsonObject Diagnostics<Real, Acc>::fracture_summary() const {
+template <class Real, class Acc> Json Diagnostics<Real, Acc>::fracture_summary() const {
   const auto last = [&](std::size_t k) {
     const auto& v = histories_.series[col_fracture_ + k].second;
     return v.empty() ? 0.0 : v.back();

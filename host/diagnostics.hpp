@@ -50,7 +50,7 @@ public:
   double energy_in() const { return last_input_; }           // put in up to the latest sample
   double balance_error() const;                              // at the latest sample
   const std::vector<double>& peak_speeds() const { return peak_speed_; } // per monitor
-  JsonObject fracture_summary() const;
+  Json fracture_summary() const;
 
   static constexpr const char* phase = "sampling";
   static constexpr const char* wait_phase = "waiting for the device";

@@ -10,38 +10,38 @@ namespace fdemcl {
 namespace {
 
 // Each step kernel's share of the step time, from the profiled steps.
-JsonObject kernel_shares(const std::map<std::string, double>& seconds) {
+Json kernel_shares(const std::map<std::string, double>& seconds) {
   double total = 0;
   for (const auto& [name, s] : seconds)
     total += s;
-  JsonObject o;
+  Json o = Json::object();
   for (const auto& [name, s] : seconds)
-    o.emplace_back(name, total > 0 ? s / total : 0.0);
+    o[name] = total > 0 ? s / total : 0.0;
   return o;
 }
 
 // Each phase's share of the time all phases took (device kernels scaled from the profiled
 // steps, host work measured), and the seconds behind it.
-JsonObject phase_shares(const std::vector<PhaseTimer::PhaseSeconds>& phases) {
+Json phase_shares(const std::vector<PhaseTimer::PhaseSeconds>& phases) {
   double total = 0;
   for (const auto& p : phases)
     total += p.device + p.host;
-  JsonObject o;
+  Json o = Json::object();
   for (const auto& p : phases)
-    o.emplace_back(p.phase, total > 0 ? (p.device + p.host) / total : 0.0);
+    o[p.phase] = total > 0 ? (p.device + p.host) / total : 0.0;
   return o;
 }
 
-JsonObject phase_seconds(const std::vector<PhaseTimer::PhaseSeconds>& phases) {
-  JsonObject o;
+Json phase_seconds(const std::vector<PhaseTimer::PhaseSeconds>& phases) {
+  Json o = Json::object();
   for (const auto& p : phases)
-    o.emplace_back(p.phase, JsonObject{{"device", p.device}, {"host", p.host}});
+    o[p.phase] = {{"device", p.device}, {"host", p.host}};
   return o;
 }
 
 } // namespace
 
-JsonObject write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
+Json write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
   const Scene& scene = *r.scene;
   const Model& model = *r.model;
   const StableStep& step = *r.step;
@@ -59,8 +59,7 @@ JsonObject write_run_outputs(const std::filesystem::path& dir, const RunReport& 
   state.joint_flags = r.final_state.joint_flags;
   state.oversize = scene.output.oversize;
   write_final_state(dir, state);
-  JsonObject fragments =
-      fragment_summary(fragment_stats(r.final_state.fragments, scene.output.oversize));
+  Json fragments = fragment_summary(fragment_stats(r.final_state.fragments, scene.output.oversize));
   write_histories(dir, *r.histories,
                   {{"scene", scene.file.string()},
                    {"version", "0.1.0"},
@@ -69,13 +68,12 @@ JsonObject write_run_outputs(const std::filesystem::path& dir, const RunReport& 
                    {"dt", fmt::format("{:.17g}", step.dt)},
                    {"steps", fmt::format("{}", steps)},
                    {"wall_time", fmt::format("{:.6g}", result.wall_seconds)}});
-  JsonObject monitors;
+  Json monitors = Json::object(); // monitor names are unique (scene.cpp checks)
   for (std::size_t m = 0; m < model.monitors.size(); ++m)
-    monitors.emplace_back(model.monitors[m].name,
-                          JsonObject{{"point", fmt::format("({}, {})", model.monitors[m].point[0],
-                                                           model.monitors[m].point[1])},
-                                     {"peak_particle_velocity", r.peak_speeds[m]}});
-  JsonObject summary{
+    monitors[model.monitors[m].name] = {
+        {"point", fmt::format("({}, {})", model.monitors[m].point[0], model.monitors[m].point[1])},
+        {"peak_particle_velocity", r.peak_speeds[m]}};
+  Json summary = {
       {"scene", scene.file.string()},
       {"status", result.completed ? "completed" : "unstable"},
       {"message", result.message},

@@ -23,7 +23,7 @@ struct RunReport {
   std::vector<std::string> warnings;
   const Histories* histories = nullptr;
   Snapshot final_state;
-  JsonObject fractures, contact;
+  Json fractures, contact;
   std::vector<double> peak_speeds; // per monitor
   double balance_error = 0, energy_in = 0;
   std::map<std::string, double> kernel_seconds;
@@ -31,6 +31,6 @@ struct RunReport {
 };
 
 // Writes the run's outputs into dir; returns the summary written to summary.json.
-JsonObject write_run_outputs(const std::filesystem::path& dir, const RunReport& report);
+Json write_run_outputs(const std::filesystem::path& dir, const RunReport& report);
 
 } // namespace fdemcl

@@ -274,9 +274,9 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
       contact_ ? contact_->summary(contact_seconds != report.kernel_seconds.end() && total > 0
                                        ? contact_seconds->second / total
                                        : 0.0)
-               : JsonObject{{"active", false}};
+               : Json{{"active", false}};
   report.phase_seconds = timer_.phase_seconds(k);
-  write_run_outputs(out_dir_, report);
+  result_.summary = write_run_outputs(out_dir_, report);
   return result_;
 }
 
