@@ -12,7 +12,7 @@ add_custom_command(
 add_library(fdemcl_core STATIC
   scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp topology.cpp
   fragments.cpp chamber.cpp blast.cpp bench.cpp frame_writer.cpp
-  contact.cpp
+  contact.cpp mesh_adjacency.cpp
   ${embedded})
 target_include_directories(fdemcl_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
 target_compile_options(fdemcl_core PUBLIC -Wall -Wextra)
