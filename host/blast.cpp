@@ -1,11 +1,12 @@
 #include "blast.hpp"
 
+#include "union_find.hpp"
+
 #include "../kernels/fdem_shared.h"
 
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <numeric>
 #include <set>
 
 namespace fdemcl {
@@ -22,48 +23,30 @@ double chamber_pressure(const std::vector<double>& p0_r, const std::vector<doubl
   return std::pow(gas_amount(p0_r, v0, gamma) / v, gamma);
 }
 
-namespace {
-
-long long edge_key(int a, int b) {
-  return (static_cast<long long>(a) << 32) | unsigned(b);
-}
-
-} // namespace
-
 Blast::Blast(const Scene& scene, const Model& model)
     : scene_(scene), model_(model), geometry_(model), holes_(scene.boreholes.size()) {
   refresh_interval_ = 1 << 30;
   for (const auto& b : scene.boreholes)
     if (b.gas) refresh_interval_ = std::min(refresh_interval_, b.refresh_interval);
   face_chamber_.assign(model.gas_faces.size(), -1);
-  // the free surface: edges of the split mesh with one triangle that are neither a hole wall
-  // nor a joint face; marked by mesh vertex, since copies of a vertex share its place
-  std::map<long long, int> count;
-  for (const auto& t : model.triangles)
-    for (int k = 0; k < 3; ++k) {
-      const int a = t[k], b = t[(k + 1) % 3];
-      ++count[edge_key(std::min(a, b), std::max(a, b))];
-    }
-  std::set<long long> inner;
-  for (const auto& f : model.gas_faces)
-    inner.insert(edge_key(std::min(f[0], f[1]), std::max(f[0], f[1])));
-  for (const auto& j : model.joints)
-    for (auto [a, b] : {std::pair{j.nodes[0], j.nodes[1]}, std::pair{j.nodes[2], j.nodes[3]}})
-      inner.insert(edge_key(std::min(a, b), std::max(a, b)));
+  // the free surface (SPEC 7 venting): the sides with no triangle across them that are no hole
+  // wall (joint faces have their other face across); marked by mesh vertex, since copies of a
+  // vertex share its place
+  const MeshAdjacency& adjacency = model.adjacency;
+  std::vector<bool> hole_wall(adjacency.n_halfedges(), false);
   for (const auto& h : model.holes)
     for (const auto& e : h.edges)
-      inner.insert(edge_key(std::min(e[0], e[1]), std::max(e[0], e[1])));
-  on_free_surface_.assign(model.n_nodes(), false);
-  std::vector<bool> vertex_free;
+      hole_wall[adjacency.halfedge(e[0], e[1])] = true;
   int vertices = 0;
   for (int o : model.node_origin)
     vertices = std::max(vertices, o + 1);
-  vertex_free.assign(vertices, false);
-  for (const auto& [key, n] : count)
-    if (n == 1 && !inner.count(key)) {
-      vertex_free[model.node_origin[key >> 32]] = true;
-      vertex_free[model.node_origin[key & 0xffffffff]] = true;
+  std::vector<bool> vertex_free(vertices, false);
+  for (int h = 0; h < static_cast<int>(adjacency.n_halfedges()); ++h)
+    if (adjacency.twin(h) == MeshAdjacency::none && !hole_wall[h]) {
+      vertex_free[model.node_origin[adjacency.from(h)]] = true;
+      vertex_free[model.node_origin[adjacency.to(h)]] = true;
     }
+  on_free_surface_.assign(model.n_nodes(), false);
   for (std::size_t i = 0; i < model.n_nodes(); ++i)
     on_free_surface_[i] = vertex_free[model.node_origin[i]];
 }
@@ -95,27 +78,29 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     reached[i] = geometry_.reach(static_cast<int>(i), joint_flags, x, b.center, h.front_radius);
   }
   // holes whose chambers share a crack share one chamber (SPEC 7 merged chambers)
-  std::vector<int> parent(nh);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto root = [&](int i) {
-    while (parent[i] != i)
-      i = parent[i] = parent[parent[i]];
-    return i;
-  };
+  UnionFind merged(nh);
   std::map<int, int> owner; // joint -> first hole that reached it
   for (std::size_t i = 0; i < nh; ++i)
     for (int j : reached[i]) {
       const auto [it, fresh] = owner.emplace(j, static_cast<int>(i));
-      if (!fresh) parent[root(static_cast<int>(i))] = root(it->second);
+      if (!fresh) merged.unite(static_cast<int>(i), it->second);
     }
   std::fill(face_chamber_.begin(), face_chamber_.end(), -1);
   chamber_pressure_.clear();
   chambers_.clear();
-  std::map<int, std::vector<int>> groups;
+  // the detonated holes of each chamber, chambers in order of their first hole
+  std::vector<std::vector<int>> groups;
+  std::vector<int> group_of_root(nh, -1);
   for (std::size_t i = 0; i < nh; ++i)
-    if (scene_.boreholes[i].gas && t >= scene_.boreholes[i].detonation_time)
-      groups[root(static_cast<int>(i))].push_back(static_cast<int>(i));
-  for (const auto& [r, members] : groups) {
+    if (scene_.boreholes[i].gas && t >= scene_.boreholes[i].detonation_time) {
+      int& g = group_of_root[merged.find(static_cast<int>(i))];
+      if (g < 0) {
+        g = static_cast<int>(groups.size());
+        groups.emplace_back();
+      }
+      groups[g].push_back(static_cast<int>(i));
+    }
+  for (const auto& members : groups) {
     std::set<int> joints;
     for (int i : members)
       joints.insert(reached[i].begin(), reached[i].end());

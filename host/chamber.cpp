@@ -140,27 +140,6 @@ ChamberGeometry::ChamberGeometry(const Model& model) : model_(&model) {
       ring_position_[ring_[i]] = i;
   }
 
-  // joint -> triangles A (runs a0 -> a1 counter-clockwise) and B (runs b1 -> b0)
-  std::vector<int> copy_offset, copy_corners;
-  group(
-      n_nodes, 3 * n_tri, [&](int c) { return std::array<int, 1>{model.triangles[c / 3][c % 3]}; },
-      copy_offset, copy_corners);
-  auto runs = [&](int from, int to) {
-    for (int i = copy_offset[from]; i < copy_offset[from + 1]; ++i) {
-      const int c = copy_corners[i], t = c / 3;
-      if (model.triangles[t][(c % 3 + 1) % 3] == to) return t;
-    }
-    return -1;
-  };
-  joint_triangles_.resize(n_joints);
-  for (int j = 0; j < n_joints; ++j) {
-    const auto& n = model.joints[j].nodes;
-    joint_triangles_[j] = {runs(n[0], n[1]), runs(n[3], n[2])};
-    if (joint_triangles_[j][0] < 0 || joint_triangles_[j][1] < 0)
-      throw std::logic_error("ChamberGeometry: joint " + std::to_string(j) +
-                             " has no triangle on one of its faces");
-  }
-
   // the holes' wall vertices and reference areas (gas on the right of a -> b: b -> a runs
   // counter-clockwise about the hole)
   for (const auto& hole : model.holes) {
@@ -231,9 +210,11 @@ std::vector<GasFace> ChamberGeometry::faces(const std::vector<int>& holes,
     for (const auto& e : m.holes.at(i).edges)
       out.push_back({e[1], e[0], e[2], -1});
   for (int j : js) {
-    const auto& n = m.joints.at(j).nodes;
-    out.push_back({n[1], n[0], joint_triangles_[j][0], j});
-    out.push_back({n[2], n[3], joint_triangles_[j][1], j});
+    const auto& joint = m.joints.at(j);
+    const auto& n = joint.nodes;
+    // triangle A runs a0 -> a1 counter-clockwise, triangle B runs b1 -> b0
+    out.push_back({n[1], n[0], MeshAdjacency::triangle(joint.faces[0]), j});
+    out.push_back({n[2], n[3], MeshAdjacency::triangle(joint.faces[1]), j});
   }
   return out;
 }

@@ -23,9 +23,9 @@ struct GasFace {
 
 class ChamberGeometry {
 public:
-  // Precomputes the adjacency: mesh vertex -> joints, mesh vertex -> triangle corners in
-  // counter-clockwise order about it, joint -> triangles A and B, and the holes' areas. Keeps a
-  // reference to `model`, which must outlive it.
+  // Precomputes mesh vertex -> joints, mesh vertex -> triangle corners in counter-clockwise
+  // order about it, and the holes' areas; the triangles of a joint's faces come from the model
+  // (Joint4::faces). Keeps a reference to `model`, which must outlive it.
   explicit ChamberGeometry(const Model& model);
 
   // SPEC 7 crack coalescence: the broken joints (joint_flags[j] & JOINT_BROKEN) whose midpoint
@@ -85,8 +85,7 @@ private:
   // mesh vertex v -> its triangle corners (3 t + k) counter-clockwise about it:
   // ring_[ring_offset_[v] .. [v + 1]); ring_position_[3 t + k] is the corner's place there
   std::vector<int> ring_offset_, ring_, ring_position_;
-  std::vector<std::array<int, 2>> joint_triangles_; // A, B
-  std::vector<std::vector<int>> hole_vertices_;     // mesh vertices of each hole's wall
+  std::vector<std::vector<int>> hole_vertices_; // mesh vertices of each hole's wall
   std::vector<double> hole_area_;
 };
 

@@ -1,5 +1,7 @@
 #include "contact.hpp"
 
+#include "union_find.hpp"
+
 #include "../kernels/fdem_shared.h"
 
 #include <algorithm>
@@ -9,31 +11,19 @@
 
 namespace fdemcl {
 
-namespace {
-
-int find_root(std::vector<int>& parent, int i) {
-  while (parent[i] != i)
-    i = parent[i] = parent[parent[i]];
-  return i;
-}
-
-} // namespace
-
 bool contact_possible(const Model& model) {
   if (model.joints_can_break()) return true;
   // bodies: triangles connected through shared nodes and (unbreakable) joints
-  std::vector<int> parent(model.n_nodes());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto unite = [&](int a, int b) { parent[find_root(parent, a)] = find_root(parent, b); };
+  UnionFind bodies(model.n_nodes());
   for (const auto& t : model.triangles) {
-    unite(t[0], t[1]);
-    unite(t[1], t[2]);
+    bodies.unite(t[0], t[1]);
+    bodies.unite(t[1], t[2]);
   }
   for (const auto& j : model.joints)
-    unite(j.nodes[0], j.nodes[2]);
-  const int root = find_root(parent, model.triangles[0][0]);
+    bodies.unite(j.nodes[0], j.nodes[2]);
+  const int first = model.triangles[0][0];
   return std::any_of(model.triangles.begin(), model.triangles.end(),
-                     [&](const auto& t) { return find_root(parent, t[0]) != root; });
+                     [&](const auto& t) { return !bodies.same(t[0], first); });
 }
 
 ContactParameters contact_parameters(const Scene& scene, const Model& model) {
@@ -51,50 +41,18 @@ ContactParameters contact_parameters(const Scene& scene, const Model& model) {
   return p;
 }
 
-BroadPhase::BroadPhase(const Model& model, double buffer)
-    : model_(model), buffer_(buffer), joints_of_(model.n_triangles()) {
-  // a face is free when no other triangle has the same two nodes
-  std::unordered_map<long long, int> edge_count;
-  auto key = [](int a, int b) {
-    return (static_cast<long long>(std::min(a, b)) << 32) | static_cast<unsigned>(std::max(a, b));
-  };
-  for (const auto& t : model.triangles)
-    for (int k = 0; k < 3; ++k)
-      ++edge_count[key(t[k], t[(k + 1) % 3])];
-  // the triangles each joint joins, found through its a0 and b0 node copies
-  std::vector<std::vector<int>> triangles_of(model.n_nodes());
-  for (std::size_t t = 0; t < model.n_triangles(); ++t)
-    for (int n : model.triangles[t])
-      triangles_of[n].push_back(static_cast<int>(t));
-  auto owner = [&](int n0, int n1) {
-    for (int t : triangles_of[n0]) {
-      const auto& tri = model.triangles[t];
-      if (std::find(tri.begin(), tri.end(), n1) != tri.end()) return t;
-    }
-    return -1;
-  };
-  for (std::size_t j = 0; j < model.joints.size(); ++j) {
-    const auto& nd = model.joints[j].nodes;
-    const int a = owner(nd[0], nd[1]), b = owner(nd[2], nd[3]);
-    if (a < 0 || b < 0) continue;
-    joints_of_[a].emplace_back(b, static_cast<int>(j));
-    joints_of_[b].emplace_back(a, static_cast<int>(j));
-  }
-  // free faces: on the outer boundary (no other triangle has that edge, and it is no joint's
-  // face), or a joint's face, free once the joint breaks
-  std::unordered_map<long long, int> joint_face;
-  for (const auto& j : model.joints) {
-    joint_face[key(j.nodes[0], j.nodes[1])] = 1;
-    joint_face[key(j.nodes[2], j.nodes[3])] = 1;
-  }
+BroadPhase::BroadPhase(const Model& model, double buffer) : model_(model), buffer_(buffer) {
+  // free faces: on the outer boundary (no triangle across the side in the mesh, SPEC 4), or a
+  // joint's face, free once the joint breaks
   outer_free_.assign(model.n_triangles(), false);
   for (std::size_t t = 0; t < model.n_triangles(); ++t) {
-    const auto& n = model.triangles[t];
+    bool jointed = false;
     for (int k = 0; k < 3; ++k) {
-      const long long e = key(n[k], n[(k + 1) % 3]);
-      if (edge_count[e] == 1 && !joint_face.count(e)) outer_free_[t] = true;
+      const int h = 3 * static_cast<int>(t) + k;
+      if (model.adjacency.twin(h) == MeshAdjacency::none) outer_free_[t] = true;
+      jointed = jointed || model.halfedge_joint[h] >= 0;
     }
-    if (outer_free_[t] || !joints_of_[t].empty()) candidates_.push_back(static_cast<int>(t));
+    if (outer_free_[t] || jointed) candidates_.push_back(static_cast<int>(t));
   }
 }
 
@@ -108,8 +66,10 @@ ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x,
   std::vector<int> active;
   for (int t : candidates_) {
     bool free = outer_free_[t];
-    for (const auto& [other, j] : joints_of_[t])
-      free = free || (joint_flags[j] & JOINT_BROKEN);
+    for (int k = 0; k < 3; ++k) {
+      const int j = model_.halfedge_joint[3 * t + k];
+      free = free || (j >= 0 && (joint_flags[j] & JOINT_BROKEN));
+    }
     if (free) active.push_back(t);
   }
   std::vector<Box> boxes(active.size());
@@ -157,9 +117,14 @@ ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x,
           for (int u : na)
             for (int w : nb)
               neighbours |= model_.node_origin[u] == model_.node_origin[w];
+          // the joint across a side of ta that faces tb, if any
           int joint = -1;
-          for (const auto& [other, j] : joints_of_[ta])
-            if (other == tb) joint = j;
+          for (int k = 0; k < 3; ++k) {
+            const int h = 3 * ta + k;
+            if (model_.halfedge_joint[h] >= 0 &&
+                MeshAdjacency::triangle(model_.adjacency.twin(h)) == tb)
+              joint = model_.halfedge_joint[h];
+          }
           if (neighbours && joint < 0) continue;
           out.pairs.push_back({std::min(ta, tb), std::max(ta, tb)});
           out.joint.push_back(joint);

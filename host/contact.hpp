@@ -34,9 +34,8 @@ public:
 private:
   const Model& model_;
   double buffer_;
-  std::vector<int> candidates_;                             // can ever take part
-  std::vector<bool> outer_free_;                            // has a face on the outer boundary
-  std::vector<std::vector<std::pair<int, int>>> joints_of_; // triangle -> (other triangle, joint)
+  std::vector<int> candidates_;  // can ever take part
+  std::vector<bool> outer_free_; // has a face on the outer boundary
 };
 
 // Whether bodies can touch (DESIGN.md feature plan): more than one body in the mesh, or a joint

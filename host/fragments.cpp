@@ -1,5 +1,7 @@
 #include "fragments.hpp"
 
+#include "union_find.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -17,34 +19,6 @@ namespace fdemcl {
 namespace fs = std::filesystem;
 
 namespace {
-
-// Union-find over node indices with union by size and path halving.
-class DisjointSets {
-public:
-  explicit DisjointSets(std::size_t n) : parent_(n), size_(n, 1) {
-    std::iota(parent_.begin(), parent_.end(), 0);
-  }
-
-  int find(int i) {
-    while (parent_[i] != i) {
-      parent_[i] = parent_[parent_[i]];
-      i = parent_[i];
-    }
-    return i;
-  }
-
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a == b) return;
-    if (size_[a] < size_[b]) std::swap(a, b);
-    parent_[b] = a;
-    size_[a] += size_[b];
-  }
-
-private:
-  std::vector<int> parent_, size_;
-};
 
 void check_node(int node, std::size_t n_nodes, const char* what, std::size_t index) {
   if (node < 0 || static_cast<std::size_t>(node) >= n_nodes)
@@ -82,7 +56,7 @@ std::vector<Fragment> find_fragments(const std::vector<std::array<double, 2>>& x
 
   // Components of nodes: a triangle ties its 3 nodes together, so triangles sharing a node end
   // up in one set; an intact joint ties a0 (on triangle A) to b0 (on triangle B).
-  DisjointSets sets(n_nodes);
+  UnionFind sets(n_nodes);
   for (std::size_t t = 0; t < triangles.size(); ++t) {
     const auto& tri = triangles[t];
     for (int k = 0; k < 3; ++k)

@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <set>
 #include <stdexcept>
 
 namespace fdemcl {
@@ -122,25 +121,19 @@ std::array<double, 3> initial_stress_at(const Scene& scene, double y, double den
   return {s.k0 * syy, syy, 0.0};
 }
 
+// A curve edge {p, q} of the split mesh, seen from the triangles beside it.
 struct EdgeSide {
-  int triangle = -1, count = 0;
-  bool forward = false; // the triangle runs a -> b (so the body is on the left of a -> b)
+  int halfedge = MeshAdjacency::none; // with one triangle beside it: that triangle's side
+  int count = 0;                      // triangles beside it
 };
 
-// For every mesh edge (min node, max node), the triangles beside it.
-std::map<std::pair<int, int>, EdgeSide> edge_sides(const Mesh& mesh) {
-  std::map<std::pair<int, int>, EdgeSide> sides;
-  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
-    const auto& n = mesh.triangles[t];
-    for (int k = 0; k < 3; ++k) {
-      const int a = n[k], b = n[(k + 1) % 3];
-      auto& s = sides[{std::min(a, b), std::max(a, b)}];
-      s.triangle = static_cast<int>(t);
-      s.forward = a < b;
-      ++s.count;
-    }
-  }
-  return sides;
+// One triangle lies beside an edge of the split mesh when no triangle is across it or a joint
+// is (its faces have their own nodes, SPEC 1); its half-edge runs with the body on its left.
+EdgeSide edge_side(const Model& model, const std::array<int, 2>& e) {
+  const int h = model.adjacency.edge(e[0], e[1]);
+  if (h == MeshAdjacency::none) return {};
+  if (model.adjacency.twin(h) == MeshAdjacency::none || model.halfedge_joint[h] >= 0) return {h, 1};
+  return {MeshAdjacency::none, 2};
 }
 
 void add_materials(const Scene& scene, const Mesh& mesh, Model& model) {
@@ -211,7 +204,6 @@ int add_history(Model& model, const History& h) {
 void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
   model.fix.assign(mesh.nodes.size(), 0);
   model.velocity_history.assign(mesh.nodes.size(), {-1, -1});
-  const auto sides = edge_sides(mesh);
   for (std::size_t i = 0; i < scene.boundaries.size(); ++i) {
     const auto& bc = scene.boundaries[i];
     const std::string key = fmt::format("boundary.{}.curve", i);
@@ -247,23 +239,22 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
       h1 = bc.wave->kind == WaveKind::P ? WAVE_P : WAVE_S;
     }
     for (const auto& e : curve) {
-      const auto it = sides.find({std::min(e[0], e[1]), std::max(e[0], e[1])});
-      if (it == sides.end() || it->second.count != 1)
+      const EdgeSide side = edge_side(model, e);
+      if (side.count != 1)
         input_error(scene.file, key,
                     fmt::format("curve \"{}\" must lie on the outer boundary of the mesh for a "
                                 "{} load (edge {}-{} has {} triangles beside it)",
                                 bc.curve,
                                 type == BoundaryEdge::Type::viscous ? "viscous" : "surface", e[0],
-                                e[1], it == sides.end() ? 0 : it->second.count));
+                                e[1], side.count));
       BoundaryEdge edge;
       edge.type = type;
-      const bool forward = it->second.forward;
-      edge.a = forward ? std::min(e[0], e[1]) : std::max(e[0], e[1]);
-      edge.b = forward ? std::max(e[0], e[1]) : std::min(e[0], e[1]);
+      edge.a = model.adjacency.from(side.halfedge);
+      edge.b = model.adjacency.to(side.halfedge);
       const auto& xa = mesh.nodes[edge.a];
       const auto& xb = mesh.nodes[edge.b];
       edge.normal = {xb[1] - xa[1], -(xb[0] - xa[0])}; // right of a -> b: outward
-      const auto& mat = model.materials[model.material[it->second.triangle]];
+      const auto& mat = model.materials[model.material[MeshAdjacency::triangle(side.halfedge)]];
       edge.zp = mat.density * mat.cp;
       edge.zs = mat.density * mat.cs;
       if (type == BoundaryEdge::Type::viscous && scene.initial_stress) {
@@ -280,22 +271,20 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
 }
 
 void add_boreholes(const Scene& scene, const Mesh& mesh, Model& model) {
-  const auto sides = edge_sides(mesh);
   for (std::size_t i = 0; i < scene.boreholes.size(); ++i) {
     const auto& bh = scene.boreholes[i];
     const std::string key = fmt::format("borehole.{}.curve", i);
     HoleWall wall;
     for (const auto& e : find_curve(scene, mesh, bh.curve, key)) {
-      const auto it = sides.find({std::min(e[0], e[1]), std::max(e[0], e[1])});
-      if (it == sides.end() || it->second.count != 1)
+      const EdgeSide side = edge_side(model, e);
+      if (side.count != 1)
         input_error(scene.file, key,
                     fmt::format("curve \"{}\" must be the wall of a meshed hole (a boundary of the "
                                 "mesh); edge {}-{} has {} triangles beside it",
-                                bh.curve, e[0], e[1], it == sides.end() ? 0 : it->second.count));
-      const bool forward = it->second.forward;
-      const int a = forward ? std::min(e[0], e[1]) : std::max(e[0], e[1]);
-      const int b = forward ? std::max(e[0], e[1]) : std::min(e[0], e[1]);
-      wall.edges.push_back({a, b, it->second.triangle});
+                                bh.curve, e[0], e[1], side.count));
+      const int h = side.halfedge;
+      wall.edges.push_back(
+          {model.adjacency.from(h), model.adjacency.to(h), MeshAdjacency::triangle(h)});
     }
     wall.peak_pressure =
         bh.peak_pressure ? *bh.peak_pressure : explosive_pressure(*bh.explosive, bh.radius);
@@ -425,6 +414,7 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
 // cohesive "auto" penalty is 10 E of the rock.
 void add_joints(const Scene& scene, const Topology& topo, Model& model) {
   std::map<std::pair<int, int>, int> model_of;
+  model.halfedge_joint.assign(3 * model.triangles.size(), -1);
   for (const auto& j : topo.joints) {
     const int rock = model.material[j.triangle_a];
     const auto key = std::pair{j.source, rock};
@@ -442,6 +432,9 @@ void add_joints(const Scene& scene, const Topology& topo, Model& model) {
     e.ref = {x1[0] - x0[0], x1[1] - x0[1]};
     e.model = it->second;
     e.failed = j.source >= 0 && scene.joints[j.source].failed;
+    e.faces = j.faces;
+    for (int h : j.faces)
+      model.halfedge_joint[h] = static_cast<int>(model.joints.size());
     model.joints.push_back(e);
   }
 }
@@ -529,6 +522,7 @@ Model build_model(const Scene& scene, const Topology& topology) {
   Model model;
   add_materials(scene, mesh, model);
   add_triangles(scene, mesh, model);
+  model.adjacency = topology.adjacency;
   add_joints(scene, topology, model);
   model.node_origin = topology.node_origin;
   add_boundaries(scene, mesh, model);

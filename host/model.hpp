@@ -4,6 +4,7 @@
 #pragma once
 
 #include "mesh.hpp"
+#include "mesh_adjacency.hpp"
 #include "scene.hpp"
 #include "topology.hpp"
 
@@ -47,6 +48,8 @@ struct Joint4 {
   std::array<double, 2> ref{}; // reference a0 -> a1
   int model = 0;               // index into joint_models
   bool failed = false;         // state = "failed": broken from the start
+  // half-edges of Model::adjacency: face A (a0 -> a1 in triangle A), face B (b1 -> b0 in B)
+  std::array<int, 2> faces{};
 };
 
 // A borehole (SPEC 7): its meshed wall, edges oriented a -> b with the rock on the left (the gas
@@ -77,6 +80,10 @@ struct Model {
 
   // triangles
   std::vector<std::array<int, 3>> triangles;
+  // Which triangle lies across each side (SPEC 1), from topology: the twins of the unsplit mesh,
+  // so across a joint the joint's other face (Joint4::faces); none on the outer boundary and
+  // the hole walls. Node -> corners for the node copies.
+  MeshAdjacency adjacency;
   std::vector<int> material;                 // per triangle, index into materials
   std::vector<std::array<double, 4>> f0inv;  // F0^-1 row-major
   std::vector<double> area;                  // A0
@@ -87,7 +94,8 @@ struct Model {
   // joints
   std::vector<Joint4> joints;
   std::vector<JointModel> joint_models;
-  std::vector<int> node_origin; // node copy -> node of the unsplit mesh
+  std::vector<int> node_origin;    // node copy -> node of the unsplit mesh
+  std::vector<int> halfedge_joint; // per half-edge 3 t + k, the joint whose face it is; -1
 
   std::vector<HoleWall> holes; // one per [[borehole]], in scene order
 

@@ -1,8 +1,6 @@
-// Node splitting and joint insertion (SPEC 1). Everything works on half-edges: half-edge
-// h = 3 t + k runs from corner k to corner k + 1 of triangle t (counter-clockwise), and its twin
-// is the same edge seen from the triangle on the other side. A corner 3 t + j is node j of
-// triangle t. Corners that share an uncut edge are joined (union-find); each resulting class is
-// one node copy. Deterministic rules:
+// Node splitting and joint insertion (SPEC 1). Everything works on the half-edges of the input
+// mesh's adjacency (mesh_adjacency.hpp), which the result keeps. Corners that share an uncut
+// edge are joined (union-find); each resulting class is one node copy. Deterministic rules:
 // - a joint edge's triangle A is the one to the left of the curve's edge as the mesh gives it
 //   (so A is on one consistent side along a curve); a fracture-region edge's triangle A is the
 //   one of smaller index;
@@ -15,58 +13,22 @@
 //   direction; curve edges that are no triangle's edge (and nodes in no triangle) are dropped.
 #include "topology.hpp"
 
+#include "union_find.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <climits>
 #include <numeric>
-#include <span>
+#include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace fdemcl {
 
 namespace {
 
 constexpr int not_cut = INT_MIN;
-
-int next(int k) {
-  return k == 2 ? 0 : k + 1;
-}
-
-// Triangles around each node, in increasing order (compressed rows).
-struct NodeTriangles {
-  std::vector<int> offset, triangles;
-
-  explicit NodeTriangles(const Mesh& mesh) : offset(mesh.nodes.size() + 1, 0) {
-    for (const auto& t : mesh.triangles)
-      for (int n : t)
-        ++offset[n + 1];
-    std::partial_sum(offset.begin(), offset.end(), offset.begin());
-    triangles.resize(offset.back());
-    std::vector<int> fill(offset.begin(), offset.end() - 1);
-    for (std::size_t t = 0; t < mesh.triangles.size(); ++t)
-      for (int n : mesh.triangles[t])
-        triangles[fill[n]++] = static_cast<int>(t);
-  }
-  std::span<const int> of(int node) const {
-    return {triangles.data() + offset[node], triangles.data() + offset[node + 1]};
-  }
-};
-
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x)
-      x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void join(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  }
-};
 
 std::string list_curves(const Mesh& mesh) {
   std::string s;
@@ -77,11 +39,10 @@ std::string list_curves(const Mesh& mesh) {
 
 class Splitter {
 public:
-  Splitter(const Scene& scene, const Mesh& mesh)
-      : scene_(scene), mesh_(mesh), around_(mesh), n_tri_(static_cast<int>(mesh.triangles.size())),
-        twin_(3 * mesh.triangles.size(), -1), source_(3 * mesh.triangles.size(), not_cut) {
-    find_twins();
-  }
+  Splitter(const Scene& scene, const Mesh& mesh, MeshAdjacency rock)
+      : scene_(scene), mesh_(mesh), rock_(std::move(rock)),
+        n_tri_(static_cast<int>(mesh.triangles.size())),
+        source_(3 * mesh.triangles.size(), not_cut) {}
 
   Topology run() {
     cut_joint_curves();
@@ -90,56 +51,11 @@ public:
   }
 
 private:
-  int node_at(int corner) const { return mesh_.triangles[corner / 3][corner % 3]; }
-  int head(int h) const { return node_at(h); }                         // where half-edge h starts
-  int tail(int h) const { return node_at(3 * (h / 3) + next(h % 3)); } // where it ends
-
-  void find_twins() {
-    for (int t = 0; t < n_tri_; ++t)
-      for (int k = 0; k < 3; ++k) {
-        const int h = 3 * t + k;
-        if (twin_[h] >= 0) continue;
-        const int a = head(h), b = tail(h);
-        int found = 0;
-        for (int s : around_.of(a)) {
-          if (s == t) continue;
-          const auto& m = mesh_.triangles[s];
-          for (int j = 0; j < 3; ++j) {
-            if (m[j] != b) continue;
-            if (m[next(j)] == a) { // b -> a in s: the other side
-              twin_[h] = 3 * s + j;
-              twin_[3 * s + j] = h;
-              ++found;
-            } else if (m[next(next(j))] == a) {
-              input_error(scene_.file, "mesh.file",
-                          fmt::format("triangles {} and {} lie on the same side of their shared "
-                                      "edge {}-{} (overlapping surfaces?)",
-                                      t, s, a, b));
-            }
-          }
-        }
-        if (found > 1)
-          input_error(scene_.file, "mesh.file",
-                      fmt::format("edge {}-{} has {} triangles beside it (at most 2 allowed)", a, b,
-                                  found + 1));
-      }
-  }
-
-  // A half-edge of the mesh edge {p, q} in its triangle of smallest index, or -1.
-  int find_halfedge(int p, int q) const {
-    for (int t : around_.of(p)) {
-      const auto& m = mesh_.triangles[t];
-      for (int j = 0; j < 3; ++j)
-        if (m[j] == p) {
-          if (m[next(j)] == q) return 3 * t + j;
-          if (m[next(next(j))] == q) return 3 * t + next(next(j));
-        }
-    }
-    return -1;
-  }
+  int twin(int h) const { return rock_.twin(h); }
+  int from(int h) const { return rock_.from(h); }
 
   void cut(int h_a, int source) {
-    source_[h_a] = source_[twin_[h_a]] = source;
+    source_[h_a] = source_[twin(h_a)] = source;
     cuts_.push_back(h_a);
   }
 
@@ -154,11 +70,11 @@ private:
                                 scene_.mesh.file.filename().string(), list_curves(mesh_)));
       int interior = 0;
       for (const auto& e : it->second) {
-        int h = find_halfedge(e[0], e[1]);
-        if (h < 0 || twin_[h] < 0) continue; // not a triangle edge, or on the outer boundary
+        int h = rock_.edge(e[0], e[1]);
+        if (h < 0 || twin(h) < 0) continue; // not a triangle edge, or on the outer boundary
         ++interior;
         if (source_[h] != not_cut) continue; // an earlier joint, or a repeated edge
-        if (head(h) != e[0]) h = twin_[h];   // A: left of the curve's edge
+        if (from(h) != e[0]) h = twin(h);    // A: left of the curve's edge
         cut(h, static_cast<int>(i));
       }
       if (interior == 0)
@@ -190,7 +106,7 @@ private:
   void cut_fracture_regions() {
     const auto material = fracture_material();
     for (int h = 0; h < 3 * n_tri_; ++h) {
-      const int g = twin_[h];
+      const int g = twin(h);
       if (g < h || source_[h] != not_cut) continue; // boundary, seen from the other side, or cut
       const int ma = material[h / 3], mb = material[g / 3];
       if (ma >= 0 || mb >= 0) cut(h, -1 - (ma >= 0 ? ma : mb));
@@ -199,21 +115,18 @@ private:
 
   Topology build() {
     // corners that share an uncut edge share a node
-    UnionFind corners(3 * n_tri_);
+    UnionFind corners(3 * static_cast<std::size_t>(n_tri_));
     for (int h = 0; h < 3 * n_tri_; ++h) {
-      const int g = twin_[h];
+      const int g = twin(h);
       if (g < h || source_[h] != not_cut) continue;
-      const int t = 3 * (h / 3), s = 3 * (g / 3);
-      corners.join(h, s + next(g % 3)); // node head(h) == tail(g)
-      corners.join(t + next(h % 3), g); // node tail(h) == head(g)
+      corners.unite(h, MeshAdjacency::next(g)); // node from(h) == to(g)
+      corners.unite(MeshAdjacency::next(h), g); // node to(h) == from(g)
     }
     Topology topo;
     std::vector<int> copy_of_class(3 * n_tri_, -1);
     std::vector<int> copy(3 * n_tri_);
     for (int v = 0; v < static_cast<int>(mesh_.nodes.size()); ++v)
-      for (int t : around_.of(v)) {
-        const auto& m = mesh_.triangles[t];
-        const int c = 3 * t + static_cast<int>(std::find(m.begin(), m.end(), v) - m.begin());
+      for (int c : rock_.corners(v)) { // in triangle order
         int& id = copy_of_class[corners.find(c)];
         if (id < 0) {
           id = static_cast<int>(topo.node_origin.size());
@@ -234,41 +147,43 @@ private:
 
     // the copies of p and q in the triangle of half-edge h (which joins p and q)
     const auto copies = [&](int h, int p) {
-      const int c0 = h, c1 = 3 * (h / 3) + next(h % 3);
-      return node_at(c0) == p ? std::array<int, 2>{copy[c0], copy[c1]}
-                              : std::array<int, 2>{copy[c1], copy[c0]};
+      const int c0 = h, c1 = MeshAdjacency::next(h);
+      return from(c0) == p ? std::array<int, 2>{copy[c0], copy[c1]}
+                           : std::array<int, 2>{copy[c1], copy[c0]};
     };
     for (const auto& [name, edges] : mesh_.curves) {
       auto& mapped = out.curves[name];
       mapped.reserve(edges.size());
       for (const auto& e : edges) {
-        const int h = find_halfedge(e[0], e[1]);
+        const int h = rock_.edge(e[0], e[1]);
         if (h < 0) continue;
         mapped.push_back(copies(h, e[0]));
-        if (twin_[h] >= 0) mapped.push_back(copies(twin_[h], e[0]));
+        if (twin(h) >= 0) mapped.push_back(copies(twin(h), e[0]));
       }
     }
 
     topo.joints.reserve(cuts_.size());
     for (int h : cuts_) {
-      const int g = twin_[h];
+      const int g = twin(h);
       JointElement j;
-      j.triangle_a = h / 3;
-      j.triangle_b = g / 3;
-      const auto a = copies(h, head(h)); // p -> q in A
-      const auto b = copies(g, head(h));
+      j.triangle_a = MeshAdjacency::triangle(h);
+      j.triangle_b = MeshAdjacency::triangle(g);
+      j.faces = {h, g};
+      const auto a = copies(h, from(h)); // p -> q in A
+      const auto b = copies(g, from(h));
       j.nodes = {a[0], a[1], b[0], b[1]};
       j.source = source_[h];
       topo.joints.push_back(j);
     }
+    // the input mesh's twins, kept for the later stages (same triangles and corners)
+    topo.adjacency = rock_.renumbered(out.triangles, out.nodes.size());
     return topo;
   }
 
   const Scene& scene_;
   const Mesh& mesh_;
-  NodeTriangles around_;
+  MeshAdjacency rock_; // of the input mesh
   int n_tri_;
-  std::vector<int> twin_;   // per half-edge, the other side's half-edge; -1 on the boundary
   std::vector<int> source_; // per half-edge, the cut's source (JointElement::source) or not_cut
   std::vector<int> cuts_;   // per joint element, its half-edge in triangle A
 };
@@ -282,14 +197,21 @@ bool has_fracture_region(const Scene& scene, const Mesh& mesh) {
 } // namespace
 
 Topology split_mesh(const Scene& scene, const Mesh& mesh) {
+  MeshAdjacency rock;
+  try {
+    rock = MeshAdjacency(mesh.triangles, mesh.nodes.size());
+  } catch (const std::invalid_argument& e) {
+    input_error(scene.file, "mesh.file", e.what());
+  }
   if (scene.joints.empty() && !has_fracture_region(scene, mesh)) {
     Topology topo;
     topo.mesh = mesh;
+    topo.adjacency = std::move(rock);
     topo.node_origin.resize(mesh.nodes.size());
     std::iota(topo.node_origin.begin(), topo.node_origin.end(), 0);
     return topo;
   }
-  return Splitter(scene, mesh).run();
+  return Splitter(scene, mesh, std::move(rock)).run();
 }
 
 } // namespace fdemcl

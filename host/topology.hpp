@@ -5,6 +5,7 @@
 #pragma once
 
 #include "mesh.hpp"
+#include "mesh_adjacency.hpp"
 #include "scene.hpp"
 
 #include <array>
@@ -18,6 +19,9 @@ struct JointElement {
   // a1 == b1): the node is not split there.
   std::array<int, 4> nodes{};
   int triangle_a = 0, triangle_b = 0;
+  // Its faces as half-edges of Topology::adjacency: face A (a0 -> a1 in triangle A) and face B
+  // (b1 -> b0 in triangle B), each other's twins.
+  std::array<int, 2> faces{};
   // Where its model comes from: >= 0 the scene's [[joint]] of that index; < 0 the fracture
   // region of [[material]] index (-1 - source).
   int source = 0;
@@ -27,11 +31,14 @@ struct Topology {
   Mesh mesh; // split: triangles renumbered to the node copies, curves too
   std::vector<JointElement> joints;
   std::vector<int> node_origin; // for each node copy, its node in the input mesh
+  // Of `mesh`, with the twins of the input mesh: across a joint the twin is its other face.
+  MeshAdjacency adjacency;
 };
 
 // Splits `mesh` for the scene's joints and fracture regions. A scene with neither returns the
-// mesh unchanged (node_origin the identity, no joints). Throws InputError naming
-// joint.N.curve for a curve that is not in the mesh or has no interior edge.
+// mesh unchanged (node_origin the identity, no joints). Throws InputError naming mesh.file for
+// a mesh with overlapping surfaces (MeshAdjacency), and joint.N.curve for a curve that is not
+// in the mesh or has no interior edge.
 Topology split_mesh(const Scene& scene, const Mesh& mesh);
 
 } // namespace fdemcl

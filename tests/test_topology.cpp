@@ -5,6 +5,7 @@
 #include "model.hpp"
 #include "scene.hpp"
 #include "topology.hpp"
+#include "union_find.hpp"
 
 #include <gtest/gtest.h>
 
@@ -99,17 +100,13 @@ double total_area(const Mesh& mesh) {
 
 // Pieces of the mesh held together by shared nodes.
 int components(const Mesh& mesh) {
-  std::vector<int> parent(mesh.nodes.size());
-  std::iota(parent.begin(), parent.end(), 0);
-  const std::function<int(int)> find = [&](int x) {
-    return parent[x] == x ? x : parent[x] = find(parent[x]);
-  };
+  UnionFind pieces(mesh.nodes.size());
   for (const auto& t : mesh.triangles)
     for (int k = 1; k < 3; ++k)
-      parent[find(t[k])] = find(t[0]);
+      pieces.unite(t[k], t[0]);
   std::set<int> roots;
   for (const auto& t : mesh.triangles)
-    roots.insert(find(t[0]));
+    roots.insert(pieces.find(t[0]));
   return static_cast<int>(roots.size());
 }
 
@@ -129,6 +126,48 @@ int node_at(const Mesh& mesh, double x, double y) {
   for (std::size_t i = 0; i < mesh.nodes.size(); ++i)
     if (std::hypot(mesh.nodes[i][0] - x, mesh.nodes[i][1] - y) < 1e-9) return static_cast<int>(i);
   return -1;
+}
+
+// The adjacency a split keeps: the twins of the input mesh (each interior edge twinned once,
+// twin of twin is self, none on the outer boundary), on the node copies; a joint's faces are
+// each other's twins, and only there do twins stop sharing nodes.
+void expect_adjacency(const Mesh& in, const Topology& topo) {
+  const MeshAdjacency& adj = topo.adjacency;
+  const Mesh& out = topo.mesh;
+  ASSERT_EQ(adj.n_halfedges(), 3 * in.triangles.size());
+  const auto beside = edge_triangles(in);
+  std::set<int> faces;
+  for (const auto& j : topo.joints) {
+    const auto [a0, a1, b0, b1] = j.nodes;
+    EXPECT_EQ(MeshAdjacency::triangle(j.faces[0]), j.triangle_a);
+    EXPECT_EQ(MeshAdjacency::triangle(j.faces[1]), j.triangle_b);
+    EXPECT_EQ(adj.twin(j.faces[0]), j.faces[1]);
+    EXPECT_EQ(adj.from(j.faces[0]), a0);
+    EXPECT_EQ(adj.to(j.faces[0]), a1);
+    EXPECT_EQ(adj.from(j.faces[1]), b1);
+    EXPECT_EQ(adj.to(j.faces[1]), b0);
+    EXPECT_TRUE(faces.insert(j.faces[0]).second); // a side is one joint's face at most
+    EXPECT_TRUE(faces.insert(j.faces[1]).second);
+  }
+  for (int h = 0; h < static_cast<int>(adj.n_halfedges()); ++h) {
+    const int t = h / 3, k = h % 3;
+    EXPECT_EQ(adj.from(h), out.triangles[t][k]);
+    const int a = in.triangles[t][k], b = in.triangles[t][(k + 1) % 3];
+    const std::size_t n = beside.at(key(a, b)).size();
+    const int g = adj.twin(h);
+    EXPECT_EQ(g == MeshAdjacency::none, n == 1) << "half-edge " << h;
+    if (g == MeshAdjacency::none) continue;
+    EXPECT_EQ(adj.twin(g), h);
+    EXPECT_EQ(topo.node_origin[adj.from(g)], b);
+    EXPECT_EQ(topo.node_origin[adj.to(g)], a);
+    if (!faces.count(h)) { // uncut: the two sides share their node copies
+      EXPECT_EQ(adj.from(g), adj.to(h));
+      EXPECT_EQ(adj.to(g), adj.from(h));
+    }
+  }
+  for (std::size_t v = 0; v < out.nodes.size(); ++v)
+    for (int c : adj.corners(static_cast<int>(v)))
+      EXPECT_EQ(out.triangles[c / 3][c % 3], static_cast<int>(v));
 }
 
 // What every split must satisfy: copies where their origins are, triangles on the copies of
@@ -162,6 +201,7 @@ void expect_consistent(const Mesh& in, const Topology& topo) {
     EXPECT_GT(cross(out.nodes[a0], out.nodes[a1], centroid(out, j.triangle_a)), 0);
     EXPECT_LT(cross(out.nodes[a0], out.nodes[a1], centroid(out, j.triangle_b)), 0);
   }
+  expect_adjacency(in, topo);
 }
 
 // A structured mesh of nx x ny squares of side h, each cut into two counter-clockwise
@@ -209,6 +249,7 @@ TEST(Topology, WithoutJointsOrFractureRegionsTheMeshIsUnchanged) {
   std::vector<int> identity(mesh.nodes.size());
   std::iota(identity.begin(), identity.end(), 0);
   EXPECT_EQ(topo.node_origin, identity);
+  expect_adjacency(mesh, topo);
 }
 
 TEST(Topology, ThroughGoingJointSplitsEveryNodeOnItAndCutsTheBodyInTwo) {
@@ -445,6 +486,57 @@ TEST(Topology, JointCurveMustExistAndCrossTheRock) {
     const std::string what = e.what();
     EXPECT_NE(what.find("joint.1.curve"), std::string::npos) << what;
     EXPECT_NE(what.find("no interior edge"), std::string::npos) << what;
+  }
+}
+
+// The model keeps topology's adjacency: contact and chambers find a joint's triangles and the
+// outer boundary there, not in maps of their own.
+TEST(Topology, ModelKeepsTheAdjacencyAndEachJointsFaces) {
+  Scene scene = scene_for("topo_cross.geo");
+  scene.joints.push_back(joint_on("joint1"));
+  scene.joints.push_back(joint_on("joint2"));
+  const Mesh mesh = load_mesh(scene);
+  const Topology topo = split_mesh(scene, mesh);
+  const Model model = build_model(scene, topo);
+  ASSERT_EQ(model.adjacency.n_halfedges(), 3 * model.n_triangles());
+  ASSERT_EQ(model.halfedge_joint.size(), 3 * model.n_triangles());
+  ASSERT_EQ(model.joints.size(), topo.joints.size());
+  int joint_faces = 0;
+  for (int h = 0; h < static_cast<int>(model.adjacency.n_halfedges()); ++h) {
+    EXPECT_EQ(model.adjacency.twin(h), topo.adjacency.twin(h));
+    const int j = model.halfedge_joint[h];
+    if (j < 0) continue;
+    ++joint_faces;
+    const auto& f = model.joints[j].faces;
+    EXPECT_TRUE(f[0] == h || f[1] == h);
+  }
+  EXPECT_EQ(joint_faces, 2 * static_cast<int>(model.joints.size()));
+  for (std::size_t j = 0; j < model.joints.size(); ++j) {
+    EXPECT_EQ(model.joints[j].faces, topo.joints[j].faces);
+    for (int h : model.joints[j].faces)
+      EXPECT_EQ(model.halfedge_joint[h], static_cast<int>(j));
+  }
+}
+
+TEST(Topology, OverlappingSurfacesAreAnInputError) {
+  Scene scene;
+  scene.file = "topology.toml";
+  scene.materials = {rock("rock")};
+  Mesh mesh;
+  mesh.nodes = {{0, 0}, {1, 0}, {0, 1}, {1, 1}};
+  mesh.triangles = {{0, 1, 2}, {0, 1, 3}}; // both to the left of 0 -> 1
+  mesh.triangle_region = {0, 0};
+  mesh.regions = {"rock"};
+  for (bool fracture : {false, true}) {
+    scene.materials[0] = fracture ? fractured("rock") : rock("rock");
+    try {
+      split_mesh(scene, mesh);
+      FAIL() << "expected InputError";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("mesh.file"), std::string::npos) << what;
+      EXPECT_NE(what.find("same side of their shared edge 0-1"), std::string::npos) << what;
+    }
   }
 }
 
