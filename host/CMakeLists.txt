@@ -10,7 +10,8 @@ add_custom_command(
   COMMENT "Embedding kernels/")
 
 add_library(fdemcl_core STATIC
-  scene.cpp mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp topology.cpp
+  scene.cpp scene_keys.cpp scene_overrides.cpp toml_reader.cpp history.cpp
+  mesh.cpp model.cpp stable_step.cpp device.cpp solver.cpp output.cpp topology.cpp
   fragments.cpp chamber.cpp blast.cpp bench.cpp frame_writer.cpp
   contact.cpp
   ${embedded})

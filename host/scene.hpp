@@ -3,43 +3,17 @@
 // later, against the mesh, by the model.
 #pragma once
 
+#include "history.hpp"
+#include "input_error.hpp"
+
 #include <array>
 #include <filesystem>
 #include <map>
 #include <optional>
-#include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace fdemcl {
-
-// Bad input (scene, mesh, command line). main turns it into exit code 2. The message names the
-// file, the key and what was expected: "cases/x/scene.toml: material.0.poisson: expected a
-// number in (-1, 0.5), got 0.7".
-struct InputError : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
-
-// Throws InputError with "FILE: KEY: WHAT".
-[[noreturn]] void input_error(const std::filesystem::path& file, const std::string& key,
-                              const std::string& what);
-
-// A scalar time history (SPEC 6): constant, half sine, ramp or piecewise-linear table.
-struct History {
-  // pulse: the blast pulse of SPEC 7 (no scene key: made from a [[borehole]] without gas)
-  enum class Shape { constant, half_sine, ramp, table, pulse };
-  Shape shape = Shape::constant;
-  double value = 0.0;     // constant value, or the ramp's final value
-  double frequency = 0.0; // half_sine: f in Hz; the pulse lasts 1/(2f)
-  double amplitude = 0.0; // half_sine
-  double start = 0.0;     // half_sine and ramp: time the history begins (0 before)
-  double duration = 0.0;  // ramp: time to reach value; pulse: rise time
-  double decay = 0.0;     // pulse: time constant of the exponential decay after the rise
-  std::vector<std::array<double, 2>> table; // (time, value), strictly increasing times
-
-  double operator()(double t) const;
-};
 
 enum class Precision { single, double_ };
 enum class FractureModel { none, cohesive, linear };
@@ -190,5 +164,11 @@ struct Scene {
 // to the TOML tree before validation (array items by index: "joint.0.kn=5e8"). Throws
 // InputError naming the file and the key.
 Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+
+// Every key load_scene accepts, as a dotted path without array indexes ("run.end_time",
+// "material.young", "borehole.explosive.density", "mesh.parameters"), from the same lists the
+// reader checks tables against. The keys of a history table (the value of boundary.vx, vy, tx,
+// ty and pressure, and boundary.wave besides its kind) are listed once as "history.KEY".
+std::vector<std::string> scene_keys();
 
 } // namespace fdemcl
