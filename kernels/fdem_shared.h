@@ -19,15 +19,25 @@ typedef int32_t fdem_int;
 #define FIX_X 1
 #define FIX_Y 2
 
-/* History shapes (SPEC 6); the layout of one history in the device's tables:
- * hist_int[3 h + 0..2] = shape, table offset (pairs), table length;
- * hist_real[HIST_REALS h + 0..5] = value, frequency, amplitude, start, duration, decay. */
+/* History shapes (SPEC 6) and the layout of history h in the device's tables:
+ * hist_int[HIST_INTS h + HIST_INT_*] = shape, first table pair, number of table pairs;
+ * hist_real[HIST_REALS h + HIST_REAL_*] = value, frequency, amplitude, start, duration, decay;
+ * hist_table holds (time, value) pairs. */
 #define HIST_CONSTANT 0
 #define HIST_HALF_SINE 1
 #define HIST_RAMP 2
 #define HIST_TABLE 3
 #define HIST_PULSE 4
+#define HIST_INT_SHAPE 0
+#define HIST_INT_TABLE_START 1
+#define HIST_INT_TABLE_LENGTH 2
 #define HIST_INTS 3
+#define HIST_REAL_VALUE 0
+#define HIST_REAL_FREQUENCY 1
+#define HIST_REAL_AMPLITUDE 2
+#define HIST_REAL_START 3
+#define HIST_REAL_DURATION 4
+#define HIST_REAL_DECAY 5
 #define HIST_REALS 6
 
 /* Boundary edge loads: per edge, edge_int[EDGE_INTS e + ...] = node a, node b, type,
