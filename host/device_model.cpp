@@ -29,13 +29,9 @@ struct HistoryTables {
 HistoryTables history_tables(const std::vector<History>& histories) {
   HistoryTables h;
   for (const auto& x : histories) {
-    const int shape = x.shape == History::Shape::constant    ? HIST_CONSTANT
-                      : x.shape == History::Shape::half_sine ? HIST_HALF_SINE
-                      : x.shape == History::Shape::ramp      ? HIST_RAMP
-                      : x.shape == History::Shape::pulse     ? HIST_PULSE
-                                                             : HIST_TABLE;
-    h.ints.insert(h.ints.end(),
-                  {shape, static_cast<int>(h.table.size() / 2), static_cast<int>(x.table.size())});
+    // in the order of HIST_INT_SHAPE ... HIST_INT_TABLE_LENGTH (History::Shape holds HIST_*)
+    h.ints.insert(h.ints.end(), {static_cast<int>(x.shape), static_cast<int>(h.table.size() / 2),
+                                 static_cast<int>(x.table.size())});
     h.reals.insert(h.reals.end(),
                    {x.value, x.frequency, x.amplitude, x.start, x.duration, x.decay});
     for (const auto& row : x.table)

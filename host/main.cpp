@@ -1,5 +1,5 @@
-// The fdemcl command: run, info. Turns exceptions into exit codes: 0 success, 1 run failure
-// (instability, device error), 2 bad input.
+// The fdemcl command: run, info, fragments, bench (docs/outputs.md). Turns exceptions into exit
+// codes: 0 success, 1 run failure (instability, device error), 2 bad input.
 #include "bench.hpp"
 #include "device.hpp"
 #include "fragments.hpp"
