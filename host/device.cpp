@@ -370,8 +370,7 @@ cl_program Device::build(const std::vector<std::string>& files, const std::strin
   cl_program program = clCreateProgramWithSource(context_, 1, &text, nullptr, &code);
   check_cl(code, "clCreateProgramWithSource");
   programs_.push_back(program);
-  const std::string all_options = options + " -cl-kernel-arg-info";
-  code = clBuildProgram(program, 1, &info_.id, all_options.c_str(), nullptr, nullptr);
+  code = clBuildProgram(program, 1, &info_.id, options.c_str(), nullptr, nullptr);
   if (code != CL_SUCCESS) {
     std::size_t n = 0;
     clGetProgramBuildInfo(program, info_.id, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);

@@ -138,8 +138,8 @@ public:
   cl_command_queue queue() const { return queue_; }
 
   // Builds one program from the given kernels/ files with `options` (which must include
-  // -cl-std=CL1.2) and -cl-kernel-arg-info, so kernels can take their arguments by name. A failed
-  // build throws DeviceError with the options and the build log.
+  // -cl-std=CL1.2, and -cl-kernel-arg-info for kernels that take their arguments by name). A
+  // failed build throws DeviceError with the options and the build log.
   cl_program build(const std::vector<std::string>& files, const std::string& options);
 
   Buffer buffer(std::size_t bytes, const void* data = nullptr);

@@ -131,7 +131,7 @@ std::string Diagnostics<Real, Acc>::read_and_check(PhaseTimer& timer, long step,
   reduce_nodes_.set("gravity", gravity).set("row", status_row_);
   device_.launch(reduce_nodes_, model_.n_nodes());
   {
-    const HostTime wait(timer, wait_phase);
+    const HostTime wait(timer, PhaseTimer::wait_phase);
     device_.finish();
   }
   const HostTime host(timer, phase);

@@ -53,7 +53,6 @@ public:
   Json fracture_summary() const;
 
   static constexpr const char* phase = "sampling";
-  static constexpr const char* wait_phase = "waiting for the device";
 
 private:
   void read_samples();

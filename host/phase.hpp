@@ -27,6 +27,10 @@ public:
   void launch(const std::string& phase, const Kernel& kernel, std::size_t n);
   // Adds the finished profiled kernels' device times (after the queue drained at a status read).
   void collect();
+  // The host's wait for queued kernels before it reads device state: the device's time seen
+  // from the host, so it is reported but not counted as a phase's work.
+  static constexpr const char* wait_phase = "waiting for the device";
+
   // Adds host seconds to a phase.
   void add_host(const std::string& phase, double seconds) { host_[phase] += seconds; }
 

@@ -20,15 +20,19 @@ Json kernel_shares(const std::map<std::string, double>& seconds) {
   return o;
 }
 
-// Each phase's share of the time all phases took (device kernels scaled from the profiled
-// steps, host work measured), and the seconds behind it.
+// Each phase's share of the time all phases worked: its kernels' device time (scaled from the
+// profiled steps) and its host work. The host's waits for the device are the device's time
+// again, so they are left out of the shares (phase_seconds has them).
 Json phase_shares(const std::vector<PhaseTimer::PhaseSeconds>& phases) {
+  const auto counted = [](const PhaseTimer::PhaseSeconds& p) {
+    return p.phase == PhaseTimer::wait_phase ? 0.0 : p.device + p.host;
+  };
   double total = 0;
   for (const auto& p : phases)
-    total += p.device + p.host;
+    total += counted(p);
   Json o = Json::object();
   for (const auto& p : phases)
-    o[p.phase] = total > 0 ? (p.device + p.host) / total : 0.0;
+    if (p.phase != PhaseTimer::wait_phase) o[p.phase] = total > 0 ? counted(p) / total : 0.0;
   return o;
 }
 

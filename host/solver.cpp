@@ -94,12 +94,14 @@ std::string build_options(const FeaturePlan& plan, Precision precision, bool fp6
   const char* real = dbl ? "double" : "float";
   const char* acc = fp64 ? "double" : "float";
   // Denormal floats take microcode assists on CPUs (waves start from exact zeros); flush them.
-  return fmt::format(
-      "-cl-std=CL1.2 -cl-denorms-are-zero -DREAL={0} -DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
-      "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4} "
-      "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6} -DWITH_CONTACT={7}",
-      real, acc, int(plan.damping), int(plan.initial_stress), int(plan.prescribed_velocity),
-      int(plan.fracture), int(plan.cohesive), int(plan.contact));
+  // The argument names let the host set kernel arguments by name (Kernel::set).
+  return fmt::format("-cl-std=CL1.2 -cl-kernel-arg-info -cl-denorms-are-zero -DREAL={0} "
+                     "-DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
+                     "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4} "
+                     "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6} -DWITH_CONTACT={7}",
+                     real, acc, int(plan.damping), int(plan.initial_stress),
+                     int(plan.prescribed_velocity), int(plan.fracture), int(plan.cohesive),
+                     int(plan.contact));
 }
 
 namespace {
@@ -151,6 +153,7 @@ private:
   bool read_status(long k, double t, bool last);
   void rebuild_contacts(int fractures);
   void refresh_gas(double t);
+  void wait_for_device();
   std::vector<std::array<double, 2>> positions();
   std::vector<int> joint_flags();
   Real2 gravity_at(double t) const;
@@ -280,6 +283,13 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
   return result_;
 }
 
+// Host work that reads device state first waits for the queued kernels; that wait is the
+// device's time, so it is kept out of the host work's phase.
+template <class Real, class Acc> void Simulation<Real, Acc>::wait_for_device() {
+  const HostTime wait(timer_, PhaseTimer::wait_phase);
+  device_.finish();
+}
+
 // Current positions x = X + u, read back for the host's broad phase and chambers.
 template <class Real, class Acc>
 std::vector<std::array<double, 2>> Simulation<Real, Acc>::positions() {
@@ -295,6 +305,7 @@ template <class Real, class Acc> std::vector<int> Simulation<Real, Acc>::joint_f
 }
 
 template <class Real, class Acc> void Simulation<Real, Acc>::rebuild_contacts(int fractures) {
+  wait_for_device();
   const HostTime host(timer_, ContactPhase<Real, Acc>::broad_phase);
   contact_->rebuild(positions(), joint_flags(), fractures);
   elements_.use_contact_forces(contact_->node_offset(), contact_->node_index(), contact_->force());
@@ -302,6 +313,7 @@ template <class Real, class Acc> void Simulation<Real, Acc>::rebuild_contacts(in
 
 // Crack coalescence (SPEC 7): the chambers from positions and joint states pulled back.
 template <class Real, class Acc> void Simulation<Real, Acc>::refresh_gas(double t) {
+  wait_for_device();
   const HostTime host(timer_, GasPhase<Real, Acc>::refresh_phase);
   gas_->refresh(t, positions(), joint_flags());
 }

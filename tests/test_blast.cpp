@@ -36,6 +36,7 @@ struct SceneRun {
   std::string message;
   double dt = 0; // the run's time step (histories.csv header)
   Scene scene;
+  Json summary; // what summary.json holds
 };
 
 // Writes `toml` to a temp dir, runs it in-process and reads its histories.csv.
@@ -49,8 +50,12 @@ SceneRun run_scene_text(const std::string& name, const std::string& toml,
   options.quiet = true;
   options.separate_kernels = separate_kernels;
   const RunResult r = run_scene(scene, options);
-  SceneRun run{fdemcl::testing::read_histories_csv(out / "histories.csv"), r.completed, r.message,
-               0, scene};
+  SceneRun run{fdemcl::testing::read_histories_csv(out / "histories.csv"),
+               r.completed,
+               r.message,
+               0,
+               scene,
+               r.summary};
   std::ifstream in(out / "histories.csv");
   for (std::string line; std::getline(in, line) && line.rfind('#', 0) == 0;)
     if (line.rfind("# dt: ", 0) == 0) run.dt = std::strtod(line.c_str() + 6, nullptr);
@@ -263,6 +268,30 @@ TEST(Blast, PressureFollowsTheAdiabatOfTheGrowingChamber) {
 // this mesh, wall triangles larger than the hole, the approx area collapses as soon as the front
 // passes the wall vertices and its run goes unstable; the measure is taken over the samples it
 // recorded.)
+// summary.json times every phase the blast plan runs (SPEC 5's step: joints, contact, gas,
+// boundary loads, element forces and node update; and the host's broad phase, chamber refresh
+// and sampling), each share non-negative, the shares summing to 1.
+TEST(Blast, SummaryTimesEveryPhaseOfTheStep) {
+  const SceneRun& run = cached_run("small_exact", small_scene({}));
+  ASSERT_TRUE(run.completed) << run.message;
+  const Json& shares = run.summary.at("phase_time_share");
+  double total = 0;
+  for (const char* phase :
+       {"joints", "contact", "gas", "boundary loads", "element forces and node update",
+        "contact broad phase", "gas chamber refresh", "sampling"}) {
+    ASSERT_TRUE(shares.contains(phase)) << phase << " missing from " << shares.dump();
+    EXPECT_GE(shares.at(phase).get<double>(), 0.0) << phase;
+    EXPECT_GT(run.summary.at("phase_seconds").at(phase).at("device").get<double>() +
+                  run.summary.at("phase_seconds").at(phase).at("host").get<double>(),
+              0.0)
+        << phase << " took no time";
+  }
+  for (const auto& [phase, share] : shares.items())
+    total += share.get<double>();
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_FALSE(shares.contains("waiting for the device")) << "waits are the device's time again";
+}
+
 TEST(Blast, ExactAreaPressureFluctuatesLessThanApprox) {
   Settings s;
   s.dt = "2.5e-6";
