@@ -98,6 +98,17 @@ DeviceModel<Real, Acc>::DeviceModel(Device& device, const Model& m, const Featur
   status = {device, std::vector<StatusBlock>{clean}};
 }
 
+template <class Real, class Acc>
+void DeviceModel<Real, Acc>::set_triangle_state_args(Kernel& k) const {
+  k.set("tri_nodes", tri_nodes)
+      .set("tri_f0inv", tri_f0inv)
+      .set("tri_lame", tri_lame)
+      .set("tri_eta", tri_eta)
+      .set("tri_sigma0", tri_sigma0)
+      .set("u", u)
+      .set("v", v);
+}
+
 #define INSTANTIATE(R, A) template struct DeviceModel<R, A>;
 FDEMCL_FOR_EACH_PRECISION(INSTANTIATE)
 #undef INSTANTIATE

@@ -46,6 +46,10 @@ template <class Real, class Acc> struct DeviceModel {
   DeviceArray<Real> hist_real, hist_table;
 
   DeviceArray<StatusBlock> status;
+
+  // Sets the arguments of triangle_state() (kernels/triangle_element.h) that every triangle
+  // kernel takes, by name: tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v.
+  void set_triangle_state_args(Kernel& kernel) const;
 };
 
 } // namespace fdemcl

@@ -35,15 +35,9 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
   monitors_.set("n_monitors", static_cast<int>(m.monitors.size()))
       .set("monitor_triangle", monitor_triangle_)
       .set("monitor_weights", monitor_weights_)
-      .set("tri_nodes", dm.tri_nodes)
-      .set("tri_f0inv", dm.tri_f0inv)
-      .set("tri_lame", dm.tri_lame)
-      .set("tri_eta", dm.tri_eta)
-      .set("tri_sigma0", dm.tri_sigma0)
-      .set("u", dm.u)
-      .set("v", dm.v)
       .set("sample", 0)
       .set("out", monitor_ring_);
+  dm.set_triangle_state_args(monitors_);
   reduce_nodes_ = Kernel(program, "reduce_nodes");
   reduce_nodes_.set("n_nodes", static_cast<int>(m.n_nodes()))
       .set("inv_mass", dm.inv_mass)

@@ -7,17 +7,11 @@ namespace {
 // The arguments the triangle kernels share, by their names in triangle_element.h's kernels.
 template <class Real, class Acc>
 void set_triangle_args(Kernel& k, const Model& m, DeviceModel<Real, Acc>& dm, double dt) {
+  dm.set_triangle_state_args(k);
   k.set("n_triangles", static_cast<int>(m.n_triangles()))
-      .set("tri_nodes", dm.tri_nodes)
-      .set("tri_f0inv", dm.tri_f0inv)
       .set("tri_area", dm.tri_area)
-      .set("tri_lame", dm.tri_lame)
-      .set("tri_eta", dm.tri_eta)
-      .set("tri_sigma0", dm.tri_sigma0)
       .set("tri_damping_work", dm.tri_damping_work)
       .set("status", dm.status)
-      .set("u", dm.u)
-      .set("v", dm.v)
       .set("dt", Real(dt));
 }
 

@@ -32,8 +32,6 @@ public:
   };
   std::vector<Sample> read_samples(int rows);
 
-  const Blast& blast() const { return blast_; }
-
   static constexpr const char* phase = "gas";
   static constexpr const char* refresh_phase = "gas chamber refresh";
 

@@ -13,15 +13,8 @@ Snapshots<Real, Acc>::Snapshots(Device& device, cl_program program, const Scene&
     : device_(device), scene_(scene), model_(model), dm_(dm), joints_(joints),
       out_dir_(std::move(out_dir)), stress_(device, model.n_triangles()) {
   stress_kernel_ = Kernel(program, "compute_triangle_stress");
-  stress_kernel_.set("n_triangles", static_cast<int>(model.n_triangles()))
-      .set("tri_nodes", dm.tri_nodes)
-      .set("tri_f0inv", dm.tri_f0inv)
-      .set("tri_lame", dm.tri_lame)
-      .set("tri_eta", dm.tri_eta)
-      .set("tri_sigma0", dm.tri_sigma0)
-      .set("u", dm.u)
-      .set("v", dm.v)
-      .set("stress", stress_);
+  stress_kernel_.set("n_triangles", static_cast<int>(model.n_triangles())).set("stress", stress_);
+  dm.set_triangle_state_args(stress_kernel_);
 }
 
 template <class Real, class Acc>

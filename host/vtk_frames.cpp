@@ -68,13 +68,16 @@ vtkSmartPointer<vtkDoubleArray> vector_array(const char* name,
   return array;
 }
 
-vtkSmartPointer<vtkDoubleArray> stress_array(const std::vector<std::array<double, 3>>& values) {
+// A cell array of N named components (stress sxx, syy, sxy; opening normal, slip).
+template <std::size_t N>
+vtkSmartPointer<vtkDoubleArray> component_array(const char* name,
+                                                const std::array<const char*, N>& components,
+                                                const std::vector<std::array<double, N>>& values) {
   auto array = vtkSmartPointer<vtkDoubleArray>::New();
-  array->SetName("stress");
-  array->SetNumberOfComponents(3);
-  array->SetComponentName(0, "sxx");
-  array->SetComponentName(1, "syy");
-  array->SetComponentName(2, "sxy");
+  array->SetName(name);
+  array->SetNumberOfComponents(N);
+  for (std::size_t k = 0; k < N; ++k)
+    array->SetComponentName(k, components[k]);
   array->SetNumberOfTuples(vtkIdType(values.size()));
   for (std::size_t i = 0; i < values.size(); ++i)
     array->SetTypedTuple(vtkIdType(i), values[i].data());
@@ -124,7 +127,7 @@ vtkSmartPointer<vtkUnstructuredGrid> frame_grid(const Frame& frame) {
   grid->SetCells(VTK_TRIANGLE, triangle_cells(frame.triangles));
   grid->GetPointData()->AddArray(vector_array("displacement", frame.displacement));
   grid->GetPointData()->AddArray(vector_array("velocity", frame.velocity));
-  grid->GetCellData()->AddArray(stress_array(frame.stress));
+  grid->GetCellData()->AddArray(component_array<3>("stress", {"sxx", "syy", "sxy"}, frame.stress));
   grid->GetCellData()->AddArray(int_array("material", frame.material));
   if (!frame.fragment.empty()) grid->GetCellData()->AddArray(int_array("fragment", frame.fragment));
   add_time(*grid, frame.time);
@@ -139,18 +142,6 @@ void check_joint_frame(const JointFrame& frame, const fs::path& file) {
   check_size(frame.damage.size(), joints, "damage", "joint", file);
   check_size(frame.opening.size(), joints, "opening", "joint", file);
   check_size(frame.mode.size(), joints, "mode", "joint", file);
-}
-
-vtkSmartPointer<vtkDoubleArray> opening_array(const std::vector<std::array<double, 2>>& values) {
-  auto array = vtkSmartPointer<vtkDoubleArray>::New();
-  array->SetName("opening");
-  array->SetNumberOfComponents(2);
-  array->SetComponentName(0, "normal");
-  array->SetComponentName(1, "slip");
-  array->SetNumberOfTuples(vtkIdType(values.size()));
-  for (std::size_t i = 0; i < values.size(); ++i)
-    array->SetTypedTuple(vtkIdType(i), values[i].data());
-  return array;
 }
 
 vtkSmartPointer<vtkDoubleArray> scalar_array(const char* name, const std::vector<double>& values) {
@@ -186,7 +177,7 @@ vtkSmartPointer<vtkUnstructuredGrid> joint_grid(const JointFrame& frame) {
   grid->SetCells(VTK_QUAD, quad_cells(frame.state.size()));
   grid->GetCellData()->AddArray(int_array("state", frame.state));
   grid->GetCellData()->AddArray(scalar_array("damage", frame.damage));
-  grid->GetCellData()->AddArray(opening_array(frame.opening));
+  grid->GetCellData()->AddArray(component_array<2>("opening", {"normal", "slip"}, frame.opening));
   grid->GetCellData()->AddArray(int_array("mode", frame.mode));
   add_time(*grid, frame.time);
   return grid;

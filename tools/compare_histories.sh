@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # A restructuring changes no result: runs the scenes of record with a reference binary and with
 # the current one and compares, bitwise, histories.csv (every row and every header line except
-# the wall time) and fragments.csv, and every physics field of summary.json (all but timings,
-# shares and memory). Exit 0 when all agree, 1 otherwise.
+# the wall time), fragments.csv and the VTK frames, and every physics field of summary.json (all
+# but timings, shares and memory). Exit 0 when all agree, 1 otherwise.
 #
 #   tools/compare_histories.sh REFERENCE_BINARY [NEW_BINARY] [WORK_DIR]
 #

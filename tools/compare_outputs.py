@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Compares two fdemcl output folders: histories.csv and fragments.csv bitwise (histories'
-wall-time header line excepted) and summary.json's physics fields exactly. Prints what differs;
+"""Compares two fdemcl output folders: histories.csv, fragments.csv and the frames (frames.pvd,
+frames/*.vtu) bitwise (histories' wall-time header line excepted) and summary.json's physics
+fields exactly. Prints what differs;
 exit 0 when nothing does. Used by tools/compare_histories.sh."""
 import json
 import sys
@@ -31,7 +32,11 @@ def main(ref, new):
         rows = [i for i, (x, y) in enumerate(zip(a, b)) if x != y]
         print(f"histories.csv: {len(rows)} lines differ (first at line {rows[0] + 1 if rows else '?'}),"
               f" {len(a)} against {len(b)} lines")
-    for name in ["fragments.csv"]:
+    frames = sorted(str(p.relative_to(ref)) for p in ref.glob("frames/*.vtu"))
+    if frames != sorted(str(p.relative_to(new)) for p in new.glob("frames/*.vtu")):
+        same = False
+        print("the frames differ in number or names")
+    for name in ["fragments.csv", "frames.pvd"] + frames:
         if (ref / name).exists() != (new / name).exists() or (
                 (ref / name).exists() and (ref / name).read_bytes() != (new / name).read_bytes()):
             same = False
