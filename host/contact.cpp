@@ -56,39 +56,29 @@ BroadPhase::BroadPhase(const Model& model, double buffer) : model_(model), buffe
   }
 }
 
-ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x,
-                              const std::vector<int>& joint_flags) const {
+std::vector<std::array<int, 2>> near_pairs(const std::vector<std::array<int, 3>>& triangles,
+                                           const std::vector<int>& subset,
+                                           const std::vector<std::array<double, 2>>& x,
+                                           double margin) {
   struct Box {
     double x0, y0, x1, y1;
   };
-  const auto& tris = model_.triangles;
-  // the triangles with a free face now: on the outer boundary, or on a broken joint
-  std::vector<int> active;
-  for (int t : candidates_) {
-    bool free = outer_free_[t];
-    for (int k = 0; k < 3; ++k) {
-      const int j = model_.halfedge_joint[3 * t + k];
-      free = free || (j >= 0 && (joint_flags[j] & JOINT_BROKEN));
-    }
-    if (free) active.push_back(t);
-  }
-  std::vector<Box> boxes(active.size());
+  std::vector<Box> boxes(subset.size());
   double largest = 0;
-  for (std::size_t c = 0; c < active.size(); ++c) {
-    const auto& n = tris[active[c]];
+  for (std::size_t c = 0; c < subset.size(); ++c) {
     Box b{1e300, 1e300, -1e300, -1e300};
-    for (int k : n) {
+    for (int k : triangles[subset[c]]) {
       b.x0 = std::min(b.x0, x[k][0]);
       b.y0 = std::min(b.y0, x[k][1]);
       b.x1 = std::max(b.x1, x[k][0]);
       b.y1 = std::max(b.y1, x[k][1]);
     }
-    b = {b.x0 - 0.5 * buffer_, b.y0 - 0.5 * buffer_, b.x1 + 0.5 * buffer_, b.y1 + 0.5 * buffer_};
+    b = {b.x0 - 0.5 * margin, b.y0 - 0.5 * margin, b.x1 + 0.5 * margin, b.y1 + 0.5 * margin};
     boxes[c] = b;
     largest = std::max({largest, b.x1 - b.x0, b.y1 - b.y0});
   }
-  ContactPairs out;
-  if (active.empty()) return out;
+  std::vector<std::array<int, 2>> out;
+  if (subset.empty()) return out;
   // cells as large as the largest grown box: overlapping boxes lie in neighbouring cells
   const double cell = largest;
   std::unordered_map<long long, std::vector<int>> grid;
@@ -106,30 +96,49 @@ ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x,
           if (d <= static_cast<int>(c)) continue;
           const Box &p = boxes[c], &q = boxes[d];
           if (p.x1 < q.x0 || q.x1 < p.x0 || p.y1 < q.y0 || q.y1 < p.y0) continue;
-          const int ta = active[c], tb = active[d];
-          const auto& na = tris[ta];
-          const auto& nb = tris[tb];
-          // Triangles that meet at a mesh vertex were neighbours in the rock: they touch
-          // through their joints (or share the node), not by contact. Their corners overlap
-          // by however much soft joints close, which is no contact either. Only a pair joined
-          // by a joint becomes a contact pair, once that joint has broken and let go.
-          bool neighbours = false;
-          for (int u : na)
-            for (int w : nb)
-              neighbours |= model_.node_origin[u] == model_.node_origin[w];
-          // the joint across a side of ta that faces tb, if any
-          int joint = -1;
-          for (int k = 0; k < 3; ++k) {
-            const int h = 3 * ta + k;
-            if (model_.halfedge_joint[h] >= 0 &&
-                MeshAdjacency::triangle(model_.adjacency.twin(h)) == tb)
-              joint = model_.halfedge_joint[h];
-          }
-          if (neighbours && joint < 0) continue;
-          out.pairs.push_back({std::min(ta, tb), std::max(ta, tb)});
-          out.joint.push_back(joint);
+          out.push_back({static_cast<int>(c), d});
         }
       }
+  }
+  return out;
+}
+
+ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x,
+                              const std::vector<int>& joint_flags) const {
+  const auto& tris = model_.triangles;
+  // the triangles with a free face now: on the outer boundary, or on a broken joint
+  std::vector<int> active;
+  for (int t : candidates_) {
+    bool free = outer_free_[t];
+    for (int k = 0; k < 3; ++k) {
+      const int j = model_.halfedge_joint[3 * t + k];
+      free = free || (j >= 0 && (joint_flags[j] & JOINT_BROKEN));
+    }
+    if (free) active.push_back(t);
+  }
+  ContactPairs out;
+  for (const auto& [c, d] : near_pairs(tris, active, x, buffer_)) {
+    const int ta = active[c], tb = active[d];
+    const auto& na = tris[ta];
+    const auto& nb = tris[tb];
+    // Triangles that meet at a mesh vertex were neighbours in the rock: they touch through
+    // their joints (or share the node), not by contact. Their corners overlap by however much
+    // soft joints close, which is no contact either. Only a pair joined by a joint becomes a
+    // contact pair, once that joint has broken and let go.
+    bool neighbours = false;
+    for (int u : na)
+      for (int w : nb)
+        neighbours |= model_.node_origin[u] == model_.node_origin[w];
+    // the joint across a side of ta that faces tb, if any
+    int joint = -1;
+    for (int k = 0; k < 3; ++k) {
+      const int h = 3 * ta + k;
+      if (model_.halfedge_joint[h] >= 0 && MeshAdjacency::triangle(model_.adjacency.twin(h)) == tb)
+        joint = model_.halfedge_joint[h];
+    }
+    if (neighbours && joint < 0) continue;
+    out.pairs.push_back({std::min(ta, tb), std::max(ta, tb)});
+    out.joint.push_back(joint);
   }
   // a fixed order, so runs are reproducible whatever the hash map did
   std::vector<std::size_t> order(out.pairs.size());

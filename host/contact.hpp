@@ -38,6 +38,13 @@ private:
   std::vector<bool> outer_free_; // has a face on the outer boundary
 };
 
+// The pairs (c, d), c < d, of positions in `subset` whose triangles' bounding boxes, each grown
+// by margin / 2, overlap (cell binning; in no particular order).
+std::vector<std::array<int, 2>> near_pairs(const std::vector<std::array<int, 3>>& triangles,
+                                           const std::vector<int>& subset,
+                                           const std::vector<std::array<double, 2>>& x,
+                                           double margin);
+
 // Whether bodies can touch (DESIGN.md feature plan): more than one body in the mesh, or a joint
 // that can break or starts failed.
 bool contact_possible(const Model& model);

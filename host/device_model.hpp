@@ -34,7 +34,7 @@ template <class Real, class Acc> struct DeviceModel {
   DeviceArray<Real> inv_mass;
   DeviceArray<int> node_fix, node_velocity_history;
   DeviceArray<Acc> reaction_work;
-  DeviceArray<Real2> X; // reference positions: only contact and the gas chambers need them
+  DeviceArray<Real2> X; // reference positions: for contact, the gas chambers and overlap check
 
   // the gather (DESIGN.md): each element writes its node forces into slots, each node sums its
   // slots in a fixed order; on a fully discrete mesh, per triangle corner (corner_gather)

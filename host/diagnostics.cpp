@@ -87,6 +87,12 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
   col_momentum_ = histories_.add("momentum/x");
   histories_.add("momentum/y");
   histories_.add("momentum/magnitude_sum");
+  // overlap diagnostic: total overlap area over the model area, largest covered fraction
+  col_overlap_ = histories_.series.size();
+  if (phases_.overlap) {
+    histories_.add("overlap/area_fraction");
+    histories_.add("overlap/largest_fraction");
+  }
   peak_speed_.assign(m.monitors.size(), 0.0);
 }
 
@@ -97,7 +103,8 @@ template <class Real, class Acc> bool Diagnostics<Real, Acc>::sample_due(double 
   return true;
 }
 
-template <class Real, class Acc> void Diagnostics<Real, Acc>::sample_before_update(double t) {
+template <class Real, class Acc>
+void Diagnostics<Real, Acc>::sample_before_update(PhaseTimer& timer, double t) {
   const int row = static_cast<int>(pending_times_.size());
   if (!model_.monitors.empty()) {
     monitors_.set("sample", row);
@@ -110,6 +117,7 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::sample_before_upda
   if (phases_.gas) phases_.gas->sample(row);
   dm_.status.copy_to(status_ring_, 1, row);
   if (phases_.loads) phases_.loads->sample(row);
+  if (phases_.overlap) phases_.overlap->sample(timer, row);
   dm_.v.copy_to(dm_.v_prev, model_.n_nodes(), 0);
   pending_times_.push_back(t);
 }
@@ -152,6 +160,9 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
   using EdgeEnergies = typename BoundaryLoads<Real, Acc>::Energies;
   const auto edges =
       phases_.loads ? phases_.loads->read_samples(rows) : std::vector<EdgeEnergies>(rows);
+  using Overlap = typename OverlapCheck<Real, Acc>::Sample;
+  const auto overlap =
+      phases_.overlap ? phases_.overlap->read_samples(rows) : std::vector<Overlap>(rows);
   auto& s = histories_.series;
   for (int r = 0; r < rows; ++r) {
     histories_.time.push_back(pending_times_[r]);
@@ -207,6 +218,18 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
                              double(st.fractures_shear), joint[JOINT_SUM_BROKEN_LENGTH]};
     for (std::size_t k = 0; k < std::size(counts); ++k)
       s[col_fracture_ + k].second.push_back(counts[k]);
+    if (phases_.overlap) {
+      s[col_overlap_].second.push_back(overlap[r].area_fraction);
+      s[col_overlap_ + 1].second.push_back(overlap[r].largest_fraction);
+      if (overlap[r].largest_fraction > largest_overlap_) {
+        largest_overlap_ = overlap[r].largest_fraction;
+        largest_overlap_time_ = pending_times_[r];
+      }
+      if (overlap[r].area_fraction > overlap_area_) {
+        overlap_area_ = overlap[r].area_fraction;
+        overlap_area_time_ = pending_times_[r];
+      }
+    }
     fractures_ = st.fractures_total;
     last_mechanical_ = kinetic + elastic;
     last_input_ = energy_in0_ + external + gas_work;
@@ -266,6 +289,18 @@ template <class Real, class Acc> Json Diagnostics<Real, Acc>::fracture_summary()
           {"tensile", static_cast<std::int64_t>(last(1))},
           {"shear", static_cast<std::int64_t>(last(2))},
           {"length", last(3)}};
+}
+
+template <class Real, class Acc> Json Diagnostics<Real, Acc>::overlap_summary() const {
+  if (!phases_.overlap) return {{"active", false}};
+  return {{"active", true},
+          {"largest_fraction", largest_overlap_},
+          {"largest_fraction_time", largest_overlap_time_},
+          {"area_fraction_max", overlap_area_},
+          {"area_fraction_max_time", overlap_area_time_},
+          {"pairs", static_cast<std::int64_t>(phases_.overlap->pairs())},
+          {"pairs_max", static_cast<std::int64_t>(phases_.overlap->pairs_max())},
+          {"rebuilds", phases_.overlap->rebuilds()}};
 }
 
 #define INSTANTIATE(R, A) template class Diagnostics<R, A>;

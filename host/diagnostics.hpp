@@ -10,6 +10,7 @@
 #include "gas_phase.hpp"
 #include "joint_phase.hpp"
 #include "output.hpp"
+#include "overlap_check.hpp"
 #include "phase.hpp"
 
 namespace fdemcl {
@@ -20,6 +21,7 @@ template <class Real, class Acc> struct SampledPhases {
   ContactPhase<Real, Acc>* contact = nullptr;
   GasPhase<Real, Acc>* gas = nullptr;
   BoundaryLoads<Real, Acc>* loads = nullptr;
+  OverlapCheck<Real, Acc>* overlap = nullptr;
 };
 
 template <class Real, class Acc> class Diagnostics {
@@ -34,7 +36,7 @@ public:
   // A sample of state k in two parts around the node update: before it, monitors, elastic
   // energy of u_k, the loads' work through f_k and a copy of v_{k-1/2}; after it, the nodes'
   // sums, which need v_{k+1/2} for leapfrog's kinetic energy.
-  void sample_before_update(double t);
+  void sample_before_update(PhaseTimer& timer, double t);
   void sample_after_update(Real2 gravity);
   // Whether the rows are full, so the samples must be read before the next.
   bool rows_full() const { return static_cast<int>(pending_times_.size()) >= status_row_; }
@@ -51,6 +53,10 @@ public:
   double balance_error() const;                              // at the latest sample
   const std::vector<double>& peak_speeds() const { return peak_speed_; } // per monitor
   Json fracture_summary() const;
+  // The overlap diagnostic over the run: its largest values and when; {active: false} without.
+  Json overlap_summary() const;
+  // Whether a triangle was ever overlapped by another over more than half its area.
+  bool overlap_above_half() const { return largest_overlap_ > 0.5; }
 
   static constexpr const char* phase = "sampling";
 
@@ -77,7 +83,8 @@ private:
   std::vector<double> pending_times_;
   double next_sample_ = 0;
   std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
-  std::size_t col_contact_ = 0, col_borehole_ = 0, col_momentum_ = 0;
+  std::size_t col_contact_ = 0, col_borehole_ = 0, col_momentum_ = 0, col_overlap_ = 0;
+  double largest_overlap_ = 0, largest_overlap_time_ = 0, overlap_area_ = 0, overlap_area_time_ = 0;
   double energy_in0_ = 0; // kinetic energy at t = 0 (initial velocities)
   int fractures_ = 0, status_fractures_ = 0;
   double max_speed_ = 0;

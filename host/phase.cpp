@@ -18,7 +18,15 @@ void PhaseTimer::launch(const std::string& phase, const Kernel& kernel, std::siz
   if (!profile_ || n == 0) return device_.launch(kernel, n);
   cl_event e = nullptr;
   device_.launch(kernel, n, &e);
-  if (e) pending_.push_back({phase, &kernel, e});
+  if (e) pending_.push_back({phase, &kernel, e, false});
+}
+
+void PhaseTimer::launch_timed(const std::string& phase, const Kernel& kernel, std::size_t n) {
+  note(phase);
+  if (n == 0) return;
+  cl_event e = nullptr;
+  device_.launch(kernel, n, &e);
+  if (e) pending_.push_back({phase, &kernel, e, true});
 }
 
 void PhaseTimer::collect() {
@@ -27,8 +35,12 @@ void PhaseTimer::collect() {
     clGetEventProfilingInfo(p.event, CL_PROFILING_COMMAND_START, sizeof start, &start, nullptr);
     clGetEventProfilingInfo(p.event, CL_PROFILING_COMMAND_END, sizeof end, &end, nullptr);
     const double s = 1e-9 * double(end - start);
-    kernel_seconds_[p.kernel->name()] += s;
-    phase_device_[p.phase] += s;
+    if (p.every_time) {
+      timed_device_[p.phase] += s;
+    } else {
+      kernel_seconds_[p.kernel->name()] += s;
+      phase_device_[p.phase] += s;
+    }
     clReleaseEvent(p.event);
   }
   pending_.clear();
@@ -42,8 +54,11 @@ std::vector<PhaseTimer::PhaseSeconds> PhaseTimer::phase_seconds(long steps) cons
   std::vector<PhaseSeconds> out;
   for (const auto& phase : phases) {
     const auto d = phase_device_.find(phase);
+    const auto timed = timed_device_.find(phase);
     const auto h = host_.find(phase);
-    out.push_back({phase, d != phase_device_.end() ? d->second * scale : 0.0,
+    out.push_back({phase,
+                   (d != phase_device_.end() ? d->second * scale : 0.0) +
+                       (timed != timed_device_.end() ? timed->second : 0.0),
                    h != host_.end() ? h->second : 0.0});
   }
   return out;

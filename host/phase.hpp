@@ -23,8 +23,10 @@ public:
 
   // Marks the start of a step; kernels of a profiled step record their events.
   void begin_step(bool profile);
-  // Enqueues `kernel` over n items as part of `phase`.
+  // Enqueues `kernel` over n items as part of `phase`: a step kernel, timed on profiled steps.
   void launch(const std::string& phase, const Kernel& kernel, std::size_t n);
+  // Enqueues a kernel that does not run every step (a sample's), timed every time.
+  void launch_timed(const std::string& phase, const Kernel& kernel, std::size_t n);
   // Adds the finished profiled kernels' device times (after the queue drained at a status read).
   void collect();
   // The host's wait for queued kernels before it reads device state: the device's time seen
@@ -52,9 +54,10 @@ private:
     std::string phase;
     const Kernel* kernel;
     cl_event event;
+    bool every_time; // launch_timed: not scaled from the profiled steps
   };
   std::vector<Pending> pending_;
-  std::map<std::string, double> kernel_seconds_, phase_device_, host_;
+  std::map<std::string, double> kernel_seconds_, phase_device_, timed_device_, host_;
   std::vector<std::string> order_; // phases in order of first use
   void note(const std::string& phase);
 };

@@ -103,6 +103,7 @@ Json write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
       {"phase_seconds", phase_seconds(r.phase_seconds)},
       {"device_memory_bytes", static_cast<std::int64_t>(r.device_memory_bytes)},
       {"contact", r.contact},
+      {"overlap", r.overlap},
       {"fragments", fragments},
       {"warnings", r.warnings}};
   write_summary(dir, summary);

@@ -8,6 +8,7 @@
 #include "element_update.hpp"
 #include "gas_phase.hpp"
 #include "joint_phase.hpp"
+#include "overlap_check.hpp"
 #include "phase.hpp"
 #include "progress.hpp"
 #include "run_summary.hpp"
@@ -68,6 +69,11 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
                            model.gas_faces.size())
        : scene.boreholes.empty() ? "no [[borehole]]: no gas or chamber machinery"
                                  : "boreholes without gas: the blast pulse on their walls only");
+  p.overlap = p.joints || p.contact;
+  note("overlap check", p.overlap,
+       p.overlap ? "joints or several bodies: at each sample, the exact overlap of nearby "
+                   "triangles that share no node"
+                 : "one continuous body: it cannot overlap itself without inverting");
   // With damping the triangle kernel also adds the step's dissipated work, which a history
   // sample of step k reads before the node update: fused into the update it would lag a step.
   const bool discrete = model.every_node_in_one_triangle();
@@ -114,6 +120,7 @@ cl_program build_program(Device& device, const FeaturePlan& plan, Precision prec
   if (plan.contact) files.push_back("contact.cl");
   if (plan.gas) files.push_back("gas.cl");
   if (plan.discrete) files.push_back("discrete.cl");
+  if (plan.overlap) files.push_back("overlap.cl");
   return device.build(files, build_options(plan, precision, device.info().fp64));
 }
 
@@ -140,9 +147,14 @@ public:
     }
     if (plan_.gas) gas_.emplace(device, program_, scene, model_, dm_, dt_, ring_rows);
     if (plan_.boundary_loads) loads_.emplace(device, program_, model_, dm_, dt_, ring_rows);
-    diagnostics_.emplace(
-        device, program_, scene, model_, dm_,
-        SampledPhases<Real, Acc>{opt(joints_), opt(contact_), opt(gas_), opt(loads_)}, dt_);
+    if (plan_.overlap) {
+      overlap_.emplace(device, program_, model_, dm_, setup.contact.buffer, dt_, ring_rows);
+      rebuild_overlap_pairs();
+    }
+    diagnostics_.emplace(device, program_, scene, model_, dm_,
+                         SampledPhases<Real, Acc>{opt(joints_), opt(contact_), opt(gas_),
+                                                  opt(loads_), opt(overlap_)},
+                         dt_);
     snapshots_.emplace(device, program_, scene, model_, dm_, opt(joints_), out_dir);
   }
 
@@ -153,6 +165,7 @@ private:
   bool read_status(long k, double t, bool last);
   void rebuild_contacts(int fractures);
   void refresh_gas(double t);
+  void rebuild_overlap_pairs();
   void wait_for_device();
   std::vector<std::array<double, 2>> positions();
   std::vector<int> joint_flags();
@@ -175,6 +188,7 @@ private:
   std::optional<ContactPhase<Real, Acc>> contact_;
   std::optional<GasPhase<Real, Acc>> gas_;
   std::optional<BoundaryLoads<Real, Acc>> loads_;
+  std::optional<OverlapCheck<Real, Acc>> overlap_;
   std::optional<Diagnostics<Real, Acc>> diagnostics_;
   std::optional<Snapshots<Real, Acc>> snapshots_;
   Progress progress_;
@@ -203,7 +217,7 @@ template <class Real, class Acc> bool Simulation<Real, Acc>::step(long k, bool l
   if (loads_) loads_->apply(timer_, t);
   elements_.compute_forces(timer_);
   const bool sample = diagnostics_->sample_due(t, last);
-  if (sample) diagnostics_->sample_before_update(t);
+  if (sample) diagnostics_->sample_before_update(timer_, t);
   elements_.update_nodes(timer_, gravity_at(t), t);
   if (sample) diagnostics_->sample_after_update(gravity_at(t));
   if (k % status_every_ == 0 || last || diagnostics_->rows_full()) return read_status(k, t, last);
@@ -229,6 +243,8 @@ bool Simulation<Real, Acc>::read_status(long k, double t, bool last) {
   if (contact_ && contact_->rebuild_due(diagnostics_->max_speed(), status_every_,
                                         diagnostics_->status_fractures()))
     rebuild_contacts(diagnostics_->status_fractures());
+  if (overlap_ && overlap_->rebuild_due(diagnostics_->max_speed(), status_every_))
+    rebuild_overlap_pairs();
   return true;
 }
 
@@ -279,6 +295,13 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
                                        : 0.0)
                : Json{{"active", false}};
   report.phase_seconds = timer_.phase_seconds(k);
+  report.overlap = diagnostics_->overlap_summary();
+  if (diagnostics_->overlap_above_half())
+    report.warnings.push_back(fmt::format(
+        "a triangle was overlapped by another over {:.0f}% of its area at t = {:.6g} s (rock "
+        "passing through rock): see overlap/largest_fraction in the histories",
+        100 * report.overlap["largest_fraction"].template get<double>(),
+        report.overlap["largest_fraction_time"].template get<double>()));
   result_.summary = write_run_outputs(out_dir_, report);
   return result_;
 }
@@ -309,6 +332,12 @@ template <class Real, class Acc> void Simulation<Real, Acc>::rebuild_contacts(in
   const HostTime host(timer_, ContactPhase<Real, Acc>::broad_phase);
   contact_->rebuild(positions(), joint_flags(), fractures);
   elements_.use_contact_forces(contact_->node_offset(), contact_->node_index(), contact_->force());
+}
+
+template <class Real, class Acc> void Simulation<Real, Acc>::rebuild_overlap_pairs() {
+  wait_for_device();
+  const HostTime host(timer_, OverlapCheck<Real, Acc>::phase);
+  overlap_->rebuild(positions());
 }
 
 // Crack coalescence (SPEC 7): the chambers from positions and joint states pulled back.

@@ -22,6 +22,7 @@ struct FeaturePlan {
   bool boundary_loads = false, gravity = false;
   bool joints = false, fracture = false, cohesive = false, contact = false, gas = false;
   bool discrete = false; // every node in one triangle: update_discrete_triangles (discrete.cl)
+  bool overlap = false;  // the overlap diagnostic at samples (measure_overlaps, overlap.cl)
   std::vector<std::string> step_kernels;                  // launched every step, in order
   std::vector<std::pair<std::string, std::string>> notes; // feature -> "on/off: why"
 };

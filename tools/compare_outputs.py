@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Compares two fdemcl output folders: histories.csv, fragments.csv and the frames (frames.pvd,
-frames/*.vtu) bitwise (histories' wall-time header line excepted) and summary.json's physics
+"""Compares two fdemcl output folders: every column of the reference's histories.csv as text
+(columns a newer binary adds are listed, not compared; the wall-time header line excepted),
+fragments.csv and the frames (frames.pvd, frames/*.vtu) bitwise, and summary.json's physics
 fields exactly. Prints what differs;
 exit 0 when nothing does. Used by tools/compare_histories.sh."""
 import json
@@ -12,9 +13,16 @@ TIMING = {"wall_time", "steps_per_second", "element_updates_per_second", "kernel
           "phase_time_share", "phase_seconds", "device_memory_bytes", "share_of_step_time", "broad_phase"}
 
 
-def histories(folder):
+def columns(folder):
+    """The header lines (but the wall time) and each column's text, by name: a new column is
+    allowed, every old one must be the same text."""
     lines = (folder / "histories.csv").read_text().splitlines()
-    return [l for l in lines if not l.startswith("# wall_time")]
+    header = [l for l in lines if l.startswith("#") and not l.startswith("# wall_time")]
+    body = [l.split(",") for l in lines if not l.startswith("#")]
+    out = {"#header": header}
+    for k, name in enumerate(body[0]):
+        out[name] = [row[k] for row in body[1:]]
+    return out
 
 
 def physics(value):
@@ -26,12 +34,15 @@ def physics(value):
 def main(ref, new):
     ref, new = Path(ref), Path(new)
     same = True
-    a, b = histories(ref), histories(new)
-    if a != b:
-        same = False
-        rows = [i for i, (x, y) in enumerate(zip(a, b)) if x != y]
-        print(f"histories.csv: {len(rows)} lines differ (first at line {rows[0] + 1 if rows else '?'}),"
-              f" {len(a)} against {len(b)} lines")
+    a, b = columns(ref), columns(new)
+    for name, values in a.items():
+        if b.get(name) != values:
+            same = False
+            print(f"histories.csv: column {name} differs" if name in b else
+                  f"histories.csv: column {name} is missing")
+    added = [name for name in b if name not in a]
+    if added:
+        print(f"histories.csv: new columns {', '.join(added)} (not compared)")
     frames = sorted(str(p.relative_to(ref)) for p in ref.glob("frames/*.vtu"))
     if frames != sorted(str(p.relative_to(new)) for p in new.glob("frames/*.vtu")):
         same = False
@@ -43,10 +54,18 @@ def main(ref, new):
             print(f"{name} differs")
     sa = physics(json.loads((ref / "summary.json").read_text()))
     sb = physics(json.loads((new / "summary.json").read_text()))
-    for key in sorted(set(sa) | set(sb)):
-        if sa.get(key) != sb.get(key):
+    for key in sa:
+        if key == "warnings":  # a newer binary may warn of more
+            missing = [w for w in sa[key] if w not in sb.get(key, [])]
+            if missing:
+                same = False
+                print(f"summary.json warnings lost: {missing!r}")
+        elif sa[key] != sb.get(key):
             same = False
-            print(f"summary.json {key}: {sa.get(key)!r} against {sb.get(key)!r}")
+            print(f"summary.json {key}: {sa[key]!r} against {sb.get(key)!r}")
+    added = [key for key in sb if key not in sa]
+    if added:
+        print(f"summary.json: new keys {', '.join(added)} (not compared)")
     return 0 if same else 1
 
 

@@ -165,6 +165,15 @@ def collect(run_dir):
         "peak_speed_A": ppv["A"]["ppv"] if "A" in ppv else float("nan"),
         "final_speed_A": float(speed(h, "A")[-1]) if "monitor_A_vx" in h else float("nan"),
         "max_speed": float(h["max_speed"].max()) if "max_speed" in h else float("nan"),
+        # issue 12's checks: runaway elements after 10 ms, overlap of rock by rock, contact work
+        "max_speed_after_10ms": float(h["max_speed"][h["time"] > 0.01].max())
+        if "max_speed" in h and (h["time"] > 0.01).any() else float("nan"),
+        "overlap_largest": float(h["overlap_largest_fraction"].max())
+        if "overlap_largest_fraction" in h else float("nan"),
+        "overlap_area": float(h["overlap_area_fraction"].max())
+        if "overlap_area_fraction" in h else float("nan"),
+        "contact_work": float(h["energy_contact"][-1]) if "energy_contact" in h else float("nan"),
+        "load_work": float(h["energy_external_work"][-1] + h["energy_gas_work"][-1]),
         "ppv": ppv,
         "damaged_zone": extent, "damaged_zone_current": extent_now, "broken_joints": broken,
         "fragments": len(d),

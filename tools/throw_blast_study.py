@@ -141,6 +141,16 @@ def results_text(res, refresh, meta):
         num(n["element_updates_per_second"], "%.3g"), "-", "-")
     row("energy balance error (relative)", num(g["energy_balance_error_relative"], "%.1e"),
         num(n["energy_balance_error_relative"], "%.1e"), "-", "-")
+    row("largest fraction of a triangle covered by another, any sample (issue 12: at most 0.5)",
+        num(g["overlap_largest"], "%.2f"), num(n["overlap_largest"], "%.2f"), "-", "-")
+    row("largest total overlap, fraction of the area (issue 12: at most 1e-4)",
+        num(g["overlap_area"], "%.1e"), num(n["overlap_area"], "%.1e"), "-", "-")
+    row("largest node speed after 10 ms (m/s; issue 12: at most 150)",
+        num(g["max_speed_after_10ms"], "%.0f"), num(n["max_speed_after_10ms"], "%.0f"), "-", "-")
+    row("contact work (J/m; share of the loads' work)",
+        "%s (%s)" % (num(g["contact_work"], "%.3g"), pct(g["contact_work"] / g["load_work"])),
+        "%s (%s)" % (num(n["contact_work"], "%.3g"), pct(n["contact_work"] / n["load_work"])),
+        "-", "-")
 
     lines.append("")
     lines.append("Chamber refresh (SPEC 7: halving `refresh_interval` must not change the "
