@@ -415,6 +415,7 @@ OutputSettings read_output(const Reader* r, const std::string& run_name) {
     r->fail("checkpoint_interval", "checkpoints are not written by this version of fdemcl: "
                                    "expected 0 (or leave the key out)");
   o.oversize = r->number_or("oversize", o.oversize, positive);
+  o.overlap = r->boolean_or("overlap", o.overlap);
   return o;
 }
 

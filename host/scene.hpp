@@ -140,6 +140,7 @@ struct OutputSettings {
   double frame_interval = 5.0e-3;
   double checkpoint_interval = 0.0;
   double oversize = 0.5; // m: fragments larger than this count as oversize (SPEC 8)
+  bool overlap = true;   // the overlap diagnostic at history samples (docs/physics.md 4.1)
 };
 
 struct Scene {

@@ -61,7 +61,7 @@ inline const Keys explosive_keys = {"density", "detonation_velocity", "gamma", "
 inline const Keys monitor_keys = {"name", "point"};
 inline const Keys initial_velocity_keys = {"region", "v"};
 inline const Keys gravity_keys = {"g", "ramp"};
-inline const Keys output_keys = {"dir", "history_interval", "frame_interval", "checkpoint_interval",
-                                 "oversize"};
+inline const Keys output_keys = {
+    "dir", "history_interval", "frame_interval", "checkpoint_interval", "oversize", "overlap"};
 
 } // namespace fdemcl::scene_tables

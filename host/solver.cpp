@@ -69,11 +69,12 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
                            model.gas_faces.size())
        : scene.boreholes.empty() ? "no [[borehole]]: no gas or chamber machinery"
                                  : "boreholes without gas: the blast pulse on their walls only");
-  p.overlap = p.joints || p.contact;
+  p.overlap = (p.joints || p.contact) && scene.output.overlap;
   note("overlap check", p.overlap,
-       p.overlap ? "joints or several bodies: at each sample, the exact overlap of nearby "
-                   "triangles that share no node"
-                 : "one continuous body: it cannot overlap itself without inverting");
+       p.overlap               ? "joints or several bodies: at each sample, the exact overlap of "
+                                 "nearby triangles that share no node"
+       : !scene.output.overlap ? "output.overlap = false"
+                               : "one continuous body: it cannot overlap itself without inverting");
   // With damping the triangle kernel also adds the step's dissipated work, which a history
   // sample of step k reads before the node update: fused into the update it would lag a step.
   const bool discrete = model.every_node_in_one_triangle();

@@ -169,3 +169,37 @@ frame_interval = 0.0
     return w.template get<std::string>().find("rock passing through rock") != std::string::npos;
   })) << warnings.dump();
 }
+
+// output.overlap = false leaves the diagnostic out: no kernel, no series, summary says so.
+TEST(OverlapDiagnostic, LeftOutWhenTheSceneSwitchesItOff) {
+  const std::string scene_text = R"(
+[run]
+name = "pass"
+end_time = 0.01
+[mesh]
+file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/two_blocks.geo"
+size = 0.25
+[[material]]
+region = "left_block"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+[[material]]
+region = "right_block"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+[output]
+overlap = false
+frame_interval = 0.0
+)";
+  const auto file = fdemcl::testing::write_scene("overlap_off", scene_text);
+  const fdemcl::Scene scene = fdemcl::load_scene(file);
+  const auto out = file.parent_path() / "out";
+  const fdemcl::RunResult r = fdemcl::testing::run_quietly(scene, out);
+  ASSERT_TRUE(r.completed) << r.message;
+  EXPECT_FALSE(
+      fdemcl::testing::read_histories_csv(out / "histories.csv").contains("overlap_area_fraction"));
+  EXPECT_FALSE(r.summary.at("overlap").at("active").get<bool>());
+  EXPECT_FALSE(fdemcl::plan_features(scene, fdemcl::prepare_run(scene, false)->model).overlap);
+}
