@@ -5,7 +5,10 @@
 #ifndef FDEM_SHARED_H
 #define FDEM_SHARED_H
 
-#ifdef __OPENCL_VERSION__
+/* Every OpenCL C 1.2 compiler defines __OPENCL_C_VERSION__; __OPENCL_VERSION__ is the
+ * platform's version, which PoCL defines but clang -x cl (and so a vendor compiler built on
+ * it) need not. */
+#if defined(__OPENCL_C_VERSION__) || defined(__OPENCL_VERSION__)
 typedef int fdem_int;
 #define FDEM_FN static inline
 #else
