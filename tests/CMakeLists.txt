@@ -31,3 +31,10 @@ fdemcl_test(test_blast validation test_blast.cpp)
 fdemcl_test(test_pwave_joint validation test_pwave_joint.cpp)
 fdemcl_test(test_bench unit test_bench.cpp)
 fdemcl_test(test_docs unit test_docs.cpp)
+
+# clang compiles the kernels for other vendors' targets (test_portability.cpp); without one the
+# test skips and says so. -DFDEMCL_CLANG=... picks another.
+find_program(FDEMCL_CLANG NAMES clang-15 clang-14 clang DOC "clang for the kernel portability test")
+fdemcl_test(test_portability kernel test_portability.cpp)
+target_compile_definitions(test_portability
+                           PRIVATE FDEMCL_CLANG="$<$<BOOL:${FDEMCL_CLANG}>:${FDEMCL_CLANG}>")
