@@ -371,14 +371,19 @@ cl_program Device::build(const std::vector<std::string>& files, const std::strin
   check_cl(code, "clCreateProgramWithSource");
   programs_.push_back(program);
   code = clBuildProgram(program, 1, &info_.id, options.c_str(), nullptr, nullptr);
-  if (code != CL_SUCCESS) {
+  const auto log = [&] {
     std::size_t n = 0;
     clGetProgramBuildInfo(program, info_.id, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
-    std::string log(n, '\0');
-    clGetProgramBuildInfo(program, info_.id, CL_PROGRAM_BUILD_LOG, n, log.data(), nullptr);
+    std::string build_log(n, '\0');
+    clGetProgramBuildInfo(program, info_.id, CL_PROGRAM_BUILD_LOG, n, build_log.data(), nullptr);
+    return build_log;
+  };
+  if (code != CL_SUCCESS)
     throw DeviceError(fmt::format("building the kernels failed ({}) on {}\noptions: {}\nlog:\n{}",
-                                  cl_error_name(code), info_.name, options, log));
-  }
+                                  cl_error_name(code), info_.name, options, log()));
+  if (const char* env = std::getenv("FDEMCL_BUILD_LOG"); env && std::string(env) == "1")
+    fmt::print(stderr, "build log of {} on {}\noptions: {}\nlog:\n{}\n", fmt::join(files, ", "),
+               info_.name, options, log());
   return program;
 }
 

@@ -139,7 +139,8 @@ public:
 
   // Builds one program from the given kernels/ files with `options` (which must include
   // -cl-std=CL1.2, and -cl-kernel-arg-info for kernels that take their arguments by name). A
-  // failed build throws DeviceError with the options and the build log.
+  // failed build throws DeviceError with the options and the build log. FDEMCL_BUILD_LOG=1
+  // prints the log of a successful build to stderr too (a vendor compiler's warnings).
   cl_program build(const std::vector<std::string>& files, const std::string& options);
 
   Buffer buffer(std::size_t bytes, const void* data = nullptr);

@@ -3,19 +3,26 @@
 # (tools/build.sh), runs the tests (ctest), then `fdemcl bench --device gpu --max-triangles
 # 1000000` and its plot, and leaves everything in one folder, results/device-check/:
 #   clinfo.txt     the OpenCL platforms and devices seen (and nvidia-smi where there is one)
+#   device.txt     each device's OpenCL and OpenCL C versions and extensions (from clinfo)
 #   build.log      tools/build.sh
+#   kernel_build.log  the device compiler's log of every kernel program (FDEMCL_BUILD_LOG=1,
+#                  warnings included): throw_blast for a few steps in float and double (joints,
+#                  fracture, contact, gas) and the smallest bench (fused update, copy kernel);
+#                  their outputs in kernel-runs/
 #   ctest.log      ctest --output-on-failure
 #   bench.txt      the bench's table and progress lines
 #   bench.json     the bench's results; bench.png their plot (tools/bench_plot.py)
 #   work_group_N.{txt,json}  the joints case at 3e5 triangles, float, work groups of N = 64, 128, 256
 #   status.txt     one line per stage: its exit code and seconds
-# Sized for under 8 minutes on 16 cores: build ~2 min from scratch, tests < 1 min, bench ~3-4
-# min (mostly the host's set-up of the 1e6-triangle meshes: meshing, node splitting, broad
-# phase), work-group sweep ~1 min (its set-up is the host's too). Each stage has its own time
-# limit, so a slow stage leaves the others their time.
+# Sized for under 8 minutes on 16 cores: build ~2 min from scratch, kernel builds and their
+# short runs < 1 min, tests < 1 min, bench ~3-4 min (mostly the host's set-up of the
+# 1e6-triangle meshes: meshing, node splitting, broad phase), work-group sweep ~1 min (its
+# set-up is the host's too). Each stage has its own time limit, so a slow stage leaves the
+# others their time.
 # Usage: tools/device-check.sh [extra fdemcl bench options, e.g. --kinds elastic]
 # FDEMCL_CHECK_DEVICE (default gpu) and FDEMCL_CHECK_MAX_TRIANGLES (default 1000000) change the
-# bench's device and largest mesh (a dry run on a CPU: FDEMCL_CHECK_DEVICE=cpu ...=10000).
+# device of the kernel builds and benches, and the bench's largest mesh (a dry run on a CPU:
+# FDEMCL_CHECK_DEVICE=cpu ...=10000).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 out=results/device-check
@@ -44,15 +51,29 @@ if ! grep -qi "nvidia" "$out/clinfo.txt" && ldconfig -p 2>/dev/null | grep -q li
   echo "device-check: registered /etc/OpenCL/vendors/nvidia.icd" | tee -a "$out/status.txt"
   clinfo >>"$out/clinfo.txt" 2>&1
 fi
+grep -E "^  (Device Name|Device Type|Device Version|Driver Version|Device OpenCL C Version|Device Extensions) {2,}" \
+  "$out/clinfo.txt" | tr -s ' ' | tee "$out/device.txt"
 
 stage build 240 bash tools/build.sh >"$out/build.log" 2>&1 || {
   echo "device-check: the build failed, see $out/build.log" >&2
   exit 1
 }
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl-cache}"
+device=${FDEMCL_CHECK_DEVICE:-gpu}
+mkdir -p "$out/kernel-runs"
+for precision in float double; do
+  FDEMCL_BUILD_LOG=1 stage "kernels $precision" 60 build/host/fdemcl run cases/throw_blast/scene.toml \
+    --device "$device" --precision $precision --set run.end_time=2e-5 --quiet \
+    --out "$out/kernel-runs/throw_blast_$precision" 2>>"$out/kernel-runs/stderr.txt" >/dev/null
+done
+FDEMCL_BUILD_LOG=1 stage "kernels bench" 60 build/host/fdemcl bench --device "$device" \
+  --min-triangles 1000 --max-triangles 1000 --steps 10 --json "$out/kernel-runs/bench.json" \
+  2>>"$out/kernel-runs/stderr.txt" >/dev/null
+# the bench's progress lines are not the compiler's
+grep -v "^bench: " "$out/kernel-runs/stderr.txt" | tee "$out/kernel_build.log"
 stage ctest 120 ctest --test-dir build --output-on-failure -j "$(nproc)" >"$out/ctest.log" 2>&1
 tests_rc=$?
-stage bench 330 build/host/fdemcl bench --device "${FDEMCL_CHECK_DEVICE:-gpu}" \
+stage bench 330 build/host/fdemcl bench --device "$device" \
   --max-triangles "${FDEMCL_CHECK_MAX_TRIANGLES:-1000000}" \
   --json "$out/bench.json" "$@" >"$out/bench.txt" 2>&1
 bench_rc=$?
@@ -60,7 +81,7 @@ cat "$out/bench.txt"
 # the work-group size, measured rather than assumed: joints on every edge at 3e5 triangles
 for wg in 64 128 256; do
   FDEMCL_WORK_GROUP=$wg stage "work-group $wg" 90 build/host/fdemcl bench \
-    --device "${FDEMCL_CHECK_DEVICE:-gpu}" --kinds joints --precision float --min-triangles 300000 \
+    --device "$device" --kinds joints --precision float --min-triangles 300000 \
     --max-triangles 300000 --json "$out/work_group_$wg.json" >"$out/work_group_$wg.txt" 2>&1
   grep -E "^joints " "$out/work_group_$wg.txt" | sed "s/^/work group $wg: /"
 done
