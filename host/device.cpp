@@ -376,6 +376,7 @@ cl_program Device::build(const std::vector<std::string>& files, const std::strin
     clGetProgramBuildInfo(program, info_.id, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
     std::string build_log(n, '\0');
     clGetProgramBuildInfo(program, info_.id, CL_PROGRAM_BUILD_LOG, n, build_log.data(), nullptr);
+    build_log.resize(std::strlen(build_log.c_str())); // without the terminating NUL
     return build_log;
   };
   if (code != CL_SUCCESS)

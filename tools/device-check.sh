@@ -70,7 +70,7 @@ FDEMCL_BUILD_LOG=1 stage "kernels bench" 60 build/host/fdemcl bench --device "$d
   --min-triangles 1000 --max-triangles 1000 --steps 10 --json "$out/kernel-runs/bench.json" \
   2>>"$out/kernel-runs/stderr.txt" >/dev/null
 # the bench's progress lines are not the compiler's
-grep -v "^bench: " "$out/kernel-runs/stderr.txt" | tee "$out/kernel_build.log"
+grep -av "^bench: " "$out/kernel-runs/stderr.txt" | tee "$out/kernel_build.log"
 stage ctest 120 ctest --test-dir build --output-on-failure -j "$(nproc)" >"$out/ctest.log" 2>&1
 tests_rc=$?
 stage bench 330 build/host/fdemcl bench --device "$device" \
