@@ -38,6 +38,23 @@ Tri moved(const Tri& t, double angle, double dx, double dy) {
   return r;
 }
 
+// tests/data/two_blocks.geo: two 1 m x 1 m rock blocks 0.01 m apart along x.
+const std::string two_blocks = R"(
+[mesh]
+file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/two_blocks.geo"
+size = 0.25
+[[material]]
+region = "left_block"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+[[material]]
+region = "right_block"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+)";
+
 } // namespace
 
 TEST(TriangleOverlap, ATriangleCoversItselfWhole) {
@@ -102,20 +119,7 @@ TEST(OverlapDiagnostic, BlocksPassingThroughEachOtherOverlapByTheStripTheyShare)
 name = "pass"
 end_time = 0.3
 precision = "double"
-[mesh]
-file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/two_blocks.geo"
-size = 0.25
-[[material]]
-region = "left_block"
-density = 2650.0
-young = 20.0e9
-poisson = 0.25
-[[material]]
-region = "right_block"
-density = 2650.0
-young = 20.0e9
-poisson = 0.25
-[contact]
+)" + two_blocks + R"([contact]
 penalty = 1.0e-6
 friction = 0.0
 [[initial_velocity]]
@@ -176,20 +180,7 @@ TEST(OverlapDiagnostic, LeftOutWhenTheSceneSwitchesItOff) {
 [run]
 name = "pass"
 end_time = 0.01
-[mesh]
-file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/two_blocks.geo"
-size = 0.25
-[[material]]
-region = "left_block"
-density = 2650.0
-young = 20.0e9
-poisson = 0.25
-[[material]]
-region = "right_block"
-density = 2650.0
-young = 20.0e9
-poisson = 0.25
-[output]
+)" + two_blocks + R"([output]
 overlap = false
 frame_interval = 0.0
 )";
