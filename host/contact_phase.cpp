@@ -37,12 +37,12 @@ void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& 
   fractures_at_build_ = fractures;
   const std::size_t n = next.pairs.size();
 
-  std::vector<Real> old_springs, old_force;
+  std::vector<Real> old_springs;
+  std::vector<Real2> old_force;
   std::vector<Acc> old_work;
   if (old_n) {
     old_springs = springs_.read();
-    for (const Real2& f : force_.read())
-      old_force.insert(old_force.end(), {f[0], f[1]});
+    old_force = force_.read();
     old_work = work_.read();
   }
   std::map<std::array<int, 2>, std::size_t> old_index;
@@ -58,9 +58,7 @@ void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& 
     const std::size_t q = it->second;
     carried[q] = true;
     std::copy_n(&old_springs[CONTACT_SPRINGS * q], CONTACT_SPRINGS, &springs[CONTACT_SPRINGS * p]);
-    for (int s = 0; s < CONTACT_SLOTS; ++s)
-      force[CONTACT_SLOTS * p + s] = {old_force[2 * (CONTACT_SLOTS * q + s)],
-                                      old_force[2 * (CONTACT_SLOTS * q + s) + 1]};
+    std::copy_n(&old_force[CONTACT_SLOTS * q], CONTACT_SLOTS, &force[CONTACT_SLOTS * p]);
     work[p] = old_work[q];
   }
   for (std::size_t q = 0; q < old_n; ++q)

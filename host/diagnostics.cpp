@@ -147,7 +147,7 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
   if (rows == 0) return;
   const std::size_t nm = model_.monitors.size();
   const std::vector<Real>& mon = monitor_ring_.read(0, rows * nm * MONITOR_VALUES);
-  const std::vector<Acc> nodes = node_ring_.read(0, rows * node_groups_ * NODE_SUMS);
+  const std::vector<Acc>& nodes = node_ring_.read(0, rows * node_groups_ * NODE_SUMS);
   const std::vector<Acc>& tris = triangle_ring_.read(0, rows * tri_groups_ * TRIANGLE_SUMS);
   const std::vector<StatusBlock>& statuses = status_ring_.read(0, rows);
   using JointSums = typename JointPhase<Real, Acc>::Sums;

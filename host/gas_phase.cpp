@@ -106,7 +106,7 @@ template <class Real, class Acc> void GasPhase<Real, Acc>::sample(int row) {
 
 template <class Real, class Acc>
 std::vector<typename GasPhase<Real, Acc>::Sample> GasPhase<Real, Acc>::read_samples(int rows) {
-  const std::vector<Acc> work = ring_.read(0, rows * groups_);
+  const std::vector<Acc>& work = ring_.read(0, rows * groups_);
   const std::vector<Real>& chambers = chamber_ring_.read(0, rows * 2 * holes_);
   std::vector<Sample> out(rows);
   for (int r = 0; r < rows; ++r) {

@@ -4,7 +4,7 @@
 
 namespace fdemcl {
 
-void PhaseTimer::note(const std::string& phase) {
+void PhaseTimer::note(const char* phase) {
   if (std::find(order_.begin(), order_.end(), phase) == order_.end()) order_.push_back(phase);
 }
 
@@ -13,15 +13,18 @@ void PhaseTimer::begin_step(bool profile) {
   if (profile) ++profiled_steps_;
 }
 
-void PhaseTimer::launch(const std::string& phase, const Kernel& kernel, std::size_t n) {
+// Unprofiled launches do no bookkeeping: they are most launches, and the first step is profiled,
+// so every phase is noted (in order of first use) there.
+void PhaseTimer::launch(const char* phase, const Kernel& kernel, std::size_t n) {
+  if (!profile_) return device_.launch(kernel, n);
   note(phase);
-  if (!profile_ || n == 0) return device_.launch(kernel, n);
+  if (n == 0) return;
   cl_event e = nullptr;
   device_.launch(kernel, n, &e);
   if (e) pending_.push_back({phase, &kernel, e, false});
 }
 
-void PhaseTimer::launch_timed(const std::string& phase, const Kernel& kernel, std::size_t n) {
+void PhaseTimer::launch_timed(const char* phase, const Kernel& kernel, std::size_t n) {
   note(phase);
   if (n == 0) return;
   cl_event e = nullptr;

@@ -24,9 +24,9 @@ public:
   // Marks the start of a step; kernels of a profiled step record their events.
   void begin_step(bool profile);
   // Enqueues `kernel` over n items as part of `phase`: a step kernel, timed on profiled steps.
-  void launch(const std::string& phase, const Kernel& kernel, std::size_t n);
+  void launch(const char* phase, const Kernel& kernel, std::size_t n);
   // Enqueues a kernel that does not run every step (a sample's), timed every time.
-  void launch_timed(const std::string& phase, const Kernel& kernel, std::size_t n);
+  void launch_timed(const char* phase, const Kernel& kernel, std::size_t n);
   // Adds the finished profiled kernels' device times (after the queue drained at a status read).
   void collect();
   // The host's wait for queued kernels before it reads device state: the device's time seen
@@ -59,7 +59,7 @@ private:
   std::vector<Pending> pending_;
   std::map<std::string, double> kernel_seconds_, phase_device_, timed_device_, host_;
   std::vector<std::string> order_; // phases in order of first use
-  void note(const std::string& phase);
+  void note(const char* phase);
 };
 
 // Times a block of host work as part of a phase.

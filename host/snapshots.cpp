@@ -27,7 +27,7 @@ bool Snapshots<Real, Acc>::frame_due(double t, double dt, bool last) {
 
 template <class Real, class Acc> Snapshot Snapshots<Real, Acc>::take() {
   const std::size_t nn = model_.n_nodes(), nj = model_.joints.size();
-  const std::vector<std::array<Real, 2>> u = dm_.u.read();
+  const std::vector<std::array<Real, 2>>& u = dm_.u.read();
   const std::vector<std::array<Real, 2>>& v = dm_.v.read();
   Snapshot s;
   for (std::size_t i = 0; i < nn; ++i) {
