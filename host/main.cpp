@@ -66,10 +66,17 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
       std::printf(
           "    cohesive: p = %g Pa, ft = %g Pa, c = %g Pa, tan(phi) = %g, GI = %g, GII = %g\n",
           v[0], v[1], v[2], v[3], v[4], v[5]);
-    else
+    else {
       std::printf("    linear: kn = %g Pa/m, ks = %g Pa/m, ft = %g Pa, c = %g Pa, tan(phi) = %g, "
                   "tan(phi_r) = %g\n",
                   v[0], v[1], v[2], v[3], v[4], v[5]);
+      if (v[LINEAR_MAX_CLOSURE] > 0)
+        std::printf("      closure: hyperbolic (Bandis-Barton), max_closure = %g m, linear beyond "
+                    "the tangent E / h0 = %g Pa / h0\n",
+                    v[LINEAR_MAX_CLOSURE], v[LINEAR_ROCK_YOUNG]);
+      else
+        std::printf("      closure: linear (kn in compression, unbounded)\n");
+    }
   }
   for (const auto& line : fracture_region_notes(scene, model))
     std::printf("  %s\n", line.c_str());

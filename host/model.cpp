@@ -31,8 +31,12 @@ bool Model::has_prescribed_velocity() const {
                      [](const auto& h) { return h[0] >= 0 || h[1] >= 0; });
 }
 
+// The stiffest tangent the normal law reaches: the stable step must follow it (SPEC 5).
 double JointModel::normal_stiffness(double h0) const {
-  return model == FractureModel::cohesive ? values[COHESIVE_PENALTY] / h0 : values[LINEAR_KN];
+  if (model == FractureModel::cohesive) return values[COHESIVE_PENALTY] / h0;
+  if (values[LINEAR_MAX_CLOSURE] > 0)
+    return std::max(values[LINEAR_KN], values[LINEAR_ROCK_YOUNG] / h0);
+  return values[LINEAR_KN];
 }
 double JointModel::shear_stiffness(double h0) const {
   return model == FractureModel::cohesive ? values[COHESIVE_PENALTY] / h0 : values[LINEAR_KS];
@@ -159,7 +163,7 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
   JointModel m;
   m.model = p.model;
   // in the order of kernels/fdem_shared.h: COHESIVE_PENALTY ... COHESIVE_GII, LINEAR_KN ...
-  // LINEAR_TAN_PHI_R
+  // LINEAR_ROCK_YOUNG
   if (p.model == FractureModel::cohesive)
     m.values = {p.penalty.value_or(10.0 * rock.young),
                 p.tensile_strength,
@@ -173,7 +177,9 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
                 p.tensile_strength,
                 p.cohesion,
                 std::tan(radians(p.friction_angle)),
-                std::tan(radians(p.residual_friction_angle))};
+                std::tan(radians(p.residual_friction_angle)),
+                p.max_closure,
+                rock.young};
   return m;
 }
 
@@ -273,12 +279,15 @@ std::vector<std::string> fracture_region_notes(const Scene& scene, const Model& 
     notes.push_back(fmt::format("fracture region \"{}\": mean element {:.3g} m, effective modulus "
                                 "{:.4g} Pa ({:.3g} of E)",
                                 mat.region, h, effective, effective / mat.young));
-    const double closure = load / kn;
+    // a bounded closure (docs/physics.md 3.1) closes by at most V_m + sigma h0 / E
+    const double vm = mat.fracture == FractureModel::linear ? mat.joint.max_closure : 0.0;
+    const double closure =
+        vm > 0 ? std::min(load / kn, vm + load * shortest / mat.young) : load / kn;
     if (load > 0 && closure > 0.1 * shortest)
       notes.push_back(fmt::format("WARNING: the load of {:.3g} Pa closes the joints of \"{}\" by "
                                   "{:.3g} m, more than a tenth of its smallest element ({:.3g} m): "
-                                  "triangles may pass through each other; use a stiffer kn or "
-                                  "larger elements there",
+                                  "triangles may pass through each other; use a stiffer kn, a "
+                                  "max_closure or larger elements there",
                                   load, mat.region, closure, shortest));
   }
   return notes;

@@ -37,10 +37,10 @@ struct BoundaryEdge {
 // tan(phi), tan(phi_r); cohesive p, ft, c, tan(phi), GI, GII.
 struct JointModel {
   FractureModel model = FractureModel::linear;
-  std::array<double, 6> values{};
-  double normal_stiffness(double h0) const; // kn, or p / h0 (Pa/m)
-  double shear_stiffness(double h0) const;  // ks, or p / h0
-  bool can_break() const;                   // finite strength (linear) or cohesive
+  std::array<double, JOINT_PARAMS> values{}; // the device's table (kernels/fdem_shared.h)
+  double normal_stiffness(double h0) const;  // kn, or p / h0, or the closure law's E / h0 (Pa/m)
+  double shear_stiffness(double h0) const;   // ks, or p / h0
+  bool can_break() const;                    // finite strength (linear) or cohesive
 };
 
 struct Joint4 {

@@ -139,7 +139,7 @@ JointParams read_joint_params(const Reader& r, FractureModel model, std::string_
                        selector, model_name(model));
   };
   if (model != FractureModel::linear)
-    for (auto k : {"kn", "ks", "residual_friction_angle"})
+    for (auto k : {"kn", "ks", "residual_friction_angle", "max_closure"})
       r.not_with(k, only_with("\"linear\""));
   if (model != FractureModel::cohesive)
     for (auto k : {"GI", "GII", "penalty"})
@@ -158,6 +158,7 @@ JointParams read_joint_params(const Reader& r, FractureModel model, std::string_
     p.cohesion = r.number_or("cohesion", 0.0, strength);
     p.friction_angle = r.number_or("friction_angle", 0.0, angle);
     p.residual_friction_angle = r.number_or("residual_friction_angle", p.friction_angle, angle);
+    p.max_closure = r.number_or("max_closure", 0.0, non_negative);
   } else { // SPEC 3.2: o_t = GI / (I_z ft) and s_t = GII / (I_z fs) divide by both strengths
     p.tensile_strength = r.number("tensile_strength", positive);
     p.cohesion = r.number("cohesion", positive);

@@ -19,9 +19,16 @@ inline const Keys run_keys = {"name",      "end_time", "dt", "dt_safety", "statu
                               "precision", "device"};
 inline const Keys mesh_keys = {"file", "size", "parameters"};
 // The joint law's parameters, shared by [[material]] (fracture regions) and [[joint]].
-inline const Keys joint_law_keys = {
-    "kn", "ks",  "tensile_strength", "cohesion", "friction_angle", "residual_friction_angle",
-    "GI", "GII", "penalty"};
+inline const Keys joint_law_keys = {"kn",
+                                    "ks",
+                                    "tensile_strength",
+                                    "cohesion",
+                                    "friction_angle",
+                                    "residual_friction_angle",
+                                    "max_closure",
+                                    "GI",
+                                    "GII",
+                                    "penalty"};
 
 inline Keys with_joint_law_keys(Keys keys) {
   keys.insert(keys.end(), joint_law_keys.begin(), joint_law_keys.end());

@@ -104,14 +104,18 @@ typedef struct {
 #define JOINT_HANDED 128   /* broken and separated: its faces belong to contact now (SPEC 3.1) */
 
 /* Parameters of one joint model in the device's table (JOINT_PARAMS reals each):
- * linear: kn, ks, ft, c, tan(phi), tan(phi_r); cohesive: p, ft, c, tan(phi), GI, GII. */
-#define JOINT_PARAMS 6
+ * linear: kn, ks, ft, c, tan(phi), tan(phi_r), maximum closure (0: the seed's linear law) and
+ * the Young's modulus of its rock (the closure law's stiffest tangent is E / h0);
+ * cohesive: p, ft, c, tan(phi), GI, GII (the last two reals unused). */
+#define JOINT_PARAMS 8
 #define LINEAR_KN 0
 #define LINEAR_KS 1
 #define LINEAR_FT 2
 #define LINEAR_COHESION 3
 #define LINEAR_TAN_PHI 4
 #define LINEAR_TAN_PHI_R 5
+#define LINEAR_MAX_CLOSURE 6
+#define LINEAR_ROCK_YOUNG 7
 #define COHESIVE_PENALTY 0
 #define COHESIVE_FT 1
 #define COHESIVE_COHESION 2

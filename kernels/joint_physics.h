@@ -21,13 +21,41 @@ FDEM_FN REAL softening_z(REAL d) {
   return (1 - (a + b - 1) / (a + b) * e) * (a * (1 - d) + b * pow(1 - d, cc));
 }
 
-/* Linear joint point (SPEC 3.1). `failed` and `slip_p` (plastic slip) are the point's state,
- * updated here; `new_mode` is set to MODE_TENSILE or MODE_SHEAR when the point fails now. */
-FDEM_FN Traction linear_joint_point(REAL o, REAL s, REAL kn, REAL ks, REAL ft, REAL c, REAL tan_phi,
-                                    REAL tan_phi_r, int* failed, REAL* slip_p, int* new_mode) {
+/* Normal traction of a linear joint (SPEC 3.1 and the closure bound of docs/physics.md) at
+ * opening o; the closure is c = -o > 0. With vm = 0 the seed's linear kn o. With a maximum
+ * closure vm > 0, Bandis and Barton's hyperbolic closure sigma = -kn c / (1 - c / vm) in
+ * compression: its tangent kn / (1 - c / vm)^2 grows without bound as c nears vm, so from the
+ * closure c* where the tangent reaches k_max (the rock's E / h0) the joint goes on linearly with
+ * k_max. The stable step follows k_max, and the closure beyond c* is no more than the
+ * shortening of a layer of the rock h0 thick under the same stress. */
+FDEM_FN REAL linear_normal_traction(REAL o, REAL kn, REAL vm, REAL k_max) {
+  if (!(vm > 0) || o >= 0) return kn * o;
+  const REAL k = fmax(k_max, kn), r = sqrt(kn / k); /* r = 1 - c* / vm */
+  const REAL c = -o, c_star = vm * (1 - r);
+  if (c <= c_star) return -kn * c / (1 - c / vm);
+  return -(kn * c_star / r + k * (c - c_star));
+}
+
+/* Energy per unit length stored by that normal law at opening o: the integral of the traction
+ * over the closure, kn vm^2 (-y - ln(1 - y)) with y = c / vm up to c*, the linear part beyond. */
+FDEM_FN REAL linear_normal_energy(REAL o, REAL kn, REAL vm, REAL k_max) {
+  if (!(vm > 0) || o >= 0) return (REAL)0.5 * kn * o * o;
+  const REAL k = fmax(k_max, kn), r = sqrt(kn / k);
+  const REAL c = -o, c_star = vm * (1 - r), y = fmin(c, c_star) / vm;
+  REAL e = kn * vm * vm * (-y - log1p(-y));
+  if (c > c_star) e += (c - c_star) * (kn * c_star / r + (REAL)0.5 * k * (c - c_star));
+  return e;
+}
+
+/* Linear joint point (SPEC 3.1) with the normal law above (kn, vm, k_max). `failed` and
+ * `slip_p` (plastic slip) are the point's state, updated here; `new_mode` is set to
+ * MODE_TENSILE or MODE_SHEAR when the point fails now. */
+FDEM_FN Traction linear_joint_point(REAL o, REAL s, REAL kn, REAL ks, REAL vm, REAL k_max, REAL ft,
+                                    REAL c, REAL tan_phi, REAL tan_phi_r, int* failed, REAL* slip_p,
+                                    int* new_mode) {
   Traction q;
   if (!*failed) {
-    q.sigma = kn * o;
+    q.sigma = linear_normal_traction(o, kn, vm, k_max);
     q.tau = ks * s;
     const REAL shear_strength = c + tan_phi * fmax(-q.sigma, (REAL)0);
     if (q.sigma > ft)
@@ -39,7 +67,7 @@ FDEM_FN Traction linear_joint_point(REAL o, REAL s, REAL kn, REAL ks, REAL ft, R
     *failed = 1;
   }
   /* failed: no tension; Coulomb friction with plastic slip memory (return mapping) */
-  q.sigma = kn * fmin(o, (REAL)0);
+  q.sigma = linear_normal_traction(fmin(o, (REAL)0), kn, vm, k_max);
   q.tau = ks * (s - *slip_p);
   const REAL limit = tan_phi_r * fmax(-q.sigma, (REAL)0);
   if (fabs(q.tau) > limit) {
@@ -111,9 +139,11 @@ FDEM_FN REAL cohesive_point_energy(REAL o, REAL s, REAL h0, REAL p, REAL ft, REA
 
 /* Energy stored per unit length at one point of a linear joint (SPEC 3.1): its springs, with
  * a failed point storing no tension and only the slip beyond its plastic slip. */
-FDEM_FN REAL linear_point_energy(REAL o, REAL s, REAL kn, REAL ks, int failed, REAL slip_p) {
+FDEM_FN REAL linear_point_energy(REAL o, REAL s, REAL kn, REAL ks, REAL vm, REAL k_max, int failed,
+                                 REAL slip_p) {
   const REAL on = failed ? fmin(o, (REAL)0) : o;
   const REAL ds = s - (failed ? slip_p : 0);
+  if (vm > 0) return linear_normal_energy(on, kn, vm, k_max) + (REAL)0.5 * ks * ds * ds;
   return (REAL)0.5 * (kn * on * on + ks * ds * ds);
 }
 

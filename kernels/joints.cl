@@ -40,6 +40,7 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   const JointGeometry g = joint_geometry(nodes, ref, u);
   __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
   const REAL w = -g.h / 6;
+  const REAL h0 = length(ref);
 #if WITH_FRACTURE
   Traction q[3];
   int flags = joint_flags[j];
@@ -63,9 +64,10 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
 #endif
     {
       int failed = (flags >> k) & 1;
-      q[k] = linear_joint_point(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_FT],
-                                pr[LINEAR_COHESION], pr[LINEAR_TAN_PHI], pr[LINEAR_TAN_PHI_R],
-                                &failed, &state[k], &new_mode);
+      q[k] = linear_joint_point(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_MAX_CLOSURE],
+                                pr[LINEAR_ROCK_YOUNG] / h0, pr[LINEAR_FT], pr[LINEAR_COHESION],
+                                pr[LINEAR_TAN_PHI], pr[LINEAR_TAN_PHI_R], &failed, &state[k],
+                                &new_mode);
       flags |= failed << k;
     }
     if (new_mode != MODE_NONE) mode = new_mode;
@@ -81,7 +83,6 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   if ((flags & JOINT_BROKEN) && !(flags & JOINT_HANDED)) {
     const REAL o0 = dot(g.d[0], g.n), o1 = dot(g.d[2], g.n);
     const REAL s0 = dot(g.d[0], g.t), s1 = dot(g.d[2], g.t);
-    const REAL h0 = length(ref);
     if ((o0 > h0 / 10 && o1 > h0 / 10) || fabs(s0) > h0 / 2 || fabs(s1) > h0 / 2)
       flags |= JOINT_HANDED;
   }
@@ -97,14 +98,29 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   const REAL2 fa0 = w * (qv0 + 2 * qvm);
   const REAL2 fa1 = w * (qv1 + 2 * qvm);
 #else
-  /* intact linear joints are plain springs, linear in the separation: q_mid = (q_0 + q_1) / 2,
-   * so f_a0 = -(h/6) (2 q_0 + q_1) and f_a1 = -(h/6) (q_0 + 2 q_1) */
   const REAL o0 = dot(g.d[0], g.n), s0 = dot(g.d[0], g.t);
   const REAL o1 = dot(g.d[2], g.n), s1 = dot(g.d[2], g.t);
-  const REAL2 qv0 = pr[LINEAR_KN] * o0 * g.n + pr[LINEAR_KS] * s0 * g.t;
-  const REAL2 qv1 = pr[LINEAR_KN] * o1 * g.n + pr[LINEAR_KS] * s1 * g.t;
-  const REAL2 fa0 = w * (2 * qv0 + qv1);
-  const REAL2 fa1 = w * (qv0 + 2 * qv1);
+  const REAL vm = pr[LINEAR_MAX_CLOSURE];
+  REAL2 fa0, fa1;
+  if (vm > 0) { /* the closure law is not linear in the separation: the three Simpson points */
+    const REAL k_max = pr[LINEAR_ROCK_YOUNG] / h0;
+    const REAL om = dot(g.d[1], g.n), sm = dot(g.d[1], g.t);
+    const REAL2 qv0 =
+        linear_normal_traction(o0, pr[LINEAR_KN], vm, k_max) * g.n + pr[LINEAR_KS] * s0 * g.t;
+    const REAL2 qvm =
+        linear_normal_traction(om, pr[LINEAR_KN], vm, k_max) * g.n + pr[LINEAR_KS] * sm * g.t;
+    const REAL2 qv1 =
+        linear_normal_traction(o1, pr[LINEAR_KN], vm, k_max) * g.n + pr[LINEAR_KS] * s1 * g.t;
+    fa0 = w * (qv0 + 2 * qvm);
+    fa1 = w * (qv1 + 2 * qvm);
+  } else {
+    /* intact linear joints are plain springs, linear in the separation: q_mid = (q_0 + q_1) / 2,
+     * so f_a0 = -(h/6) (2 q_0 + q_1) and f_a1 = -(h/6) (q_0 + 2 q_1) */
+    const REAL2 qv0 = pr[LINEAR_KN] * o0 * g.n + pr[LINEAR_KS] * s0 * g.t;
+    const REAL2 qv1 = pr[LINEAR_KN] * o1 * g.n + pr[LINEAR_KS] * s1 * g.t;
+    fa0 = w * (2 * qv0 + qv1);
+    fa1 = w * (qv0 + 2 * qv1);
+  }
 #endif
   __global REAL2* slot = slot_force + slot_base + 2 * j; /* f_a0, f_a1; f_b = -f_a */
 #if WITH_FRACTURE
@@ -146,7 +162,8 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
         e[k] = cohesive_point_energy(o, s, length(ref), pr[COHESIVE_PENALTY], pr[COHESIVE_FT],
                                      pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], state[k]);
       else
-        e[k] = linear_point_energy(o, s, pr[LINEAR_KN], pr[LINEAR_KS], (flags >> k) & 1, state[k]);
+        e[k] = linear_point_energy(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_MAX_CLOSURE],
+                                   pr[LINEAR_ROCK_YOUNG] / length(ref), (flags >> k) & 1, state[k]);
     }
     const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
     sums[JOINT_SUM_STORED_LINEAR + cohesive] = (ACC)(g.h * (e[0] + 4 * e[1] + e[2]) / 6);

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <type_traits>
@@ -32,13 +33,14 @@ const double tan_phi_r = std::tan(25.0 * std::numbers::pi / 180);
 
 // One linear-joint integration point with its state.
 struct LinearPoint {
+  double vm = 0, k_max = 0; // the closure law: the seed's linear one unless vm > 0
   int failed = 0;
   double slip_p = 0;
   int mode = MODE_NONE; // the mode of the latest failure reported by the law
   Traction at(double o, double s) {
     int new_mode = MODE_NONE;
-    const Traction q = linear_joint_point(o, s, kn, ks, ft, cohesion, tan_phi, tan_phi_r, &failed,
-                                          &slip_p, &new_mode);
+    const Traction q = linear_joint_point(o, s, kn, ks, vm, k_max, ft, cohesion, tan_phi, tan_phi_r,
+                                          &failed, &slip_p, &new_mode);
     if (new_mode != MODE_NONE) mode = new_mode;
     return q;
   }
@@ -303,6 +305,70 @@ TEST(CohesiveJointPoint, ModeIISofteningDissipatesGII) {
   }
 }
 
+// The bounded closure (docs/physics.md): with vm = 1 mm and k_max = E / h0 = 50 GPa / 0.1 m.
+constexpr double vm = 1e-3, k_max = 5e11;
+
+// Below c* = vm (1 - sqrt(kn / k_max)) the normal traction is Bandis and Barton's hyperbola
+// kn c / (1 - c / vm); tension is the seed's kn o.
+TEST(ClosureLaw, HyperbolicBelowTheStiffnessCap) {
+  const double c_star = vm * (1 - std::sqrt(kn / k_max));
+  for (double c : {1e-7, 1e-5, 2e-4, 0.5 * c_star, c_star})
+    EXPECT_LT(rel(-linear_normal_traction(-c, kn, vm, k_max), kn * c / (1 - c / vm)), 1e-14)
+        << "closure " << c;
+  EXPECT_EQ(linear_normal_traction(3e-5, kn, vm, k_max), kn * 3e-5);
+  EXPECT_EQ(linear_normal_traction(-3e-5, kn, 0, k_max), kn * -3e-5) << "vm = 0: the seed's law";
+}
+
+// The tangent is continuous at c* (k_max from both sides) and the law goes on linearly with
+// k_max, so the closure under a stress sigma is at most vm + sigma / k_max: the joint never
+// closes by more than its maximum closure plus what a layer of rock h0 thick shortens.
+TEST(ClosureLaw, StiffestTangentIsTheCapAndClosureIsBounded) {
+  const double c_star = vm * (1 - std::sqrt(kn / k_max)), d = 1e-9;
+  auto sigma = [](double c) { return -linear_normal_traction(-c, kn, vm, k_max); };
+  EXPECT_LT(rel((sigma(c_star) - sigma(c_star - d)) / d, k_max), 1e-4) << "tangent below c*";
+  EXPECT_LT(rel((sigma(c_star + d) - sigma(c_star)) / d, k_max), 1e-4) << "tangent above c*";
+  for (double stress : {1e6, 2e8, 1e9}) {
+    double lo = 0, hi = 1; // closure at `stress` by bisection: sigma is increasing
+    for (int i = 0; i < 200; ++i)
+      (sigma(0.5 * (lo + hi)) < stress ? lo : hi) = 0.5 * (lo + hi);
+    EXPECT_LE(lo, vm + stress / k_max) << "closure under " << stress << " Pa";
+    EXPECT_LT(lo, stress / kn) << "less than the linear law's closure under " << stress << " Pa";
+  }
+}
+
+// The stored energy is the work of the traction over the closure (Simpson on a fine grid), on
+// both sides of c*; a failed point stores none in tension.
+TEST(ClosureLaw, StoredEnergyIsTheIntegralOfTheTraction) {
+  const double c_star = vm * (1 - std::sqrt(kn / k_max));
+  for (double c : {0.3 * c_star, c_star, c_star + 2e-4}) {
+    const int n = 20000;
+    double integral = 0;
+    for (int i = 0; i < n; ++i) {
+      const double a = c * i / n, b = c * (i + 1) / n;
+      integral += (b - a) / 6 *
+                  (-linear_normal_traction(-a, kn, vm, k_max) -
+                   4 * linear_normal_traction(-0.5 * (a + b), kn, vm, k_max) -
+                   linear_normal_traction(-b, kn, vm, k_max));
+    }
+    EXPECT_LT(rel(linear_point_energy(-c, 0, kn, ks, vm, k_max, 0, 0), integral), 1e-8)
+        << "closure " << c;
+  }
+  EXPECT_EQ(linear_point_energy(1e-4, 0, kn, ks, vm, k_max, 1, 0), 0) << "failed, open";
+}
+
+// A failed point in compression keeps the closure law, and its friction follows that stress.
+TEST(ClosureLaw, FailedPointSlidesOnTheBoundedClosure) {
+  LinearPoint p;
+  p.vm = vm;
+  p.k_max = k_max;
+  p.at(2 * ft / kn, 0); // fails in tension
+  ASSERT_EQ(p.failed, 1);
+  const double c = 2e-4, sigma = kn * c / (1 - c / vm);
+  const Traction q = p.at(-c, 1.0); // a large slip: sliding
+  EXPECT_LT(rel(q.sigma, -sigma), 1e-14);
+  EXPECT_LT(rel(q.tau, tan_phi_r * sigma), 1e-14);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Kernel compute_joint_forces on the CPU device
 
@@ -319,12 +385,12 @@ template <class Real> struct JointRig {
   Buffer nodes, ref, param, params, flags, state, work, u, v, slots, status;
 
   JointRig(bool cohesive, const std::array<double, JOINT_PARAMS>& table, double length,
-           int initial_flags = 0, double angle_rad = 0)
+           int initial_flags = 0, double angle_rad = 0, bool fracture = true)
       : h(length), angle(angle_rad) {
     device = std::make_unique<Device>(select_device("cpu", "test"));
     FeaturePlan plan;
     plan.joints = true;
-    plan.fracture = true;
+    plan.fracture = fracture;
     plan.cohesive = cohesive;
     const bool dbl = std::is_same_v<Real, double>;
     program = device->build(
@@ -447,6 +513,25 @@ TEST(JointKernel, UniformOpeningGivesHalfOfKnOhPerNodeFloat) {
 
 // A rotated element works in its own frame: opening along n and slip along t give
 // f_a = -(h/2)(kn o n + ks s t) at both ends.
+// A uniform closure c on an element with the bounded closure: f_a0 = f_a1 = (h/2) sigma(c) n,
+// with the rock's E in the table and k_max = E / h0, whether or not the joint can break.
+TEST(JointKernel, UniformClosureFollowsTheBoundedClosureLaw) {
+  if (!has_fp64()) GTEST_SKIP() << "no fp64 on the CPU device";
+  const double h = 0.1, young = k_max * h, inf = std::numeric_limits<double>::infinity();
+  for (bool breakable : {true, false}) {
+    std::array<double, JOINT_PARAMS> table{kn, ks, ft, cohesion, tan_phi, tan_phi_r, vm, young};
+    if (!breakable) table[LINEAR_FT] = table[LINEAR_COHESION] = inf;
+    JointRig<double> rig(false, table, h, 0, 0, breakable);
+    for (double c : {1e-5, 8e-4, 1.5e-3}) {
+      rig.set_local({{{-c, 0}, {-c, 0}, {0, 0}, {0, 0}}});
+      const auto f = rig.run();
+      const double mag = -linear_normal_traction(-c, kn, vm, k_max) * h / 2;
+      expect_force(f[0], {0, mag}, 1e-12, 0, "f_a0");
+      expect_force(f[1], {0, mag}, 1e-12, 0, "f_a1");
+    }
+  }
+}
+
 TEST(JointKernel, RotatedElementUsesItsOwnNormalAndTangent) {
   if (!has_fp64()) GTEST_SKIP() << "no fp64 on the CPU device";
   const double h = 0.3, angle = 0.7, o = 3e-5, s = -2e-5;

@@ -436,6 +436,7 @@ explosive = { density = 1150, detonation_velocity = 5000 }
   EXPECT_EQ(s.joints[0].params.model, FractureModel::linear);
   EXPECT_DOUBLE_EQ(s.joints[0].params.tensile_strength, 0.0);
   EXPECT_DOUBLE_EQ(s.joints[0].params.residual_friction_angle, 25.0);
+  EXPECT_DOUBLE_EQ(s.joints[0].params.max_closure, 0.0) << "the seed's linear closure by default";
   EXPECT_FALSE(s.joints[0].failed);
   ASSERT_TRUE(s.contact);
   EXPECT_FALSE(s.contact->penalty);
@@ -725,6 +726,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"JointNegativeStrength", "", "",
                  "[[joint]]\ncurve = \"j\"\nkn = 1e9\nks = 1e9\ntensile_strength = -1\n",
                  "joint.0.tensile_strength", "expected a number >= 0"},
+        BadScene{"MaxClosureOnCohesiveMaterial", "poisson = 0.25",
+                 "poisson = 0.25\nfracture = \"cohesive\"\nmax_closure = 1e-3", "",
+                 "material.0.max_closure", "only used with fracture = \"linear\""},
+        BadScene{"JointNegativeMaxClosure", "", "",
+                 "[[joint]]\ncurve = \"j\"\nkn = 1e9\nks = 1e9\nmax_closure = -1e-3\n",
+                 "joint.0.max_closure", "expected a number >= 0"},
         BadScene{"JointBadState", "", "",
                  "[[joint]]\ncurve = \"j\"\nkn = 1e9\nks = 1e9\nstate = \"broken\"\n",
                  "joint.0.state", "expected one of \"intact\", \"failed\""},
