@@ -11,11 +11,12 @@ BoundaryLoads<Real, Acc>::BoundaryLoads(Device& device, cl_program program, cons
   for (const auto& e : m.edges) {
     const int type = e.type == BoundaryEdge::Type::viscous    ? EDGE_VISCOUS
                      : e.type == BoundaryEdge::Type::traction ? EDGE_TRACTION
-                                                              : EDGE_PRESSURE;
-    // in the order of EDGE_NODE_A ... EDGE_HISTORY1 and EDGE_NORMAL_X ... EDGE_STATIC_TY
+                     : e.type == BoundaryEdge::Type::pressure ? EDGE_PRESSURE
+                                                              : EDGE_WALL;
+    // in the order of EDGE_NODE_A ... EDGE_HISTORY1 and EDGE_NORMAL_X ... EDGE_CAVITY_REACH
     ei.insert(ei.end(), {e.a, e.b, type, e.history0, e.history1});
-    for (double x :
-         {e.normal[0], e.normal[1], e.zp, e.zs, e.static_traction[0], e.static_traction[1]})
+    for (double x : {e.normal[0], e.normal[1], e.zp, e.zs, e.static_traction[0],
+                     e.static_traction[1], e.to_center[0], e.to_center[1], e.reach})
       er.push_back(Real(x));
   }
   edge_int_ = {device, ei};

@@ -31,15 +31,18 @@ void print_devices() {
 // The device buffers of the static model (contact pairs and rings come on top): per node u, v,
 // v_prev, 1/m, fix, gather offset, reaction work; per triangle nodes, F0^-1, area, Lame, three
 // slots and their indices; per joint nodes, reference, model, flags, state, work, four slots and
-// indices; per gas face nodes, reference, chamber, work, two slots and indices.
+// indices; per gas face nodes, reference, chamber, work, two slots and indices; per boundary
+// edge its record, energies, two slots and indices.
 std::size_t model_bytes(const Model& m, Precision p) {
   const std::size_t r = p == Precision::double_ ? 8 : 4, acc = 8;
   const std::size_t per_node = 6 * r + r + 4 + 4 + acc;
   const std::size_t per_triangle = 16 + 4 * r + r + 2 * r + 3 * (2 * r + 4);
   const std::size_t per_joint = 16 + 2 * r + 4 + 4 + 4 * r + acc + 4 * (2 * r + 4);
   const std::size_t per_gas_face = 8 + 2 * r + 4 + acc + 2 * (2 * r + 4);
+  const std::size_t per_edge =
+      4 * EDGE_INTS + r * EDGE_REALS + acc * EDGE_ENERGIES + 2 * (2 * r + 4);
   return m.n_nodes() * per_node + m.n_triangles() * per_triangle + m.joints.size() * per_joint +
-         m.gas_faces.size() * per_gas_face + m.edges.size() * 64;
+         m.gas_faces.size() * per_gas_face + m.edges.size() * per_edge;
 }
 
 int info(const std::string& scene_file, const std::vector<std::string>& overrides) {

@@ -24,13 +24,16 @@ MaterialConstants material_constants(const Material& m);
 
 // A loaded boundary edge, oriented a -> b with the body on its left.
 struct BoundaryEdge {
-  enum class Type { viscous, traction, pressure } type = Type::viscous;
+  // wall: a hole wall's blast pulse without gas, a pressure while the edge bounds the cavity
+  enum class Type { viscous, traction, pressure, wall } type = Type::viscous;
   int a = 0, b = 0;
   std::array<double, 2> normal{};          // reference outward normal times length
   double zp = 0, zs = 0;                   // viscous: rho Cp, rho Cs of the adjacent rock
   std::array<double, 2> static_traction{}; // viscous: sigma0 n of the initial stress
   int history0 = -1, history1 = -1;        // viscous: wave history, wave kind; traction: tx, ty;
-                                           // pressure: p
+                                           // pressure, wall: p
+  std::array<double, 2> to_center{};       // wall: hole centre minus the reference midpoint
+  double reach = 0;                        // wall: the cavity's reach from the centre
 };
 
 // One joint model's constants as the kernels use them (SPEC 3): linear kn, ks, ft, c,

@@ -138,6 +138,14 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
   }
 }
 
+// Without gas, a wall edge bounds the cavity while its midpoint lies within this many hole
+// radii of the centre (docs/physics.md 7.2): the pulse stands for the explosive's gas in the
+// hole, whose pressure would have fallen by 4^gamma (7 at gamma = 1.4) had the hole doubled
+// its radius, while a wall that stays in the rock moves by a fraction of R0 (the joints' closure
+// under P0, 3 cm at R0 = 5 cm in cases/throw_blast). Measured in R0, not in elements, so the
+// work a loose wall triangle takes does not shrink with the mesh.
+constexpr double cavity_reach = 2.0;
+
 void add_boreholes(const Scene& scene, const Mesh& mesh, Model& model) {
   for (std::size_t i = 0; i < scene.boreholes.size(); ++i) {
     const auto& bh = scene.boreholes[i];
@@ -157,7 +165,8 @@ void add_boreholes(const Scene& scene, const Mesh& mesh, Model& model) {
     wall.peak_pressure =
         bh.peak_pressure ? *bh.peak_pressure : explosive_pressure(*bh.explosive, bh.radius);
     if (!bh.gas) {
-      // the stress wave only (SPEC 7): the wall carries the blast pulse, a pressure load
+      // the stress wave only (SPEC 7): the wall carries the blast pulse, a pressure load on
+      // each edge while it bounds the cavity
       History pulse;
       pulse.shape = History::Shape::pulse;
       pulse.value = wall.peak_pressure;
@@ -167,13 +176,16 @@ void add_boreholes(const Scene& scene, const Mesh& mesh, Model& model) {
       const int h = add_history(model, pulse);
       for (const auto& e : wall.edges) {
         BoundaryEdge edge;
-        edge.type = BoundaryEdge::Type::pressure;
+        edge.type = BoundaryEdge::Type::wall;
         edge.a = e[0];
         edge.b = e[1];
         const auto& xa = mesh.nodes[edge.a];
         const auto& xb = mesh.nodes[edge.b];
         edge.normal = {xb[1] - xa[1], -(xb[0] - xa[0])};
         edge.history0 = h;
+        edge.to_center = {bh.center[0] - 0.5 * (xa[0] + xb[0]),
+                          bh.center[1] - 0.5 * (xa[1] + xb[1])};
+        edge.reach = cavity_reach * bh.radius;
         model.edges.push_back(edge);
       }
     }

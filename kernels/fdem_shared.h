@@ -45,23 +45,30 @@ typedef int32_t fdem_int;
 
 /* Boundary edge loads: per edge, edge_int[EDGE_INTS e + ...] = node a, node b, type,
  * history 0, history 1 (-1 = none), and edge_real[EDGE_REALS e + ...] = reference outward
- * normal times length (nx, ny), impedances rho Cp and rho Cs, static traction (tx, ty). */
+ * normal times length (nx, ny), impedances rho Cp and rho Cs, static traction (tx, ty), and for
+ * a hole wall the vector from the reference midpoint to the hole's centre (cx, cy) and the reach
+ * of the cavity from the centre. A wall edge carries its pressure history (the blast pulse
+ * without gas) only while it bounds the cavity (docs/physics.md 7.2). */
 #define EDGE_VISCOUS 0
 #define EDGE_TRACTION 1
 #define EDGE_PRESSURE 2
+#define EDGE_WALL 3
 #define EDGE_INTS 5
 #define EDGE_NODE_A 0
 #define EDGE_NODE_B 1
 #define EDGE_TYPE 2
 #define EDGE_HISTORY0 3
 #define EDGE_HISTORY1 4
-#define EDGE_REALS 6
+#define EDGE_REALS 9
 #define EDGE_NORMAL_X 0
 #define EDGE_NORMAL_Y 1
 #define EDGE_IMPEDANCE_P 2
 #define EDGE_IMPEDANCE_S 3
 #define EDGE_STATIC_TX 4
 #define EDGE_STATIC_TY 5
+#define EDGE_CENTER_X 6
+#define EDGE_CENTER_Y 7
+#define EDGE_CAVITY_REACH 8
 /* For a viscous edge, history 0 is the incident wave's particle velocity and history 1 is the
  * wave kind (0 = P along the inward normal, 1 = S along the tangent) stored as an int. */
 #define EDGE_WAVE_KIND EDGE_HISTORY1

@@ -6,7 +6,8 @@
 
 /* Loads of boundary edges, lumped half to each node, into two slots per edge:
  * viscous (Lysmer-Kuhlemeyer dashpots, incident wave input 2 rho C v_in, static traction),
- * traction history (tx, ty) and pressure history (along the current outward normal).
+ * traction history (tx, ty), pressure history (along the current outward normal) and a hole
+ * wall's pulse (a pressure while the edge bounds the cavity).
  * Energies: leapfrog's energy E_k = v_{k-1/2} M v_{k+1/2} / 2 + U(u_k) changes by the
  * trapezoidal work (u_k - u_{k-1}) . (f_k + f_{k-1}) / 2, with u_k - u_{k-1} = v_{k-1/2} dt and
  * f_{k-1} still in the slots; split into the applied part and the dashpot part. */
@@ -25,6 +26,17 @@ FDEM_FN REAL2 viscous_input(__global const fdem_int* ei, __global const REAL* er
                                           : half_length * 2 * er[EDGE_IMPEDANCE_S] * vin * tg;
   }
   return input;
+}
+
+/* Whether a hole-wall edge bounds the cavity (docs/physics.md 7.2), from the current positions:
+ * its midpoint lies within the reach of the hole's centre and its outward normal (times length)
+ * nl faces the centre. A wall triangle torn loose and driven into the rock, or turned round, then
+ * has no cavity on its outer side, and the blast pulse stops acting on it. */
+FDEM_FN bool bounds_cavity(__global const REAL* er, REAL2 nl, REAL2 ua, REAL2 ub) {
+  const REAL2 to_center =
+      (REAL2)(er[EDGE_CENTER_X], er[EDGE_CENTER_Y]) - (REAL)0.5 * (ua + ub); /* midpoint -> c */
+  const REAL reach = er[EDGE_CAVITY_REACH];
+  return dot(to_center, to_center) <= reach * reach && dot(nl, to_center) > 0;
 }
 
 __kernel void
@@ -78,10 +90,16 @@ apply_boundary_loads(const int n_edges, const int slot_base, __global const fdem
                           : 0;
       fa = fb = (REAL)0.5 * len * (REAL2)(tx, ty);
     } else { /* pressure on the current edge: -p n L, with n L = (dy, -dx) of a -> b */
-      const REAL p = eval_history(hist_int, hist_real, hist_table, ei[EDGE_HISTORY0], t);
-      const REAL2 d = (REAL2)(-n0.y, n0.x) + (u[b] - u[a]); /* current a -> b */
-      fa = fb = (REAL)-0.5 * p * (REAL2)(d.y, -d.x);
+      const REAL2 ua = u[a], ub = u[b];
+      const REAL2 d = (REAL2)(-n0.y, n0.x) + (ub - ua); /* current a -> b */
+      const REAL2 nl = (REAL2)(d.y, -d.x);
+      const REAL p = type == EDGE_WALL && !bounds_cavity(er, nl, ua, ub)
+                         ? 0
+                         : eval_history(hist_int, hist_real, hist_table, ei[EDGE_HISTORY0], t);
+      fa = fb = (REAL)-0.5 * p * nl;
     }
+    /* a wall edge that stops bounding the cavity still has last step's force in its slots: the
+     * trapezoid keeps that half, which the leapfrog's energy does receive */
     if (!first_step)
       edge_energy[EDGE_ENERGIES * e + EDGE_ENERGY_WORK] +=
           (ACC)((REAL)0.5 * dt * (dot(va, fa_old + fa) + dot(vb, fb_old + fb)));

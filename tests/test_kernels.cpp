@@ -1,5 +1,7 @@
 // Kernel tests on the OpenCL CPU device: triangle stresses and forces against independent host
-// computations in long double (SPEC 2), and the node update's conservation of momentum.
+// computations in long double (SPEC 2), the node update's conservation of momentum, and the
+// blast pulse on a hole wall only where the wall bounds the cavity (SPEC 7).
+#include "boundary_loads.hpp"
 #include "kernel_harness.hpp"
 
 #include <gtest/gtest.h>
@@ -176,6 +178,109 @@ TEST(NodeKernel, ConservesMomentum) {
   EXPECT_GT(scale, 0.1 * scale0); // the patch really moved
   EXPECT_NEAR(p[0], p0[0], 1e-12 * std::max(scale, scale0));
   EXPECT_NEAR(p[1], p0[1], 1e-12 * std::max(scale, scale0));
+}
+
+// Without gas, a hole wall carries the blast pulse p(t) = P0 exp(-t / t_decay) only while it
+// bounds the cavity (docs/physics.md 7.2): its midpoint within 2 R0 of the centre and its outward
+// normal facing the centre. Two wall triangles, one right of and one above a hole of R0 = 1 off
+// the origin, each with a wall edge of length 1 at distance 1. An edge in place, one moved
+// outward to 1.9 R0, and one stretched to length 1.5 get p times their current length along the
+// inward normal, half on each node (closed form); an edge moved to 2.1 R0, and one turned round
+// (its triangle rotated by 180 degrees about its centroid, the edge still within 2 R0), get
+// nothing. The host builds the edges from the scene (add_boreholes), the device tests them.
+template <class Real> void wall_pulse_follows_the_cavity() {
+  const std::array<double, 2> c{0.3, -0.2};
+  auto at = [&](double x, double y) { return std::array<double, 2>{c[0] + x, c[1] + y}; };
+  Mesh mesh;
+  // right of the hole: wall edge (1, 0.5) -> (1, -0.5); above it: wall edge (-0.5, 1) -> (0.5, 1)
+  mesh.nodes = {at(1, -0.5), at(2, 0), at(1, 0.5), at(-0.5, 1), at(0.5, 1), at(0, 2)};
+  mesh.triangles = {{0, 1, 2}, {3, 4, 5}};
+  mesh.triangle_region = {0, 0};
+  mesh.regions = {"rock"};
+  mesh.curves["hole"] = {{2, 0}, {3, 4}};
+  Scene scene;
+  scene.file = "test.toml";
+  Material rock;
+  rock.region = "rock";
+  rock.density = 2700;
+  rock.young = 50e9;
+  rock.poisson = 0.25;
+  scene.materials = {rock};
+  Borehole hole;
+  hole.curve = "hole";
+  hole.center = c;
+  hole.radius = 1;
+  hole.peak_pressure = 2e8;
+  hole.rise_time = 0;
+  hole.decay_time = 1e-3;
+  hole.gas = false;
+  scene.boreholes = {hole};
+  const Model m = build_model(scene, split_mesh(scene, mesh));
+  ASSERT_EQ(m.edges.size(), 2u);
+
+  Device device(select_device("cpu", "test"));
+  FeaturePlan plan;
+  plan.boundary_loads = true;
+  const Precision precision = std::is_same_v<Real, double> ? Precision::double_ : Precision::single;
+  cl_program program =
+      device.build({"nodes.cl"}, build_options(plan, precision, device.info().fp64));
+  DeviceModel<Real, double> dm(device, m, plan);
+  BoundaryLoads<Real, double> loads(device, program, m, dm, 1e-7, 1);
+  PhaseTimer timer(device);
+  const double t = 2e-4, p = 2e8 * std::exp(-t / 1e-3);
+
+  // Node forces of edge e, (fa, fb), for displacements u(X) of the nodes.
+  auto forces = [&](auto u_of) {
+    std::vector<std::array<Real, 2>> u;
+    for (const auto& x : m.X) {
+      const std::array<double, 2> d = u_of(std::array<double, 2>{x[0] - c[0], x[1] - c[1]});
+      u.push_back({Real(d[0]), Real(d[1])});
+    }
+    dm.u.write(u);
+    loads.apply(timer, t);
+    return dm.slot_force.read(m.edge_slot_base, 2 * m.edges.size());
+  };
+  // edge 0 is the right one, edge 1 the upper one (their triangles by reference position)
+  const bool right_first = m.X[m.edges[0].a][0] > c[0] + 0.5;
+  const std::size_t right = right_first ? 0 : 1, upper = right_first ? 1 : 0;
+  auto is_right = [](const std::array<double, 2>& x) { return x[0] > 0.75; };
+  const double tol = (std::is_same_v<Real, double> ? 1e-12 : 1e-6) * p;
+  auto expect = [&](const std::vector<std::array<Real, 2>>& f, std::size_t e,
+                    std::array<double, 2> half, const char* what) {
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_NEAR(f[2 * e + k][0], half[0], tol) << what << ", node " << k;
+      EXPECT_NEAR(f[2 * e + k][1], half[1], tol) << what << ", node " << k;
+    }
+  };
+
+  // in place: p L / 2 on each node, away from the centre
+  auto f = forces([](std::array<double, 2>) { return std::array<double, 2>{0, 0}; });
+  expect(f, right, {p / 2, 0}, "right edge in place");
+  expect(f, upper, {0, p / 2}, "upper edge in place");
+
+  // the right triangle 0.9 R0 outward (midpoint at 1.9 R0), the upper one 1.1 R0 (at 2.1 R0)
+  f = forces([&](std::array<double, 2> x) {
+    return is_right(x) ? std::array<double, 2>{0.9, 0} : std::array<double, 2>{0, 1.1};
+  });
+  expect(f, right, {p / 2, 0}, "right edge at 1.9 R0");
+  expect(f, upper, {0, 0}, "upper edge at 2.1 R0");
+
+  // the right triangle turned round about its centroid (4/3, 0): its wall edge at x = 5/3 faces
+  // away from the centre; the upper wall stretched to length 1.5 at y = 1.25
+  f = forces([&](std::array<double, 2> x) {
+    if (is_right(x)) return std::array<double, 2>{2 * (4.0 / 3 - x[0]), -2 * x[1]};
+    if (x[1] > 1.5) return std::array<double, 2>{0, 0};
+    return std::array<double, 2>{x[0] < 0 ? -0.25 : 0.25, 0.25};
+  });
+  expect(f, right, {0, 0}, "right edge turned round");
+  expect(f, upper, {0, 1.5 * p / 2}, "upper edge stretched");
+}
+
+TEST(BoundaryLoadKernel, WallPulseOnlyWhileTheEdgeBoundsTheCavityDouble) {
+  wall_pulse_follows_the_cavity<double>();
+}
+TEST(BoundaryLoadKernel, WallPulseOnlyWhileTheEdgeBoundsTheCavityFloat) {
+  wall_pulse_follows_the_cavity<float>();
 }
 
 // The kernels compile without a warning (-Werror) in float and double, with every optional
