@@ -44,22 +44,71 @@ ContactParameters contact_parameters(const Scene& scene, const Model& model) {
 BroadPhase::BroadPhase(const Model& model, double buffer) : model_(model), buffer_(buffer) {
   // free faces: on the outer boundary (no triangle across the side in the mesh, SPEC 4), or a
   // joint's face, free once the joint breaks
-  outer_free_.assign(model.n_triangles(), false);
-  for (std::size_t t = 0; t < model.n_triangles(); ++t) {
+  const auto& tris = model.triangles;
+  const int nt = static_cast<int>(model.n_triangles());
+  outer_free_.assign(nt, false);
+  for (int t = 0; t < nt; ++t) {
     bool jointed = false;
     for (int k = 0; k < 3; ++k) {
-      const int h = 3 * static_cast<int>(t) + k;
+      const int h = 3 * t + k;
       if (model.adjacency.twin(h) == MeshAdjacency::none) outer_free_[t] = true;
       jointed = jointed || model.halfedge_joint[h] >= 0;
     }
-    if (outer_free_[t] || jointed) candidates_.push_back(static_cast<int>(t));
+    if (outer_free_[t] || jointed) candidates_.push_back(t);
+  }
+
+  // fans: the triangles with a corner at each vertex of the unsplit mesh (counting sort by
+  // origin, so each fan lists its triangles in increasing order)
+  int n_origins = 0;
+  for (int o : model.node_origin)
+    n_origins = std::max(n_origins, o + 1);
+  fan_offset_.assign(n_origins + 1, 0);
+  for (const auto& tri : tris)
+    for (int n : tri)
+      ++fan_offset_[model.node_origin[n] + 1];
+  std::partial_sum(fan_offset_.begin(), fan_offset_.end(), fan_offset_.begin());
+  fan_triangle_.resize(fan_offset_.back());
+  std::vector<int> fill(fan_offset_.begin(), fan_offset_.end() - 1);
+  for (int t = 0; t < nt; ++t)
+    for (int n : tris[t])
+      fan_triangle_[fill[model.node_origin[n]]++] = t;
+
+  // links within each fan: triangles with the same copy of the vertex's node (a continuum
+  // there), and the joints across the sides that meet at the vertex (such a side's twin is in
+  // the same fan)
+  link_offset_.assign(n_origins + 1, 0);
+  for (int v = 0; v < n_origins; ++v) {
+    const int first = fan_offset_[v], size = fan_offset_[v + 1] - first;
+    const auto position = [&](int t) {
+      return static_cast<int>(std::find(&fan_triangle_[first], &fan_triangle_[first] + size, t) -
+                              &fan_triangle_[first]);
+    };
+    const auto corner = [&](int t) { // t's corner at v
+      int k = 0;
+      while (model.node_origin[tris[t][k]] != v)
+        ++k;
+      return k;
+    };
+    for (int a = 0; a < size; ++a) {
+      const int ta = fan_triangle_[first + a], ka = corner(ta);
+      for (int b = a + 1; b < size; ++b)
+        if (tris[fan_triangle_[first + b]][corner(fan_triangle_[first + b])] == tris[ta][ka])
+          fan_link_.push_back({-1, a, b});
+      // the sides from and to the vertex: half-edges 3 ta + ka and the one before it
+      for (int h : {3 * ta + ka, 3 * ta + (ka + 2) % 3}) {
+        const int j = model.halfedge_joint[h], twin = model.adjacency.twin(h);
+        if (j >= 0 && twin != MeshAdjacency::none && h < twin)
+          fan_link_.push_back({j, a, position(MeshAdjacency::triangle(twin))});
+      }
+    }
+    link_offset_[v + 1] = static_cast<int>(fan_link_.size());
   }
 }
 
 std::vector<std::array<int, 2>> near_pairs(const std::vector<std::array<int, 3>>& triangles,
                                            const std::vector<int>& subset,
                                            const std::vector<std::array<double, 2>>& x,
-                                           double margin) {
+                                           double margin, const std::vector<bool>& seed) {
   struct Box {
     double x0, y0, x1, y1;
   };
@@ -79,6 +128,7 @@ std::vector<std::array<int, 2>> near_pairs(const std::vector<std::array<int, 3>>
   }
   std::vector<std::array<int, 2>> out;
   if (subset.empty()) return out;
+  const auto searched = [&](int c) { return seed.empty() || seed[c]; };
   // cells as large as the largest grown box: overlapping boxes lie in neighbouring cells
   const double cell = largest;
   std::unordered_map<long long, std::vector<int>> grid;
@@ -86,57 +136,90 @@ std::vector<std::array<int, 2>> near_pairs(const std::vector<std::array<int, 3>>
   auto cell_key = [](long long i, long long j) { return (i << 32) ^ (j & 0xffffffffLL); };
   for (std::size_t c = 0; c < boxes.size(); ++c)
     grid[cell_key(cell_of(boxes[c].x0), cell_of(boxes[c].y0))].push_back(static_cast<int>(c));
-  for (std::size_t c = 0; c < boxes.size(); ++c) {
+  for (int c = 0; c < static_cast<int>(boxes.size()); ++c) {
+    if (!searched(c)) continue;
     const long long ci = cell_of(boxes[c].x0), cj = cell_of(boxes[c].y0);
     for (long long di = -1; di <= 1; ++di)
       for (long long dj = -1; dj <= 1; ++dj) {
         const auto it = grid.find(cell_key(ci + di, cj + dj));
         if (it == grid.end()) continue;
         for (int d : it->second) {
-          if (d <= static_cast<int>(c)) continue;
+          // a pair of two searched positions is found from both: keep it from its first
+          if (d == c || (searched(d) && d < c)) continue;
           const Box &p = boxes[c], &q = boxes[d];
           if (p.x1 < q.x0 || q.x1 < p.x0 || p.y1 < q.y0 || q.y1 < p.y0) continue;
-          out.push_back({static_cast<int>(c), d});
+          out.push_back({std::min(c, d), std::max(c, d)});
         }
       }
   }
   return out;
 }
 
+bool BroadPhase::apart_at(int origin, int ta, int tb, const std::vector<int>& joint_flags,
+                          std::vector<int>& label) const {
+  const int first = fan_offset_[origin], size = fan_offset_[origin + 1] - first;
+  if (label[first] < 0) {
+    UnionFind fan(size);
+    for (int l = link_offset_[origin]; l < link_offset_[origin + 1]; ++l) {
+      const FanLink& link = fan_link_[l];
+      if (link.joint < 0 || !(joint_flags[link.joint] & JOINT_BROKEN)) fan.unite(link.a, link.b);
+    }
+    for (int i = 0; i < size; ++i)
+      label[first + i] = fan.find(i);
+  }
+  const auto component = [&](int t) {
+    return label[std::find(&fan_triangle_[first], &fan_triangle_[first] + size, t) -
+                 &fan_triangle_[0]];
+  };
+  return component(ta) != component(tb);
+}
+
 ContactPairs BroadPhase::find(const std::vector<std::array<double, 2>>& x,
                               const std::vector<int>& joint_flags) const {
   const auto& tris = model_.triangles;
-  // the triangles with a free face now: on the outer boundary, or on a broken joint
-  std::vector<int> active;
-  for (int t : candidates_) {
-    bool free = outer_free_[t];
+  // the triangles with a free face now (on the outer boundary, or on a broken joint) seed the
+  // search: every pair has one, and the cost follows them, not the whole rock mass
+  std::vector<bool> free_now(candidates_.size());
+  for (std::size_t c = 0; c < candidates_.size(); ++c) {
+    const int t = candidates_[c];
+    bool f = outer_free_[t];
     for (int k = 0; k < 3; ++k) {
       const int j = model_.halfedge_joint[3 * t + k];
-      free = free || (j >= 0 && (joint_flags[j] & JOINT_BROKEN));
+      f = f || (j >= 0 && (joint_flags[j] & JOINT_BROKEN));
     }
-    if (free) active.push_back(t);
+    free_now[c] = f;
   }
+  std::vector<int> label(fan_triangle_.size(), -1);
   ContactPairs out;
-  for (const auto& [c, d] : near_pairs(tris, active, x, buffer_)) {
-    const int ta = active[c], tb = active[d];
+  for (const auto& [c, d] : near_pairs(tris, candidates_, x, buffer_, free_now)) {
+    const int ta = candidates_[c], tb = candidates_[d];
     const auto& na = tris[ta];
     const auto& nb = tris[tb];
-    // Triangles that meet at a mesh vertex were neighbours in the rock: they touch through
-    // their joints (or share the node), not by contact. Their corners overlap by however much
-    // soft joints close, which is no contact either. Only a pair joined by a joint becomes a
-    // contact pair, once that joint has broken and let go.
-    bool neighbours = false;
+    bool share_node = false;
     for (int u : na)
       for (int w : nb)
-        neighbours |= model_.node_origin[u] == model_.node_origin[w];
-    // the joint across a side of ta that faces tb, if any
+        share_node |= u == w;
+    if (share_node) continue;
+    // the joint across a side of ta that faces tb, if any: while it holds, the two are one
+    // piece of rock; once broken, they are a pair that the kernel keeps out of contact until
+    // the joint is handed over (SPEC 3.3)
     int joint = -1;
     for (int k = 0; k < 3; ++k) {
       const int h = 3 * ta + k;
       if (model_.halfedge_joint[h] >= 0 && MeshAdjacency::triangle(model_.adjacency.twin(h)) == tb)
         joint = model_.halfedge_joint[h];
     }
-    if (neighbours && joint < 0) continue;
+    if (joint >= 0 && !(joint_flags[joint] & JOINT_BROKEN)) continue;
+    // Vertex neighbours touch through the rock around their shared vertex as long as it holds
+    // together; their corners overlap by however much soft joints close, which is no contact.
+    // Once it has come apart between them (at every vertex they share), they can meet.
+    bool apart = true;
+    if (joint < 0)
+      for (int u : na)
+        for (int w : nb)
+          if (model_.node_origin[u] == model_.node_origin[w])
+            apart = apart && apart_at(model_.node_origin[u], ta, tb, joint_flags, label);
+    if (!apart) continue;
     out.pairs.push_back({std::min(ta, tb), std::max(ta, tb)});
     out.joint.push_back(joint);
   }

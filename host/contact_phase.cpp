@@ -126,17 +126,20 @@ std::vector<double> ContactPhase<Real, Acc>::read_samples(int rows) {
 }
 
 template <class Real, class Acc>
-Json ContactPhase<Real, Acc>::summary(double share_of_step_time) const {
-  return {{"active", true},
-          {"candidate_triangles", static_cast<std::int64_t>(broad_.n_candidate_triangles())},
-          {"candidate_pairs", static_cast<std::int64_t>(pairs_.pairs.size())},
-          {"candidate_pairs_max", static_cast<std::int64_t>(max_pairs_)},
-          {"rebuilds", rebuilds_},
-          {"share_of_step_time", share_of_step_time},
-          {"penalty", parameters_.penalty},
-          {"tangential_penalty", parameters_.tangential_penalty},
-          {"friction", parameters_.friction},
-          {"buffer", parameters_.buffer}};
+Json ContactPhase<Real, Acc>::summary(double share_of_step_time, double broad_phase_seconds) const {
+  return {
+      {"active", true},
+      {"candidate_triangles", static_cast<std::int64_t>(broad_.n_candidate_triangles())},
+      {"candidate_pairs", static_cast<std::int64_t>(pairs_.pairs.size())},
+      {"candidate_pairs_max", static_cast<std::int64_t>(max_pairs_)},
+      {"rebuilds", rebuilds_},
+      {"broad_phase_seconds", broad_phase_seconds},
+      {"broad_phase_seconds_per_rebuild", rebuilds_ > 0 ? broad_phase_seconds / rebuilds_ : 0.0},
+      {"share_of_step_time", share_of_step_time},
+      {"penalty", parameters_.penalty},
+      {"tangential_penalty", parameters_.tangential_penalty},
+      {"friction", parameters_.friction},
+      {"buffer", parameters_.buffer}};
 }
 
 #define INSTANTIATE(R, A) template class ContactPhase<R, A>;

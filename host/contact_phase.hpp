@@ -38,7 +38,9 @@ public:
   const DeviceArray<int>& node_index() const { return index_; }
   const DeviceArray<Real2>& force() const { return force_; }
 
-  Json summary(double share_of_step_time) const;
+  // share_of_step_time: of the profiled kernel time; broad_phase_seconds: the host time of all
+  // rebuilds (the phase timer's "contact broad phase": positions read, pairs found, list upload).
+  Json summary(double share_of_step_time, double broad_phase_seconds) const;
 
   static constexpr const char* phase = "contact";
   static constexpr const char* broad_phase = "contact broad phase";

@@ -290,12 +290,16 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
   for (const auto& [name, sec] : report.kernel_seconds)
     total += sec;
   const auto contact_seconds = report.kernel_seconds.find("compute_contact_forces");
+  report.phase_seconds = timer_.phase_seconds(k);
+  double broad_seconds = 0;
+  for (const auto& p : report.phase_seconds)
+    if (p.phase == ContactPhase<Real, Acc>::broad_phase) broad_seconds = p.host;
   report.contact =
       contact_ ? contact_->summary(contact_seconds != report.kernel_seconds.end() && total > 0
                                        ? contact_seconds->second / total
-                                       : 0.0)
+                                       : 0.0,
+                                   broad_seconds)
                : Json{{"active", false}};
-  report.phase_seconds = timer_.phase_seconds(k);
   report.overlap = diagnostics_->overlap_summary();
   if (diagnostics_->overlap_above_half())
     report.warnings.push_back(fmt::format(

@@ -1,13 +1,15 @@
-// What the validation tests share: a scene written to a fresh temporary folder, a quiet run into
-// a folder, and histories.csv (DESIGN.md "Outputs") read back into named columns.
+// What the tests share: a scene written to a fresh temporary folder, a quiet run into a folder,
+// histories.csv (DESIGN.md "Outputs") read back into named columns, and a structured mesh.
 #pragma once
 
+#include "mesh.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -53,6 +55,38 @@ inline RunResult run_quietly(const Scene& scene, const std::filesystem::path& ou
   options.out_dir = out;
   options.quiet = true;
   return run_scene(scene, options);
+}
+
+// A structured mesh of nx x ny squares of side h, each cut into two counter-clockwise
+// triangles; region_of(column) gives each column's region. Curves "bottom", "right", "top",
+// "left" and "row<j>" (the horizontal grid line j).
+inline Mesh grid_mesh(int nx, int ny, double h, std::vector<std::string> regions,
+                      const std::function<int(int)>& region_of) {
+  Mesh m;
+  const auto id = [&](int i, int j) { return j * (nx + 1) + i; };
+  for (int j = 0; j <= ny; ++j)
+    for (int i = 0; i <= nx; ++i)
+      m.nodes.push_back({i * h, j * h});
+  m.triangles.reserve(2 * nx * ny);
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      m.triangle_region.insert(m.triangle_region.end(), 2, region_of(i));
+    }
+  m.regions = std::move(regions);
+  for (int i = 0; i < nx; ++i) {
+    m.curves["bottom"].push_back({id(i, 0), id(i + 1, 0)});
+    m.curves["top"].push_back({id(i + 1, ny), id(i, ny)});
+  }
+  for (int j = 0; j < ny; ++j) {
+    m.curves["right"].push_back({id(nx, j), id(nx, j + 1)});
+    m.curves["left"].push_back({id(0, j + 1), id(0, j)});
+  }
+  for (int j = 1; j < ny; ++j)
+    for (int i = 0; i < nx; ++i)
+      m.curves["row" + std::to_string(j)].push_back({id(i, j), id(i + 1, j)});
+  return m;
 }
 
 } // namespace fdemcl::testing

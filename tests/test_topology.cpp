@@ -4,6 +4,7 @@
 #include "mesh.hpp"
 #include "model.hpp"
 #include "scene.hpp"
+#include "test_support.hpp"
 #include "topology.hpp"
 #include "union_find.hpp"
 
@@ -11,12 +12,12 @@
 
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <map>
 #include <numeric>
 #include <set>
 
 using namespace fdemcl;
+using fdemcl::testing::grid_mesh;
 
 namespace {
 
@@ -204,38 +205,6 @@ void expect_consistent(const Mesh& in, const Topology& topo) {
   expect_adjacency(in, topo);
 }
 
-// A structured mesh of nx x ny squares of side h, each cut into two counter-clockwise
-// triangles; region_of(column) gives each column's region. Curves "bottom", "right", "top",
-// "left" and "row<j>" (the horizontal grid line j).
-Mesh grid(int nx, int ny, double h, std::vector<std::string> regions,
-          const std::function<int(int)>& region_of) {
-  Mesh m;
-  const auto id = [&](int i, int j) { return j * (nx + 1) + i; };
-  for (int j = 0; j <= ny; ++j)
-    for (int i = 0; i <= nx; ++i)
-      m.nodes.push_back({i * h, j * h});
-  m.triangles.reserve(2 * nx * ny);
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-      m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-      m.triangle_region.insert(m.triangle_region.end(), 2, region_of(i));
-    }
-  m.regions = std::move(regions);
-  for (int i = 0; i < nx; ++i) {
-    m.curves["bottom"].push_back({id(i, 0), id(i + 1, 0)});
-    m.curves["top"].push_back({id(i + 1, ny), id(i, ny)});
-  }
-  for (int j = 0; j < ny; ++j) {
-    m.curves["right"].push_back({id(nx, j), id(nx, j + 1)});
-    m.curves["left"].push_back({id(0, j + 1), id(0, j)});
-  }
-  for (int j = 1; j < ny; ++j)
-    for (int i = 0; i < nx; ++i)
-      m.curves["row" + std::to_string(j)].push_back({id(i, j), id(i + 1, j)});
-  return m;
-}
-
 } // namespace
 
 TEST(Topology, WithoutJointsOrFractureRegionsTheMeshIsUnchanged) {
@@ -370,7 +339,7 @@ TEST(Topology, FractureRegionGivesEveryTriangleItsOwnNodes) {
 
 TEST(Topology, FractureRegionNextToContinuumCutsTheirInterface) {
   // columns 0-3 continuum rock, 4-7 a fracture region
-  const Mesh mesh = grid(8, 6, 0.1, {"rock", "frac"}, [](int i) { return i < 4 ? 0 : 1; });
+  const Mesh mesh = grid_mesh(8, 6, 0.1, {"rock", "frac"}, [](int i) { return i < 4 ? 0 : 1; });
   Scene scene;
   scene.file = "topology.toml";
   scene.materials = {rock("rock"), fractured("frac")};
@@ -389,7 +358,7 @@ TEST(Topology, FractureRegionNextToContinuumCutsTheirInterface) {
 }
 
 TEST(Topology, JointCurveWinsOverTheFractureRegionOnItsEdges) {
-  const Mesh mesh = grid(8, 6, 0.1, {"rock", "frac"}, [](int i) { return i < 4 ? 0 : 1; });
+  const Mesh mesh = grid_mesh(8, 6, 0.1, {"rock", "frac"}, [](int i) { return i < 4 ? 0 : 1; });
   Scene scene;
   scene.file = "topology.toml";
   scene.materials = {rock("rock"), fractured("frac")};
@@ -543,7 +512,7 @@ TEST(Topology, OverlappingSurfacesAreAnInputError) {
 // Timing on 10^6 triangles, all in a fracture region: run with --gtest_also_run_disabled_tests.
 TEST(Topology, DISABLED_MillionTriangleFractureRegion) {
   const int nx = 1000, ny = 500;
-  const Mesh mesh = grid(nx, ny, 0.01, {"rock"}, [](int) { return 0; });
+  const Mesh mesh = grid_mesh(nx, ny, 0.01, {"rock"}, [](int) { return 0; });
   Scene scene;
   scene.materials = {fractured("rock")};
   const auto start = std::chrono::steady_clock::now();
