@@ -1,5 +1,6 @@
 // Validation of contact and fracture (issue 4, SPEC 3.2, 4): elastic blocks colliding head on,
 // a block on a 30-degree incline with Coulomb friction, and a cohesive bar pulled apart.
+#include "json.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
 #include "test_support.hpp"
@@ -271,7 +272,8 @@ std::string read_text(const std::filesystem::path& f) {
 
 // A block cut into a 4 x 3 grid by joints that start failed (the seed's rigid structural
 // planes), shaken at its base: exactly 12 fragments of 1 m^2 each; the contact pass reports its
-// share of the step time and its candidate pairs.
+// share of the step time, its candidate pairs and the broad phase's host time, which is the
+// phase timer's "contact broad phase" (one clock), in total and per rebuild.
 TEST(Fragments, GridOfFailedJointsGivesTwelveFragments) {
   const std::string toml = R"(
 [run]
@@ -321,6 +323,14 @@ frame_interval = 0.0
   EXPECT_NE(summary.find("\"share_of_step_time\""), std::string::npos);
   EXPECT_NE(summary.find("\"candidate_pairs\""), std::string::npos);
   EXPECT_NE(summary.find("\"count\": 12"), std::string::npos);
+  const Json parsed = Json::parse(summary);
+  const Json& contact = parsed.at("contact");
+  const double broad = contact.at("broad_phase_seconds").get<double>();
+  EXPECT_GT(broad, 0.0);
+  EXPECT_EQ(broad, parsed.at("phase_seconds").at("contact broad phase").at("host").get<double>());
+  EXPECT_GE(contact.at("rebuilds").get<int>(), 1);
+  EXPECT_DOUBLE_EQ(contact.at("broad_phase_seconds_per_rebuild").get<double>(),
+                   broad / contact.at("rebuilds").get<int>());
 }
 
 // A scene whose only joint cannot break (infinite strengths) is one body: no contact lists.
