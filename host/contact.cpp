@@ -79,9 +79,9 @@ BroadPhase::BroadPhase(const Model& model, double buffer) : model_(model), buffe
   link_offset_.assign(n_origins + 1, 0);
   for (int v = 0; v < n_origins; ++v) {
     const int first = fan_offset_[v], size = fan_offset_[v + 1] - first;
+    const auto fan = fan_triangle_.begin() + first;
     const auto position = [&](int t) {
-      return static_cast<int>(std::find(&fan_triangle_[first], &fan_triangle_[first] + size, t) -
-                              &fan_triangle_[first]);
+      return static_cast<int>(std::find(fan, fan + size, t) - fan);
     };
     const auto corner = [&](int t) { // t's corner at v
       int k = 0;
@@ -167,9 +167,9 @@ bool BroadPhase::apart_at(int origin, int ta, int tb, const std::vector<int>& jo
     for (int i = 0; i < size; ++i)
       label[first + i] = fan.find(i);
   }
+  const auto members = fan_triangle_.begin() + first;
   const auto component = [&](int t) {
-    return label[std::find(&fan_triangle_[first], &fan_triangle_[first] + size, t) -
-                 &fan_triangle_[0]];
+    return label[first + (std::find(members, members + size, t) - members)];
   };
   return component(ta) != component(tb);
 }
