@@ -11,6 +11,12 @@ typedef struct {
   REAL2 d[3]; /* face separation x_a - x_b at end 0, midpoint, end 1 */
 } JointGeometry;
 
+/* The fraction of a broken joint's length over which its faces still face each other,
+ * 1 - |s_mid| / h0 (0 once they have slid past each other by a whole length). */
+FDEM_FN REAL facing_fraction(JointGeometry g, REAL h0) {
+  return fmax(1 - fabs(dot(g.d[1], g.t)) / h0, (REAL)0);
+}
+
 FDEM_FN JointGeometry joint_geometry(int4 nodes, REAL2 ref, __global const REAL2* u) {
   const REAL2 ua0 = u[nodes.x], ua1 = u[nodes.y], ub0 = u[nodes.z], ub1 = u[nodes.w];
   JointGeometry g;
@@ -78,16 +84,22 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
     atomic_inc(mode == MODE_TENSILE ? &status->fractures_tensile : &status->fractures_shear);
   }
 #if WITH_CONTACT
-  /* A broken joint acts until its faces separate (opening above h/10 at both ends) or slide
-   * past each other (slip above h/2); then contact takes over and the joint stops (SPEC 3.1). */
+  /* A broken joint acts over the part of its length where its faces still face each other: its
+   * tractions scale by that fraction, so that as the faces slide past each other the load passes
+   * smoothly to the contact of the triangles they slide onto. It is handed over to contact
+   * (and stops) once that fraction is zero or its faces have separated (opening above h0/10 at
+   * both ends, where its failed points carry nothing) (docs/physics.md 3.3). */
+  REAL facing = 1;
   if ((flags & JOINT_BROKEN) && !(flags & JOINT_HANDED)) {
     const REAL o0 = dot(g.d[0], g.n), o1 = dot(g.d[2], g.n);
-    const REAL s0 = dot(g.d[0], g.t), s1 = dot(g.d[2], g.t);
-    if ((o0 > h0 / 10 && o1 > h0 / 10) || fabs(s0) > h0 / 2 || fabs(s1) > h0 / 2)
-      flags |= JOINT_HANDED;
+    facing = facing_fraction(g, h0);
+    if ((o0 > h0 / 10 && o1 > h0 / 10) || facing <= 0) flags |= JOINT_HANDED;
   }
-  if (flags & JOINT_HANDED)
-    q[0].sigma = q[0].tau = q[1].sigma = q[1].tau = q[2].sigma = q[2].tau = 0;
+  if (flags & JOINT_HANDED) facing = 0;
+  for (int k = 0; k < 3; ++k) {
+    q[k].sigma *= facing;
+    q[k].tau *= facing;
+  }
 #endif
   joint_flags[j] = flags;
   joint_state[j] = (REAL4)(state[0], state[1], state[2], 0);
@@ -166,7 +178,11 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
                                    pr[LINEAR_ROCK_YOUNG] / length(ref), (flags >> k) & 1, state[k]);
     }
     const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
-    sums[JOINT_SUM_STORED_LINEAR + cohesive] = (ACC)(g.h * (e[0] + 4 * e[1] + e[2]) / 6);
+    /* a broken joint stores what acts: the part of its length still facing (compute_joint_forces)
+     */
+    const REAL facing =
+        (flags & JOINT_BROKEN) && WITH_CONTACT ? facing_fraction(g, length(ref)) : 1;
+    sums[JOINT_SUM_STORED_LINEAR + cohesive] = (ACC)(facing * g.h * (e[0] + 4 * e[1] + e[2]) / 6);
 #if WITH_FRACTURE
     sums[JOINT_SUM_ABSORBED_LINEAR + cohesive] = joint_work[j];
 #else

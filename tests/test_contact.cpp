@@ -199,6 +199,95 @@ TEST(Contact, BlockSticksOnTheInclineWithHighFriction) {
   EXPECT_GT(t.back(), t[i] + 0.999);
 }
 
+// A block pressed onto a fixed base (1 MPa) through a linear joint and pushed sideways (0.7 MPa
+// on its left side) fails in shear and slides on the residual friction tan(20 deg), which the
+// contact also has. The broken joint carries the part of its length still facing the base and
+// hands over to contact once the block has slid one joint length (0.125 m): the friction force
+// (the push minus the block's mass times its acceleration) and the normal force (from the
+// vertical acceleration) are continuous across the hand-over, within 1% of the force, and the
+// energy balance closes within 1e-3 of the load's work.
+TEST(Contact, BrokenJointHandsOverToContactWithoutAJump) {
+  const std::string toml = R"(
+[run]
+name = "handover"
+end_time = 0.12
+precision = "double"
+status_interval = 100
+[mesh]
+file = ")" + data + R"(sliding_block.geo"
+size = 0.125
+[[material]]
+region = "base"
+density = 2650.0
+young = 1.0e9
+poisson = 0.25
+[[material]]
+region = "block"
+density = 2650.0
+young = 1.0e9
+poisson = 0.25
+damping = 0.05
+[[joint]]
+curve = "j"
+model = "linear"
+kn = 1.0e10
+ks = 1.0e10
+cohesion = 1.0e5
+friction_angle = 30.0
+residual_friction_angle = 20.0
+[[constraint]]
+where = "base"
+fix = "xy"
+[contact]
+friction = 0.36397023426620234
+[[boundary]]
+curve = "top"
+type = "pressure"
+pressure = { shape = "ramp", value = 1.0e6, duration = 0.01 }
+[[boundary]]
+curve = "push"
+type = "traction"
+tx = { shape = "ramp", value = 7.0e5, duration = 0.05, start = 0.01 }
+[[monitor]]
+name = "C"
+point = [0.5, 0.25]
+[output]
+history_interval = 1.0e-3
+frame_interval = 0.0
+)";
+  const Columns c = run_scene_text("handover", toml);
+  const auto &t = c.at("time"), &ux = c.at("monitor_C_ux"), &uy = c.at("monitor_C_uy");
+  const double side = 0.5, mass = 2650 * side * side, push = 7e5 * side, normal = 1e6 * side;
+  const double joint_length = 0.125; // the mesh size along the joint: 4 elements
+  ASSERT_EQ(c.at("fracture_total").back(), 4) << "every joint element fails";
+  std::size_t i = 0;
+  while (i < t.size() && ux[i] < joint_length)
+    ++i;
+  ASSERT_LT(i + 20, t.size()) << "the block slides past one joint length";
+  const double handed = t[i];
+  // quadratic fits of the block's displacement over 18 ms either side of the hand-over
+  auto fit = [&](const std::vector<double>& u, double from, double to) {
+    std::vector<double> tt, uu;
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if (t[k] >= from && t[k] <= to) {
+        tt.push_back(t[k]);
+        uu.push_back(u[k]);
+      }
+    return fitted_acceleration(tt, uu, from);
+  };
+  const double friction_before = push - mass * fit(ux, handed - 0.02, handed - 0.002);
+  const double friction_after = push - mass * fit(ux, handed + 0.002, handed + 0.02);
+  EXPECT_NEAR(friction_before, std::tan(20 * pi / 180) * normal, 0.01 * normal * 0.364)
+      << "sliding on the residual friction before the hand-over";
+  EXPECT_LT(std::abs(friction_after - friction_before), 0.01 * friction_before)
+      << "friction force before " << friction_before << " N/m, after " << friction_after;
+  const double normal_jump =
+      mass * (fit(uy, handed + 0.002, handed + 0.02) - fit(uy, handed - 0.02, handed - 0.002));
+  EXPECT_LT(std::abs(normal_jump), 0.01 * normal) << "normal force jump " << normal_jump << " N/m";
+  const double work = c.at("energy_external_work").back();
+  EXPECT_LT(std::abs(c.at("energy_balance_error").back()), 1e-3 * work);
+}
+
 // A cohesive joint across a bar pulled apart slowly: the bar's stress peaks at the tensile
 // strength (within 5%) and the dissipated energy is GI times the crack length (within 5%; the
 // pre-peak part (4/3) h ft^2 / p per unit length, 1.7% here, is lost at the break as well).
