@@ -48,7 +48,11 @@ void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& 
   std::map<std::array<int, 2>, std::size_t> old_index;
   for (std::size_t p = 0; p < old_n; ++p)
     old_index[pairs_.pairs[p]] = p;
-  std::vector<Real> springs(CONTACT_SPRINGS * n, Real(0));
+  // new pairs: springs relaxed, the overlaps to ignore taken when they first meet
+  std::vector<Real> springs(CONTACT_STATE * n, Real(0));
+  for (std::size_t p = 0; p < n; ++p)
+    std::fill_n(&springs[CONTACT_STATE * p + CONTACT_SPRINGS], CONTACT_SPRINGS,
+                Real(CONTACT_UNSET));
   std::vector<Real2> force(CONTACT_SLOTS * n, Real2{0, 0});
   std::vector<Acc> work(n, Acc(0));
   std::vector<bool> carried(old_n, false);
@@ -57,7 +61,7 @@ void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& 
     if (it == old_index.end()) continue;
     const std::size_t q = it->second;
     carried[q] = true;
-    std::copy_n(&old_springs[CONTACT_SPRINGS * q], CONTACT_SPRINGS, &springs[CONTACT_SPRINGS * p]);
+    std::copy_n(&old_springs[CONTACT_STATE * q], CONTACT_STATE, &springs[CONTACT_STATE * p]);
     std::copy_n(&old_force[CONTACT_SLOTS * q], CONTACT_SLOTS, &force[CONTACT_SLOTS * p]);
     work[p] = old_work[q];
   }

@@ -75,8 +75,8 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
                   v[0], v[1], v[2], v[3], v[4], v[5]);
       if (v[LINEAR_MAX_CLOSURE] > 0)
         std::printf("      closure: hyperbolic (Bandis-Barton), max_closure = %g m, linear beyond "
-                    "the tangent E / h0 = %g Pa / h0\n",
-                    v[LINEAR_MAX_CLOSURE], v[LINEAR_ROCK_YOUNG]);
+                    "the tangent 10 E / h0 = %g Pa / h0\n",
+                    v[LINEAR_MAX_CLOSURE], v[LINEAR_CLOSURE_MODULUS]);
       else
         std::printf("      closure: linear (kn in compression, unbounded)\n");
     }

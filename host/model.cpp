@@ -35,7 +35,7 @@ bool Model::has_prescribed_velocity() const {
 double JointModel::normal_stiffness(double h0) const {
   if (model == FractureModel::cohesive) return values[COHESIVE_PENALTY] / h0;
   if (values[LINEAR_MAX_CLOSURE] > 0)
-    return std::max(values[LINEAR_KN], values[LINEAR_ROCK_YOUNG] / h0);
+    return std::max(values[LINEAR_KN], values[LINEAR_CLOSURE_MODULUS] / h0);
   return values[LINEAR_KN];
 }
 double JointModel::shear_stiffness(double h0) const {
@@ -163,7 +163,7 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
   JointModel m;
   m.model = p.model;
   // in the order of kernels/fdem_shared.h: COHESIVE_PENALTY ... COHESIVE_GII, LINEAR_KN ...
-  // LINEAR_ROCK_YOUNG
+  // LINEAR_CLOSURE_MODULUS
   if (p.model == FractureModel::cohesive)
     m.values = {p.penalty.value_or(10.0 * rock.young),
                 p.tensile_strength,
@@ -179,7 +179,7 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
                 std::tan(radians(p.friction_angle)),
                 std::tan(radians(p.residual_friction_angle)),
                 p.max_closure,
-                rock.young};
+                10.0 * rock.young}; // the closure law's stiffest tangent 10 E / h0
   return m;
 }
 

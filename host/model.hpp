@@ -41,7 +41,7 @@ struct BoundaryEdge {
 struct JointModel {
   FractureModel model = FractureModel::linear;
   std::array<double, JOINT_PARAMS> values{}; // the device's table (kernels/fdem_shared.h)
-  double normal_stiffness(double h0) const;  // kn, or p / h0, or the closure law's E / h0 (Pa/m)
+  double normal_stiffness(double h0) const;  // kn, or p / h0, or the closure law's 10 E / h0 (Pa/m)
   double shear_stiffness(double h0) const;   // ks, or p / h0
   bool can_break() const;                    // finite strength (linear) or cohesive
 };

@@ -32,7 +32,8 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
   const int p = get_global_id(0);
   if (p >= n_pairs) return;
   __global REAL2* slot = contact_force + CONTACT_SLOTS * p;
-  __global REAL* spring = friction + CONTACT_SPRINGS * p;
+  __global REAL* spring = friction + CONTACT_STATE * p;
+  __global REAL* ignored = spring + CONTACT_SPRINGS; /* overlap each edge started with */
   const int joint = pair_joint[p];
   REAL2 f[6] = {(REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0),
                 (REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0)};
@@ -69,11 +70,21 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
         const int i0 = c + e, i1 = c + (e + 1) % 3;
         const EdgeContact ec = edge_contact(x[i0], x[i1], x[t], x[t + 1], x[t + 2], pc);
         REAL s = spring[3 * dir + e];
-        if (ec.magnitude > 0) {
-          f[i0] += (REAL2)(ec.f_edge[0].x, ec.f_edge[0].y);
-          f[i1] += (REAL2)(ec.f_edge[1].x, ec.f_edge[1].y);
+        /* An edge that meets its target already overlapping (a pair that became a candidate,
+         * or was handed over, with its faces inside each other) pushes back only against what
+         * it overlaps beyond that; as the overlap shrinks the ignored part shrinks with it, so
+         * the contact never fires such faces apart (docs/physics.md 4). */
+        REAL start = ignored[3 * dir + e];
+        if (start == CONTACT_UNSET) start = ec.magnitude;
+        start = fmin(start, ec.magnitude);
+        ignored[3 * dir + e] = start;
+        const REAL pushed = ec.magnitude - start;
+        if (pushed > 0) {
+          const REAL share = pushed / ec.magnitude;
+          f[i0] += share * (REAL2)(ec.f_edge[0].x, ec.f_edge[0].y);
+          f[i1] += share * (REAL2)(ec.f_edge[1].x, ec.f_edge[1].y);
           for (int k = 0; k < 3; ++k)
-            f[t + k] += (REAL2)(ec.f_target[k].x, ec.f_target[k].y);
+            f[t + k] += share * (REAL2)(ec.f_target[k].x, ec.f_target[k].y);
           /* tangential spring at the point of application: slip of the contactor edge's point
            * against the target's material point there; capped by Coulomb (SPEC 4) */
           const REAL2 d = (REAL2)(x[i1].x - x[i0].x, x[i1].y - x[i0].y);
@@ -87,7 +98,7 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
           const REAL2 v_target = l[0] * vel[t] + l[1] * vel[t + 1] + l[2] * vel[t + 2];
           s += dot(v_edge - v_target, tg) * dt;
           REAL ft = -pt * s;
-          const REAL cap = mu * ec.magnitude;
+          const REAL cap = mu * pushed;
           if (fabs(ft) > cap) {
             ft = copysign(cap, ft);
             s = -ft / pt;
@@ -104,11 +115,11 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
       }
     }
     if (apart)
-      for (int k = 0; k < 6; ++k)
-        spring[k] = 0;
+      for (int k = 0; k < CONTACT_SPRINGS; ++k)
+        spring[k] = ignored[k] = 0;
   } else {
-    for (int k = 0; k < 6; ++k)
-      spring[k] = 0;
+    for (int k = 0; k < CONTACT_SPRINGS; ++k)
+      spring[k] = 0; /* the ignored overlaps stay unset until the joint lets go */
   }
   /* work done on the contact, trapezoidal with last step's forces (as in nodes.cl) */
   ACC w = 0;

@@ -112,7 +112,7 @@ typedef struct {
 
 /* Parameters of one joint model in the device's table (JOINT_PARAMS reals each):
  * linear: kn, ks, ft, c, tan(phi), tan(phi_r), maximum closure (0: the seed's linear law) and
- * the Young's modulus of its rock (the closure law's stiffest tangent is E / h0);
+ * 10 times the Young's modulus of its rock (the closure law's stiffest tangent is 10 E / h0);
  * cohesive: p, ft, c, tan(phi), GI, GII (the last two reals unused). */
 #define JOINT_PARAMS 8
 #define LINEAR_KN 0
@@ -122,7 +122,7 @@ typedef struct {
 #define LINEAR_TAN_PHI 4
 #define LINEAR_TAN_PHI_R 5
 #define LINEAR_MAX_CLOSURE 6
-#define LINEAR_ROCK_YOUNG 7
+#define LINEAR_CLOSURE_MODULUS 7
 #define COHESIVE_PENALTY 0
 #define COHESIVE_FT 1
 #define COHESIVE_COHESION 2
@@ -161,10 +161,14 @@ typedef struct {
 #define MONITOR_VY 3
 
 /* Contact (SPEC 4): each candidate pair writes the forces on its six nodes (the first triangle's
- * three corners, then the second's) into CONTACT_SLOTS slots of its own, and keeps one
- * tangential spring per contactor edge, both ways (CONTACT_SPRINGS reals). */
+ * three corners, then the second's) into CONTACT_SLOTS slots of its own, and keeps per
+ * contactor edge, both ways, a tangential spring (the first CONTACT_SPRINGS reals of its
+ * CONTACT_STATE) and the overlap it started with, which it ignores (the next CONTACT_SPRINGS;
+ * CONTACT_UNSET until the pair first meets: docs/physics.md 4). */
 #define CONTACT_SLOTS 6
 #define CONTACT_SPRINGS 6
+#define CONTACT_STATE 12
+#define CONTACT_UNSET (-1)
 
 /* A gas chamber's constants in chamber_real (CHAMBER_REALS each, SPEC 7): its gas amount
  * sum (P0 r)^(1/gamma) V0, gamma, the venting start and time constant (vent_time <= 0: none),

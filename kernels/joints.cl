@@ -71,7 +71,7 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
     {
       int failed = (flags >> k) & 1;
       q[k] = linear_joint_point(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_MAX_CLOSURE],
-                                pr[LINEAR_ROCK_YOUNG] / h0, pr[LINEAR_FT], pr[LINEAR_COHESION],
+                                pr[LINEAR_CLOSURE_MODULUS] / h0, pr[LINEAR_FT], pr[LINEAR_COHESION],
                                 pr[LINEAR_TAN_PHI], pr[LINEAR_TAN_PHI_R], &failed, &state[k],
                                 &new_mode);
       flags |= failed << k;
@@ -115,7 +115,7 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   const REAL vm = pr[LINEAR_MAX_CLOSURE];
   REAL2 fa0, fa1;
   if (vm > 0) { /* the closure law is not linear in the separation: the three Simpson points */
-    const REAL k_max = pr[LINEAR_ROCK_YOUNG] / h0;
+    const REAL k_max = pr[LINEAR_CLOSURE_MODULUS] / h0;
     const REAL om = dot(g.d[1], g.n), sm = dot(g.d[1], g.t);
     const REAL2 qv0 =
         linear_normal_traction(o0, pr[LINEAR_KN], vm, k_max) * g.n + pr[LINEAR_KS] * s0 * g.t;
@@ -175,7 +175,7 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
                                      pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], state[k]);
       else
         e[k] = linear_point_energy(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_MAX_CLOSURE],
-                                   pr[LINEAR_ROCK_YOUNG] / length(ref), (flags >> k) & 1, state[k]);
+                                   pr[LINEAR_CLOSURE_MODULUS] / length(ref), (flags >> k) & 1, state[k]);
     }
     const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
     /* a broken joint stores what acts: the part of its length still facing (compute_joint_forces)

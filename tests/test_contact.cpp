@@ -288,6 +288,61 @@ frame_interval = 0.0
   EXPECT_LT(std::abs(c.at("energy_balance_error").back()), 1e-3 * work);
 }
 
+// Three 0.5 m blocks stacked on fixed ground, each resting on a broken (initially failed)
+// joint, under gravity for 1 s: the interfaces hold the static load without creeping through:
+// the overlap stays below 1e-3 of a block's area and the top block moves less than 1 mm.
+TEST(Contact, StackOfBlocksOnBrokenJointsHoldsUnderGravity) {
+  const std::string toml = R"(
+[run]
+name = "stack"
+end_time = 1.0
+precision = "double"
+status_interval = 100
+[mesh]
+file = ")" + data + R"(block_stack.geo"
+size = 0.125
+[[material]]
+region = "ground"
+density = 2650.0
+young = 1.0e9
+poisson = 0.25
+[[material]]
+region = "blocks"
+density = 2650.0
+young = 1.0e9
+poisson = 0.25
+damping = 0.05
+[[joint]]
+curve = "joints"
+model = "linear"
+kn = 1.0e10
+ks = 1.0e10
+friction_angle = 30.0
+state = "failed"
+[[constraint]]
+where = "ground"
+fix = "xy"
+[gravity]
+g = [0.0, -9.81]
+ramp = 0.1
+[[monitor]]
+name = "B3"
+point = [1.0, 1.25]
+[output]
+history_interval = 1.0e-3
+frame_interval = 0.0
+)";
+  const Columns c = run_scene_text("stack", toml);
+  ASSERT_NEAR(c.at("time").back(), 1.0, 1e-5);
+  const double model_area = 2 * 0.5 + 3 * 0.25, block_area = 0.25;
+  for (std::size_t i = 0; i < c.at("time").size(); ++i)
+    ASSERT_LT(c.at("overlap_area_fraction")[i] * model_area, 1e-3 * block_area)
+        << "overlap at t = " << c.at("time")[i];
+  for (std::size_t i = 0; i < c.at("time").size(); ++i)
+    ASSERT_LT(std::hypot(c.at("monitor_B3_ux")[i], c.at("monitor_B3_uy")[i]), 1e-3)
+        << "top block's drift at t = " << c.at("time")[i];
+}
+
 // A cohesive joint across a bar pulled apart slowly: the bar's stress peaks at the tensile
 // strength (within 5%) and the dissipated energy is GI times the crack length (within 5%; the
 // pre-peak part (4/3) h ft^2 / p per unit length, 1.7% here, is lost at the break as well).

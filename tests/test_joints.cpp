@@ -305,8 +305,8 @@ TEST(CohesiveJointPoint, ModeIISofteningDissipatesGII) {
   }
 }
 
-// The bounded closure (docs/physics.md): with vm = 1 mm and k_max = E / h0 = 50 GPa / 0.1 m.
-constexpr double vm = 1e-3, k_max = 5e11;
+// The bounded closure (docs/physics.md): with vm = 1 mm and k_max = 10 E / h0 = 500 GPa / 0.1 m.
+constexpr double vm = 1e-3, k_max = 5e12;
 
 // Below c* = vm (1 - sqrt(kn / k_max)) the normal traction is Bandis and Barton's hyperbola
 // kn c / (1 - c / vm); tension is the seed's kn o.
@@ -514,12 +514,12 @@ TEST(JointKernel, UniformOpeningGivesHalfOfKnOhPerNodeFloat) {
 // A rotated element works in its own frame: opening along n and slip along t give
 // f_a = -(h/2)(kn o n + ks s t) at both ends.
 // A uniform closure c on an element with the bounded closure: f_a0 = f_a1 = (h/2) sigma(c) n,
-// with the rock's E in the table and k_max = E / h0, whether or not the joint can break.
+// with 10 E of the rock in the table and k_max = 10 E / h0, whether or not the joint can break.
 TEST(JointKernel, UniformClosureFollowsTheBoundedClosureLaw) {
   if (!has_fp64()) GTEST_SKIP() << "no fp64 on the CPU device";
-  const double h = 0.1, young = k_max * h, inf = std::numeric_limits<double>::infinity();
+  const double h = 0.1, modulus = k_max * h, inf = std::numeric_limits<double>::infinity();
   for (bool breakable : {true, false}) {
-    std::array<double, JOINT_PARAMS> table{kn, ks, ft, cohesion, tan_phi, tan_phi_r, vm, young};
+    std::array<double, JOINT_PARAMS> table{kn, ks, ft, cohesion, tan_phi, tan_phi_r, vm, modulus};
     if (!breakable) table[LINEAR_FT] = table[LINEAR_COHESION] = inf;
     JointRig<double> rig(false, table, h, 0, 0, breakable);
     for (double c : {1e-5, 8e-4, 1.5e-3}) {
