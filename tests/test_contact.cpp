@@ -5,6 +5,7 @@
 #include "solver.hpp"
 #include "test_support.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -199,6 +200,37 @@ TEST(Contact, BlockSticksOnTheInclineWithHighFriction) {
   EXPECT_GT(t.back(), t[i] + 0.999);
 }
 
+// The head of a scene of soft blocks (E = 1 GPa, damped 5 %) on fixed ground of the same rock,
+// meshed from tests/data/GEO at 0.125 m; the tests add their joints, loads and monitors.
+std::string blocks_on_ground(const std::string& name, double end_time, const std::string& geo,
+                             const std::string& ground, const std::string& blocks) {
+  return fmt::format(R"(
+[run]
+name = "{}"
+end_time = {}
+precision = "double"
+status_interval = 100
+[mesh]
+file = "{}{}"
+size = 0.125
+[[material]]
+region = "{}"
+density = 2650.0
+young = 1.0e9
+poisson = 0.25
+[[material]]
+region = "{}"
+density = 2650.0
+young = 1.0e9
+poisson = 0.25
+damping = 0.05
+[[constraint]]
+where = "{}"
+fix = "xy"
+)",
+                     name, end_time, data, geo, ground, blocks, ground);
+}
+
 // A block pressed onto a fixed base (1 MPa) through a linear joint and pushed sideways (0.7 MPa
 // on its left side) fails in shear and slides on the residual friction tan(20 deg), which the
 // contact also has. The broken joint carries the part of its length still facing the base and
@@ -207,27 +239,8 @@ TEST(Contact, BlockSticksOnTheInclineWithHighFriction) {
 // vertical acceleration) are continuous across the hand-over, within 1% of the force, and the
 // energy balance closes within 1e-3 of the load's work.
 TEST(Contact, BrokenJointHandsOverToContactWithoutAJump) {
-  const std::string toml = R"(
-[run]
-name = "handover"
-end_time = 0.12
-precision = "double"
-status_interval = 100
-[mesh]
-file = ")" + data + R"(sliding_block.geo"
-size = 0.125
-[[material]]
-region = "base"
-density = 2650.0
-young = 1.0e9
-poisson = 0.25
-[[material]]
-region = "block"
-density = 2650.0
-young = 1.0e9
-poisson = 0.25
-damping = 0.05
-[[joint]]
+  const std::string toml =
+      blocks_on_ground("handover", 0.12, "sliding_block.geo", "base", "block") + R"([[joint]]
 curve = "j"
 model = "linear"
 kn = 1.0e10
@@ -235,9 +248,6 @@ ks = 1.0e10
 cohesion = 1.0e5
 friction_angle = 30.0
 residual_friction_angle = 20.0
-[[constraint]]
-where = "base"
-fix = "xy"
 [contact]
 friction = 0.36397023426620234
 [[boundary]]
@@ -292,36 +302,14 @@ frame_interval = 0.0
 // joint, under gravity for 1 s: the interfaces hold the static load without creeping through:
 // the overlap stays below 1e-3 of a block's area and the top block moves less than 1 mm.
 TEST(Contact, StackOfBlocksOnBrokenJointsHoldsUnderGravity) {
-  const std::string toml = R"(
-[run]
-name = "stack"
-end_time = 1.0
-precision = "double"
-status_interval = 100
-[mesh]
-file = ")" + data + R"(block_stack.geo"
-size = 0.125
-[[material]]
-region = "ground"
-density = 2650.0
-young = 1.0e9
-poisson = 0.25
-[[material]]
-region = "blocks"
-density = 2650.0
-young = 1.0e9
-poisson = 0.25
-damping = 0.05
-[[joint]]
+  const std::string toml =
+      blocks_on_ground("stack", 1.0, "block_stack.geo", "ground", "blocks") + R"([[joint]]
 curve = "joints"
 model = "linear"
 kn = 1.0e10
 ks = 1.0e10
 friction_angle = 30.0
 state = "failed"
-[[constraint]]
-where = "ground"
-fix = "xy"
 [gravity]
 g = [0.0, -9.81]
 ramp = 0.1
