@@ -1,0 +1,147 @@
+#!/usr/bin/python3
+"""Issue 12's variants of cases/throw_blast: a stiff contact, a finer wall, finer meshes.
+
+Runs into results/throw_blast/ (beside the runs of tools/throw_blast_study.py, whose `gas` and
+`no_gas` are the reference rows here):
+
+  penalty_E_gas, penalty_E_no_gas     --set contact.penalty=5e10 (= E of the granite)
+  size_hole_004_gas, size_hole_004_no_gas   --set mesh.parameters.size_hole=0.04
+  mesh_015_gas, mesh_011_gas          --set mesh.size=0.15 / 0.11 (the mesh study, with gas)
+
+and rewrites the tables between `<!-- variants start -->` and `<!-- variants end -->` in
+cases/throw_blast/README.md: for each run its time step, wall time, fractures, crack length,
+X50, the overlap checks of issue 12 and the contact work. Each variant takes 3 to 15 minutes on
+a two-core CPU. Use Debian's /usr/bin/python3 (numpy, vtk):
+    /usr/bin/python3 tools/throw_blast_variants.py [--fdemcl PATH] [--no-run] [--only NAME...]
+"""
+
+import argparse
+import datetime
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import provenance  # noqa: E402
+import throw_blast_figures as figs  # noqa: E402
+
+ROOT = provenance.ROOT
+SCENE = "cases/throw_blast/scene.toml"
+STUDY = "results/throw_blast"
+CASE_README = os.path.join(ROOT, "cases", "throw_blast", "README.md")
+META = os.path.join(ROOT, STUDY, "variants_meta.json")
+START, END = "<!-- variants start -->", "<!-- variants end -->"
+NO_GAS = ["--set", "borehole.0.gas=false"]
+
+RUNS = {
+    "penalty_E_gas": ["--set", "contact.penalty=5e10"],
+    "penalty_E_no_gas": ["--set", "contact.penalty=5e10"] + NO_GAS,
+    "size_hole_004_gas": ["--set", "mesh.parameters.size_hole=0.04"],
+    "size_hole_004_no_gas": ["--set", "mesh.parameters.size_hole=0.04"] + NO_GAS,
+    "mesh_015_gas": ["--set", "mesh.size=0.15"],
+    "mesh_011_gas": ["--set", "mesh.size=0.11"],
+}
+ROWS = [  # (label, run, reference run of the same scenario)
+    ("the case, with gas", "gas", None),
+    ("the case, without gas", "no_gas", None),
+    ("penalty 5e10 Pa (= E), with gas", "penalty_E_gas", "gas"),
+    ("penalty 5e10 Pa (= E), without gas", "penalty_E_no_gas", "no_gas"),
+    ("size_hole 0.04 m, with gas", "size_hole_004_gas", "gas"),
+    ("size_hole 0.04 m, without gas", "size_hole_004_no_gas", "no_gas"),
+]
+MESH = [("0.21 (the case)", "gas"), ("0.15", "mesh_015_gas"), ("0.11", "mesh_011_gas")]
+
+
+def run_dir(name):
+    return os.path.join(ROOT, STUDY, name)
+
+
+def num(v, f):
+    return "-" if v is None or v != v else f % v
+
+
+def checks(r):
+    """Issue 12's checks of one run, as table cells."""
+    share = r["contact_work"] / r["load_work"] if r["load_work"] else float("nan")
+    return [num(r["overlap_largest"], "%.2f"), num(r["overlap_area"], "%.1e"),
+            num(r["max_speed_after_10ms"], "%.0f"),
+            "%s (%s)" % (num(r["contact_work"], "%.3g"), num(100 * share, "%+.1f %%")),
+            num(r["energy_balance_error_relative"], "%.1e")]
+
+
+def tables(res, meta):
+    lines = []
+    if not meta:
+        lines.append("Tables written %s by `%s` from the results in `%s` (source %s)."
+                     % (datetime.date.today().isoformat(), provenance.this_command(), STUDY,
+                        provenance.revision()))
+    else:
+        lines.append("Runs of %s by `%s` (source tree at %s; fdemcl %s; load average %.2f "
+                     "before the runs)." % (meta["date"].replace("T", " "), meta["command"],
+                                            meta["revision"], meta["fdemcl_id"],
+                                            meta["loadavg"][0]))
+    device = next((r.get("device") for r in res.values() if r.get("device")), "unknown")
+    lines.append(provenance.machine(device) + " Every run to 0.1 s.")
+    lines.append("")
+    lines.append("| run | status | triangles | dt (s) | wall time (s) | fractures | crack "
+                 "length (m) | X50 (m) | largest covered fraction | largest total overlap | "
+                 "largest speed after 10 ms (m/s) | contact work (J/m; of the loads' work) | "
+                 "energy balance error |")
+    lines.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    for label, name, ref in ROWS:
+        r = res.get(name)
+        if r is None:
+            lines.append("| %s | not run | | | | | | | | | | | |" % label)
+            continue
+        wall = num(r["wall_time"], "%.1f")
+        if ref in res and res[ref]["wall_time"]:
+            wall += " (x%.2f)" % (r["wall_time"] / res[ref]["wall_time"])
+        lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
+            label, r["status"], "{:,}".format(r["triangles"]), num(r["dt"], "%.3g"), wall,
+            "{:,}".format(r["fractures_total"]), num(r["crack_length"], "%.1f"),
+            num(r["x50"], "%.3g"), " | ".join(checks(r))))
+    lines.append("")
+    lines.append("Mesh study (with gas; far size `mesh.size`, the wall at 0.08 m in all three):")
+    lines.append("")
+    lines.append("| far size (m) | triangles | fractures | crack length (m) | X50 (m) | largest "
+                 "total overlap | wall time (s) |")
+    lines.append("|---|---:|---:|---:|---:|---:|---:|")
+    for label, name in MESH:
+        r = res.get(name)
+        if r is None:
+            lines.append("| %s | not run | | | | | |" % label)
+            continue
+        lines.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+            label, "{:,}".format(r["triangles"]), "{:,}".format(r["fractures_total"]),
+            num(r["crack_length"], "%.1f"), num(r["x50"], "%.3g"), num(r["overlap_area"], "%.1e"),
+            num(r["wall_time"], "%.1f")))
+    fine, finer = res.get("mesh_015_gas"), res.get("mesh_011_gas")
+    if fine and finer:
+        change = finer["crack_length"] / fine["crack_length"] - 1
+        lines.append("")
+        lines.append("Crack length from 0.15 to 0.11 m: %+.1f %%; X50: %+.1f %%."
+                     % (100 * change, 100 * (finer["x50"] / fine["x50"] - 1)))
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--fdemcl", default=os.path.join(ROOT, "build", "host", "fdemcl"))
+    ap.add_argument("--no-run", action="store_true",
+                    help="rebuild the tables from the results in %s" % STUDY)
+    ap.add_argument("--only", nargs="*", default=list(RUNS), help="which variants to run")
+    args = ap.parse_args()
+    if not args.no_run:
+        meta = provenance.run_meta(os.path.abspath(args.fdemcl))
+        for name in args.only:
+            provenance.run_fdemcl(meta["fdemcl"], SCENE, os.path.join(STUDY, name), RUNS[name])
+        provenance.save_json(META, meta)
+    names = [n for _, n, _ in ROWS] + [n for _, n in MESH]
+    res = {n: figs.collect(run_dir(n)) for n in dict.fromkeys(names)
+           if os.path.exists(os.path.join(run_dir(n), "summary.json"))}
+    provenance.write_between_markers(CASE_README, START, END,
+                                     tables(res, provenance.load_json(META)))
+    print("tables in %s" % os.path.relpath(CASE_README, ROOT))
+
+
+if __name__ == "__main__":
+    main()
