@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -342,7 +343,14 @@ Device::Device(const DeviceInfo& info) : info_(info) {
   // across items). FDEMCL_WORK_GROUP overrides (rounded down to a power of two, which the
   // kernels need).
   local_size_ = info.is_gpu ? 128 : 64;
-  if (const char* env = std::getenv("FDEMCL_WORK_GROUP")) local_size_ = std::stoul(env);
+  if (const char* env = std::getenv("FDEMCL_WORK_GROUP")) {
+    const std::string_view text(env);
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), local_size_);
+    if (error != std::errc() || end != text.data() + text.size() || local_size_ == 0)
+      throw InputError(fmt::format("FDEMCL_WORK_GROUP: expected a work-group size (a whole number "
+                                   "> 0, rounded down to a power of two), got \"{}\"",
+                                   text));
+  }
   local_size_ = std::min(local_size_, info.max_work_group);
   // the reductions halve the work-group: keep it a power of two
   std::size_t power = 1;

@@ -440,7 +440,19 @@ Scene build_scene(const fs::path& file, const toml::table& root) {
     joint_curves.check(j, "curve", s.joints.back().curve);
   });
   if (auto c = r.table("contact")) s.contact = read_contact(*c);
-  each_table(r, "boundary", [&](const Reader& b) { s.boundaries.push_back(read_boundary(b)); });
+  // Two conditions of one type on one curve would both act (two dashpots, twice the load):
+  // always a slip of the pen, refused. Conditions of different types may share a curve.
+  std::map<std::pair<std::string, int>, std::string> boundary_of;
+  each_table(r, "boundary", [&](const Reader& b) {
+    s.boundaries.push_back(read_boundary(b));
+    const auto& added = s.boundaries.back();
+    const auto [it, fresh] =
+        boundary_of.emplace(std::pair{added.curve, static_cast<int>(added.type)}, b.key("curve"));
+    if (!fresh)
+      b.fail("curve", fmt::format("\"{}\" already has a condition of this type ({}): it would act "
+                                  "twice; merge the two entries",
+                                  added.curve, it->second));
+  });
   each_table(r, "constraint",
              [&](const Reader& c) { s.constraints.push_back(read_constraint(c)); });
   if (auto i = r.table("initial_stress")) s.initial_stress = read_initial_stress(*i);

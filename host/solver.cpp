@@ -375,6 +375,15 @@ std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fu
   }
   setup->step =
       stable_step(model, scene.run.dt_safety, scene.run.dt, force_dt, scene.file, contact);
+  // A step count beyond this cannot finish (a year at 3e4 steps a second), and far beyond it
+  // the count would overflow: such an end_time or dt is a mistake.
+  constexpr double most_steps = 1e12;
+  const double steps = scene.run.end_time / setup->step.dt;
+  if (!(steps <= most_steps))
+    input_error(scene.file, "run.end_time",
+                fmt::format("end_time / dt = {:.6g} s / {:.6g} s = {:.3g} steps, more than a run "
+                            "can take ({:.0e}): a shorter end_time or a larger dt",
+                            scene.run.end_time, setup->step.dt, steps, most_steps));
   return setup;
 }
 
@@ -389,6 +398,11 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
                                  scene.file.string(), info.name));
   Device device(info);
   const auto out_dir = options.out_dir.empty() ? scene.output.dir : options.out_dir;
+  if (std::filesystem::exists(out_dir) && !std::filesystem::is_directory(out_dir))
+    throw InputError(fmt::format("{}: expected an output folder, \"{}\" is a file",
+                                 options.out_dir.empty() ? scene.file.string() + ": output.dir"
+                                                         : std::string("--out"),
+                                 out_dir.string()));
   std::filesystem::create_directories(out_dir);
   if (!options.quiet)
     std::fprintf(stderr, "fdemcl: %s on %s, %s, %zu nodes, %zu triangles, dt = %.4g s (%s)\n",

@@ -169,6 +169,13 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
                            worst_xi_dashpot > 0 && xi_material > 0 ? "damping and dashpots"
                            : worst_xi_dashpot > 0                  ? "viscous-boundary dashpots"
                                                                    : "damping");
+  // A zero or undefined bound is a stiffness that is not finite (a modulus, kn or penalty of
+  // 1e308): no step is stable, and a run with dt = 0 would never advance.
+  if (!(s.dt_critical > 0))
+    input_error(scene_file, "run.dt",
+                fmt::format("the stable time step is {:.6g} s (set by {}): a stiffness there is "
+                            "not finite; check the Young's modulus, kn, ks and penalty values",
+                            s.dt_critical, s.limit));
   s.dt = safety * s.dt_critical;
   if (user_dt) {
     if (*user_dt > s.dt_critical && !force)

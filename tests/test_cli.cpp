@@ -343,4 +343,51 @@ TEST_F(CliTest, InfoRejectsBadScene) {
   expect_bad_input(fdemcl({"info", file.string()}), file, "material.0.poisson", "(-1, 0.5)");
 }
 
+// A modulus so large that no step is stable: refused before the run (it used to run with
+// dt = 0, advance no time and exit 0), by run and by info.
+TEST_F(CliTest, InfiniteStiffnessHasNoStableStep) {
+  const auto file = scene(edit(valid_scene, "young = 20.008e9", "young = 1e308"));
+  for (const char* command : {"run", "info"})
+    expect_bad_input(fdemcl({command, file.string()}), file, "run.dt", "not finite");
+}
+
+// end_time / dt beyond any run's reach (it used to overflow the step count, do one step and
+// report "completed").
+TEST_F(CliTest, StepCountBeyondReach) {
+  const auto file = scene(edit(valid_scene, "end_time = 1e-3", "end_time = 1e15"));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "run.end_time", "steps, more than");
+}
+
+// --out naming a file, not a folder: bad input (exit 2), and the file is left as it was.
+TEST_F(CliTest, OutputFolderThatIsAFile) {
+  const auto file = scene(valid_scene);
+  write_file(dir / "taken", "keep me");
+  const Result r = fdemcl({"run", file.string(), "--out", (dir / "taken").string()});
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--out"), std::string::npos) << r.output;
+  EXPECT_EQ(read_file(dir / "taken"), "keep me");
+}
+
+// Two conditions of one type on one curve would both act: refused, naming the second.
+TEST_F(CliTest, DuplicateBoundaryOnOneCurve) {
+  const auto file = scene(valid_scene + R"(
+[[boundary]]
+curve = "right"
+type = "viscous"
+)");
+  expect_bad_input(fdemcl({"run", file.string()}), file, "boundary.2.curve",
+                   "already has a condition of this type (boundary.1.curve)");
+}
+
+// A work-group size that is not a number: a message naming the variable, exit 2.
+TEST_F(CliTest, BadWorkGroupVariable) {
+  const auto file = scene(valid_scene);
+  ::setenv("FDEMCL_WORK_GROUP", "abc", 1);
+  const Result r = fdemcl({"run", file.string()});
+  ::unsetenv("FDEMCL_WORK_GROUP");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("FDEMCL_WORK_GROUP: expected a work-group size"), std::string::npos)
+      << r.output;
+}
+
 } // namespace
