@@ -4,8 +4,13 @@
 #include <gmsh.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
 #include <filesystem>
+#include <new>
 #include <unordered_map>
 
 namespace fdemcl {
@@ -52,6 +57,60 @@ std::vector<std::size_t> element_nodes(int dim, int tag, int type) {
   for (std::size_t i = 0; i < types.size(); ++i)
     if (types[i] == type) return node_tags[i];
   return {};
+}
+
+// gmsh 4.8 meshes inside an OpenMP region and throws its errors (a negative mesh size, say) from
+// there, where no caller can catch them: the C++ runtime calls std::terminate. While gmsh
+// meshes, terminate reports the error as bad input (exit code 2, as main does for InputError);
+// nothing has been written yet.
+std::string meshing; // "SCENE: mesh.file: gmsh cannot mesh FILE"
+
+[[noreturn]] void report_meshing_error() {
+  std::string why = "no reason given";
+  try {
+    if (const auto e = std::current_exception()) std::rethrow_exception(e);
+  } catch (const std::string& s) { // gmsh 4.8 throws std::string
+    why = s;
+  } catch (const std::bad_alloc&) {
+    why = "out of memory (a smaller mesh: a larger mesh.size?)";
+  } catch (const std::exception& e) {
+    why = e.what();
+  } catch (...) {
+  }
+  std::fprintf(stderr, "fdemcl: error: %s: %s\n", meshing.c_str(), why.c_str());
+  std::_Exit(2);
+}
+
+struct MeshingErrorsReported {
+  explicit MeshingErrorsReported(std::string what)
+      : previous(std::set_terminate(report_meshing_error)) {
+    meshing = std::move(what);
+  }
+  ~MeshingErrorsReported() { std::set_terminate(previous); }
+  std::terminate_handler previous;
+};
+
+// A geometry gmsh cannot mesh in memory would mesh for hours and then abort: refused before
+// meshing, from the geometry's bounding box (an upper bound of its area, hence the margin of
+// the limit) and the largest element size.
+void check_mesh_size(const Scene& scene) {
+  constexpr double most_triangles = 1e9; // some 1 KB each on the host: beyond any machine
+  double x0, y0, z0, x1, y1, z1;
+  gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
+  const double area = (x1 - x0) * (y1 - y0);
+  if (!std::isfinite(area))
+    input_error(
+        scene.file, "mesh.parameters",
+        fmt::format("the geometry spans {:.3g} m x {:.3g} m: its area is not a finite number",
+                    x1 - x0, y1 - y0));
+  if (!scene.mesh.size) return;
+  const double h = *scene.mesh.size, triangles = area / (0.25 * std::sqrt(3.0) * h * h);
+  if (triangles > most_triangles)
+    input_error(scene.file, "mesh.size",
+                fmt::format("{:.3g} m would mesh the {:.3g} m x {:.3g} m geometry into up to "
+                            "about {:.2g} triangles, more than fdemcl can hold ({:.0e}): use a "
+                            "larger mesh.size",
+                            h, x1 - x0, y1 - y0, triangles, most_triangles));
 }
 
 // Geometry points and nodes of curves outside every physical surface carry no mass: drop them
@@ -197,7 +256,12 @@ Mesh load_mesh(const Scene& scene) {
     std::string error;
     gmsh::logger::getLastError(error);
     if (!error.empty()) throw std::string(error);
-    if (ext == ".geo") gmsh::model::mesh::generate(2);
+    if (ext == ".geo") {
+      check_mesh_size(scene);
+      const MeshingErrorsReported guard(
+          fmt::format("{}: mesh.file: gmsh cannot mesh {}", scene.file.string(), file.string()));
+      gmsh::model::mesh::generate(2);
+    }
     return read_current_model(scene);
   } catch (const std::string& e) { // gmsh 4.8 throws std::string
     input_error(scene.file, "mesh.file", fmt::format("gmsh cannot read {}: {}", file.string(), e));

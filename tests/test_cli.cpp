@@ -390,4 +390,31 @@ TEST_F(CliTest, BadWorkGroupVariable) {
       << r.output;
 }
 
+// gmsh's errors while it meshes are thrown where no caller can catch them (they used to abort
+// the process, exit 134): reported as bad input naming mesh.file and gmsh's reason.
+TEST_F(CliTest, GmshMeshingErrorIsBadInput) {
+  write_file(dir / "negative.geo", R"(Point(1) = {0, 0, 0, -1};
+Point(2) = {1, 0, 0, -1};
+Point(3) = {0, 1, 0, -1};
+Line(1) = {1, 2};
+Line(2) = {2, 3};
+Line(3) = {3, 1};
+Curve Loop(1) = {1, 2, 3};
+Plane Surface(1) = {1};
+Physical Surface("rock") = {1};
+)");
+  const auto file = scene(
+      edit(edit(valid_scene, "file = \"bar.geo\"", "file = \"negative.geo\""), "size = 1.0\n", ""));
+  expect_bad_input(fdemcl({"info", file.string()}), file, "mesh.file", "gmsh cannot mesh");
+}
+
+// A mesh far beyond memory is refused before meshing (it used to mesh for minutes, then abort
+// on std::bad_alloc), as is a geometry of infinite extent.
+TEST_F(CliTest, MeshBeyondMemoryIsRefused) {
+  const auto tiny = scene(edit(valid_scene, "size = 1.0", "size = 1e-4"), "tiny.toml");
+  expect_bad_input(fdemcl({"info", tiny.string()}), tiny, "mesh.size", "more than fdemcl can hold");
+  const auto wide = scene(edit(valid_scene, "W = 1.0", "W = 1e308"), "wide.toml");
+  expect_bad_input(fdemcl({"info", wide.string()}), wide, "mesh.parameters", "not a finite");
+}
+
 } // namespace
