@@ -362,6 +362,33 @@ typename Simulation<Real, Acc>::Real2 Simulation<Real, Acc>::gravity_at(double t
 
 } // namespace
 
+namespace {
+
+// A half-sine load shorter than a step is sampled once at most, or not at all: the run would
+// leave out the load it was set up for.
+void check_loads_resolved(const Scene& scene, double dt) {
+  for (std::size_t i = 0; i < scene.boundaries.size(); ++i) {
+    const Boundary& b = scene.boundaries[i];
+    const std::pair<const char*, const std::optional<History>*> loads[] = {
+        {"vx", &b.vx}, {"vy", &b.vy}, {"tx", &b.tx}, {"ty", &b.ty}, {"pressure", &b.pressure}};
+    std::vector<std::pair<std::string, const History*>> histories;
+    for (const auto& [key, h] : loads)
+      if (*h) histories.emplace_back(key, &**h);
+    if (b.wave) histories.emplace_back("wave", &b.wave->velocity);
+    for (const auto& [key, h] : histories) {
+      if (h->shape != History::Shape::half_sine) continue;
+      const double lasts = 0.5 / h->frequency;
+      if (lasts < dt)
+        input_error(scene.file, fmt::format("boundary.{}.{}", i, key),
+                    fmt::format("the half sine lasts {:.6g} s, less than the time step {:.6g} s: "
+                                "the run would miss it; a lower frequency or a smaller run.dt",
+                                lasts, dt));
+    }
+  }
+}
+
+} // namespace
+
 std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fuse) {
   auto setup = std::make_unique<RunSetup>();
   setup->model = build_model(scene);
@@ -377,6 +404,7 @@ std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fu
       stable_step(model, scene.run.dt_safety, scene.run.dt, force_dt, scene.file, contact);
   // A step count beyond this cannot finish (a year at 3e4 steps a second), and far beyond it
   // the count would overflow: such an end_time or dt is a mistake.
+  check_loads_resolved(scene, setup->step.dt);
   constexpr double most_steps = 1e12;
   const double steps = scene.run.end_time / setup->step.dt;
   if (!(steps <= most_steps))

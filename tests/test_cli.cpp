@@ -194,8 +194,9 @@ TEST_F(CliTest, PoissonRatioOutOfRange) {
   }
 }
 
+// dt = 2e-4 s is above the stable step (1.26e-4 s) and still resolves the 0.25 ms pulse.
 TEST_F(CliTest, DtAboveStableStep) {
-  const auto file = scene(edit(valid_scene, "end_time = 1e-3\n", "end_time = 1e-3\ndt = 1.0\n"));
+  const auto file = scene(edit(valid_scene, "end_time = 1e-3\n", "end_time = 1e-3\ndt = 2e-4\n"));
   expect_bad_input(fdemcl({"run", file.string(), "--out", (dir / "out").string()}), file, "run.dt",
                    "stable step");
   const Result forced =
@@ -415,6 +416,14 @@ TEST_F(CliTest, MeshBeyondMemoryIsRefused) {
   expect_bad_input(fdemcl({"info", tiny.string()}), tiny, "mesh.size", "more than fdemcl can hold");
   const auto wide = scene(edit(valid_scene, "W = 1.0", "W = 1e308"), "wide.toml");
   expect_bad_input(fdemcl({"info", wide.string()}), wide, "mesh.parameters", "not a finite");
+}
+
+// A load pulse shorter than the time step would be missed (a soft rock's dt of 0.2 s against a
+// 0.25 ms half sine): refused, naming the load.
+TEST_F(CliTest, LoadPulseShorterThanTheStep) {
+  const auto file = scene(edit(valid_scene, "young = 20.008e9", "young = 1e3"));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "boundary.0.wave",
+                   "less than the time step");
 }
 
 } // namespace
