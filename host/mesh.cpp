@@ -11,6 +11,7 @@
 #include <exception>
 #include <filesystem>
 #include <new>
+#include <system_error>
 #include <unordered_map>
 
 namespace fdemcl {
@@ -244,8 +245,11 @@ Mesh read_current_model(const Scene& scene) {
 
 Mesh load_mesh(const Scene& scene) {
   const auto& file = scene.mesh.file;
-  if (!std::filesystem::is_regular_file(file))
-    input_error(scene.file, "mesh.file", fmt::format("file not found: {}", file.string()));
+  std::error_code error; // a name too long for the file system is bad input too
+  if (!std::filesystem::is_regular_file(file, error))
+    input_error(scene.file, "mesh.file",
+                error ? fmt::format("cannot read {:.200}: {}", file.string(), error.message())
+                      : fmt::format("file not found: {}", file.string()));
   const auto ext = file.extension().string();
   if (ext != ".geo" && ext != ".msh")
     input_error(scene.file, "mesh.file",

@@ -426,4 +426,12 @@ TEST_F(CliTest, LoadPulseShorterThanTheStep) {
                    "less than the time step");
 }
 
+// A mesh file name too long for the file system is bad input naming mesh.file (it was exit 1
+// with a bare filesystem error).
+TEST_F(CliTest, MeshFileNameTooLong) {
+  const auto file = scene(
+      edit(valid_scene, "file = \"bar.geo\"", "file = \"" + std::string(5000, 'a') + ".geo\""));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "mesh.file", "cannot read");
+}
+
 } // namespace
