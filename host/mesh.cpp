@@ -248,8 +248,9 @@ Mesh load_mesh(const Scene& scene) {
   std::error_code error; // a name too long for the file system is bad input too
   if (!std::filesystem::is_regular_file(file, error))
     input_error(scene.file, "mesh.file",
-                error ? fmt::format("cannot read {:.200}: {}", file.string(), error.message())
-                      : fmt::format("file not found: {}", file.string()));
+                error && error != std::errc::no_such_file_or_directory
+                    ? fmt::format("cannot read {:.200}: {}", file.string(), error.message())
+                    : fmt::format("file not found: {}", file.string()));
   const auto ext = file.extension().string();
   if (ext != ".geo" && ext != ".msh")
     input_error(scene.file, "mesh.file",

@@ -8,6 +8,7 @@
 #include "element_update.hpp"
 #include "gas_phase.hpp"
 #include "joint_phase.hpp"
+#include "output_folder.hpp"
 #include "overlap_check.hpp"
 #include "phase.hpp"
 #include "progress.hpp"
@@ -426,12 +427,8 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
                                  scene.file.string(), info.name));
   Device device(info);
   const auto out_dir = options.out_dir.empty() ? scene.output.dir : options.out_dir;
-  if (std::filesystem::exists(out_dir) && !std::filesystem::is_directory(out_dir))
-    throw InputError(fmt::format("{}: expected an output folder, \"{}\" is a file",
-                                 options.out_dir.empty() ? scene.file.string() + ": output.dir"
-                                                         : std::string("--out"),
-                                 out_dir.string()));
-  std::filesystem::create_directories(out_dir);
+  const OutputFolder folder(out_dir, options.out_dir.empty() ? scene.file.string() + ": output.dir"
+                                                             : std::string("--out"));
   if (!options.quiet)
     std::fprintf(stderr, "fdemcl: %s on %s, %s, %zu nodes, %zu triangles, dt = %.4g s (%s)\n",
                  scene.run.name.c_str(), info.describe().c_str(),

@@ -5,6 +5,9 @@
 #include "temp_folder.hpp"
 
 #include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -320,8 +323,10 @@ TEST_F(CliTest, ValidSceneRuns) {
       EXPECT_GT(fs::file_size(out / name), 0u) << name;
     }
   }
-  for (const auto& name : entries(out))
-    EXPECT_NE(name.front(), '.') << "temporary file " << name;
+  for (const auto& name : entries(out)) // the folder's lock stays: it is no temporary
+    if (name != ".fdemcl.lock") {
+      EXPECT_NE(name.front(), '.') << "temporary file " << name;
+    }
   const std::string summary = read_file(out / "summary.json");
   EXPECT_NE(summary.find("\"triangles\": " + std::to_string(triangles)), std::string::npos)
       << summary;
@@ -432,6 +437,36 @@ TEST_F(CliTest, MeshFileNameTooLong) {
   const auto file = scene(
       edit(valid_scene, "file = \"bar.geo\"", "file = \"" + std::string(5000, 'a') + ".geo\""));
   expect_bad_input(fdemcl({"run", file.string()}), file, "mesh.file", "cannot read");
+}
+
+// Two runs into one folder at once would mix their outputs: the second is refused while the
+// first holds the folder (here the test holds its lock), and runs once it is released.
+TEST_F(CliTest, OutputFolderInUseByAnotherRun) {
+  const auto file = scene(valid_scene);
+  fs::create_directories(dir / "out");
+  const int held = ::open((dir / "out" / ".fdemcl.lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
+  const Result r = fdemcl({"run", file.string(), "--quiet", "--out", (dir / "out").string()});
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("in use by another run"), std::string::npos) << r.output;
+  ::close(held);
+  EXPECT_EQ(fdemcl({"run", file.string(), "--quiet", "--out", (dir / "out").string()}).code, 0);
+}
+
+// A rerun into a folder starts from a clean one: the frames of a previous run that wrote them
+// do not stay beside the outputs of one that writes none.
+TEST_F(CliTest, RerunLeavesOnlyItsOwnOutputs) {
+  const auto out = (dir / "out").string();
+  const auto framed =
+      scene(edit(valid_scene, "frame_interval = 0.0", "frame_interval = 5e-4"), "framed.toml");
+  ASSERT_EQ(fdemcl({"run", framed.string(), "--quiet", "--out", out}).code, 0);
+  ASSERT_TRUE(fs::exists(dir / "out" / "frames.pvd"));
+  ASSERT_FALSE(fs::is_empty(dir / "out" / "frames"));
+  ASSERT_EQ(fdemcl({"run", scene(valid_scene).string(), "--quiet", "--out", out}).code, 0);
+  EXPECT_FALSE(fs::exists(dir / "out" / "frames.pvd"));
+  EXPECT_TRUE(!fs::exists(dir / "out" / "frames") || fs::is_empty(dir / "out" / "frames"));
+  EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
 }
 
 } // namespace
