@@ -25,8 +25,8 @@ FDEM_FN REAL softening_z(REAL d) {
  * opening o; the closure is c = -o > 0. With vm = 0 the seed's linear kn o. With a maximum
  * closure vm > 0, Bandis and Barton's hyperbolic closure sigma = -kn c / (1 - c / vm) in
  * compression: its tangent kn / (1 - c / vm)^2 grows without bound as c nears vm, so from the
- * closure c* where the tangent reaches k_max (10 E / h0, E the rock's modulus) the joint goes on linearly with
- * k_max. The stable step follows k_max, and the closure beyond c* is no more than the
+ * closure c* where the tangent reaches k_max (10 E / h0, E the rock's modulus) the joint goes on
+ * linearly with k_max. The stable step follows k_max, and the closure beyond c* is no more than the
  * shortening of a layer of the rock h0 / 10 thick under the same stress. */
 FDEM_FN REAL linear_normal_traction(REAL o, REAL kn, REAL vm, REAL k_max) {
   if (!(vm > 0) || o >= 0) return kn * o;

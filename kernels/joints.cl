@@ -175,11 +175,11 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
                                      pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], state[k]);
       else
         e[k] = linear_point_energy(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_MAX_CLOSURE],
-                                   pr[LINEAR_CLOSURE_MODULUS] / length(ref), (flags >> k) & 1, state[k]);
+                                   pr[LINEAR_CLOSURE_MODULUS] / length(ref), (flags >> k) & 1,
+                                   state[k]);
     }
     const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
-    /* a broken joint stores what acts: the part of its length still facing (compute_joint_forces)
-     */
+    /* a broken joint stores only what acts: the part of its length still facing */
     const REAL facing =
         (flags & JOINT_BROKEN) && WITH_CONTACT ? facing_fraction(g, length(ref)) : 1;
     sums[JOINT_SUM_STORED_LINEAR + cohesive] = (ACC)(facing * g.h * (e[0] + 4 * e[1] + e[2]) / 6);
