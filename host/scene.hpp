@@ -7,6 +7,7 @@
 #include "input_error.hpp"
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -62,6 +63,42 @@ struct Material {
 
 struct Joint {
   std::string curve;
+  JointParams params;
+  bool failed = false; // state = "failed"
+};
+
+// A straight joint trace from a to b (m).
+struct Segment {
+  std::array<double, 2> a{}, b{};
+};
+
+// How a joint set's angles, spacings or trace lengths scatter about their mean.
+enum class Scatter { fixed, normal, fisher, exponential, lognormal };
+
+// A family of joints filling a region (docs/scene.md [[joint_set]]): generated from statistics,
+// or given as explicit segments (`segments`, or the rows of a DFN file). Every joint of a set
+// has the set's law.
+struct JointSet {
+  std::string region; // physical surface the joints are put in (and clipped to)
+  // generated (empty `segments`): angle of the traces from +x, counter-clockwise (degrees)
+  double angle = 0.0;
+  Scatter angle_distribution = Scatter::fixed; // fixed, normal or fisher
+  double angle_scatter = 0.0;                  // degrees: standard deviation (fisher: 1/sqrt kappa)
+  double spacing = 0.0;                        // mean distance between lines (m)
+  Scatter spacing_distribution = Scatter::fixed; // fixed, exponential or lognormal
+  double spacing_spread = 0.0;                   // lognormal: standard deviation (m)
+  std::optional<std::array<double, 2>> origin;   // a point the first line goes through
+  std::optional<double> trace_length;            // mean (m); empty = persistent
+  Scatter trace_distribution = Scatter::fixed;   // fixed, exponential or lognormal
+  double trace_spread = 0.0;                     // lognormal: standard deviation (m)
+  double persistence = 1.0; // finite traces: the fraction of each line that is joint
+  std::uint64_t seed = 0;
+  // explicit: the traces as given (from `segments` or `file`), clipped to the region like the
+  // generated ones
+  std::vector<Segment> segments;
+  bool generated = true;
+  double min_length = 0.0;      // m: shorter joints and dangling ends are dropped
+  double merge_tolerance = 0.0; // m: points closer than this are one point
   JointParams params;
   bool failed = false; // state = "failed"
 };
@@ -151,6 +188,7 @@ struct Scene {
   MeshSettings mesh;
   std::vector<Material> materials;
   std::vector<Joint> joints;
+  std::vector<JointSet> joint_sets;
   std::optional<ContactSettings> contact;
   std::vector<Boundary> boundaries;
   std::vector<Constraint> constraints;
