@@ -1,5 +1,7 @@
 #include "mesh.hpp"
 
+#include "joint_set_mesh.hpp"
+
 #include <fmt/format.h>
 #include <gmsh.h>
 
@@ -197,6 +199,14 @@ Mesh load_mesh(const Scene& scene) {
     std::string error;
     gmsh::logger::getLastError(error);
     if (!error.empty()) throw std::string(error);
+    if (!scene.joint_sets.empty()) {
+      if (ext != ".geo")
+        input_error(scene.file, "joint_set.0.region",
+                    fmt::format("joint sets need a .geo mesh.file (gmsh meshes around the "
+                                "joints), got {}",
+                                file.filename().string()));
+      embed_joint_sets(scene);
+    }
     if (ext == ".geo") gmsh::model::mesh::generate(2);
     return read_current_model(scene);
   } catch (const std::string& e) { // gmsh 4.8 throws std::string

@@ -187,14 +187,16 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
 // cohesive "auto" penalty is 10 E of the rock.
 void add_joints(const Scene& scene, const Topology& topo, Model& model) {
   std::map<std::pair<int, int>, int> model_of;
+  const int n_joints = static_cast<int>(scene.joints.size());
   model.halfedge_joint.assign(3 * model.triangles.size(), -1);
   for (const auto& j : topo.joints) {
     const int rock = model.material[j.triangle_a];
     const auto key = std::pair{j.source, rock};
     auto it = model_of.find(key);
     if (it == model_of.end()) {
-      const JointParams& p =
-          j.source >= 0 ? scene.joints[j.source].params : scene.materials[-1 - j.source].joint;
+      const JointParams& p = j.source < 0          ? scene.materials[-1 - j.source].joint
+                             : j.source < n_joints ? scene.joints[j.source].params
+                                                   : scene.joint_sets[j.source - n_joints].params;
       model.joint_models.push_back(joint_model(p, model.materials[rock]));
       it = model_of.emplace(key, static_cast<int>(model.joint_models.size()) - 1).first;
     }
@@ -204,7 +206,9 @@ void add_joints(const Scene& scene, const Topology& topo, Model& model) {
     const auto& x1 = model.X[j.nodes[1]];
     e.ref = {x1[0] - x0[0], x1[1] - x0[1]};
     e.model = it->second;
-    e.failed = j.source >= 0 && scene.joints[j.source].failed;
+    e.failed =
+        j.source >= 0 && (j.source < n_joints ? scene.joints[j.source].failed
+                                              : scene.joint_sets[j.source - n_joints].failed);
     e.faces = j.faces;
     for (int h : j.faces)
       model.halfedge_joint[h] = static_cast<int>(model.joints.size());

@@ -12,7 +12,10 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
+#include <cmath>
 #include <fstream>
+#include <initializer_list>
 #include <sstream>
 #include <string_view>
 #include <system_error>
@@ -237,6 +240,208 @@ Joint read_joint(const Reader& r) {
   return j;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Joint sets.
+
+// A scatter's spelling in messages.
+std::string_view scatter_name(Scatter d) {
+  switch (d) {
+  case Scatter::fixed:
+    return "fixed";
+  case Scatter::normal:
+    return "normal";
+  case Scatter::fisher:
+    return "fisher";
+  case Scatter::exponential:
+    return "exponential";
+  case Scatter::lognormal:
+    return "lognormal";
+  }
+  return "?";
+}
+
+// `distribution` chooses among `options`; its spread key is required where `needs_spread` is,
+// and refused elsewhere (a spread that does nothing must not pass silently).
+Scatter read_scatter(const Reader& r, std::string_view distribution, std::string_view spread,
+                     const std::vector<std::pair<std::string_view, Scatter>>& options,
+                     std::initializer_list<Scatter> needs_spread, double& spread_value) {
+  const Scatter d = r.choice<Scatter>(distribution, options, Scatter::fixed);
+  const bool needed = std::find(needs_spread.begin(), needs_spread.end(), d) != needs_spread.end();
+  if (!needed)
+    r.not_with(spread, fmt::format("not used with {} = \"{}\"", distribution, scatter_name(d)));
+  else
+    spread_value = r.number(spread, positive);
+  return d;
+}
+
+// `segments = [[x0, y0, x1, y1], ...]`.
+std::vector<Segment> read_segments(const Reader& r) {
+  const toml::node* n = r.find("segments");
+  auto a = n->as_array();
+  if (!a || a->empty())
+    r.fail("segments", fmt::format("expected a non-empty array of [x0, y0, x1, y1], got {}",
+                                   a ? "an empty array" : describe(*n)));
+  std::vector<Segment> segments;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const std::string key = fmt::format("{}.{}", r.key("segments"), i);
+    auto q = a->get(i)->as_array();
+    if (!q || q->size() != 4)
+      input_error(r.file(), key,
+                  fmt::format("expected [x0, y0, x1, y1], got {}",
+                              q ? fmt::format("an array of {}", q->size()) : describe(*a->get(i))));
+    std::array<double, 4> v{};
+    for (std::size_t k = 0; k < 4; ++k)
+      v[k] = number_at(r.file(), fmt::format("{}.{}", key, k), *q->get(k), any_number);
+    if (v[0] == v[2] && v[1] == v[3])
+      input_error(r.file(), key, "a joint of zero length (both ends at one point)");
+    segments.push_back({{v[0], v[1]}, {v[2], v[3]}});
+  }
+  return segments;
+}
+
+std::string trimmed(std::string_view s) {
+  const auto space = [](unsigned char c) { return std::isspace(c) != 0; };
+  while (!s.empty() && space(s.front()))
+    s.remove_prefix(1);
+  while (!s.empty() && space(s.back()))
+    s.remove_suffix(1);
+  return std::string(s);
+}
+
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    fields.push_back(trimmed(std::string_view(line).substr(start, comma - start)));
+    if (comma == std::string::npos) return fields;
+    start = comma + 1;
+  }
+}
+
+// A DFN as CSV: the header x0,y0,x1,y1 or x0,y0,x1,y1,set, then one segment per line; with
+// `set` given, only the rows of that set.
+std::vector<Segment> read_dfn(const Reader& r, const fs::path& file,
+                              const std::optional<std::string>& set) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in || fs::is_directory(file))
+    r.fail("file", fmt::format("cannot read the joint file {}", file.string()));
+  const auto bad = [&](int line, const std::string& what) {
+    r.fail("file", fmt::format("{}, line {}: {}", file.string(), line, what));
+  };
+  const std::vector<std::string> four = {"x0", "y0", "x1", "y1"};
+  std::vector<Segment> segments;
+  std::size_t columns = 0;
+  std::string text;
+  for (int line = 1; std::getline(in, text); ++line) {
+    if (trimmed(text).empty()) continue;
+    const auto fields = csv_fields(text);
+    if (columns == 0) {
+      std::vector<std::string> five = four;
+      five.push_back("set");
+      if (fields != four && fields != five)
+        bad(line, fmt::format("expected the header x0,y0,x1,y1,set (or x0,y0,x1,y1), got \"{}\"",
+                              trimmed(text)));
+      columns = fields.size();
+      if (set && columns == 4) bad(line, "file_set is given, but the file has no set column");
+      continue;
+    }
+    if (fields.size() != columns)
+      bad(line, fmt::format("expected {} comma-separated values, got {}", columns, fields.size()));
+    if (set && fields[4] != *set) continue;
+    std::array<double, 4> v{};
+    for (std::size_t k = 0; k < 4; ++k) {
+      const std::string& f = fields[k];
+      const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), v[k]);
+      if (ec != std::errc() || end != f.data() + f.size() || !std::isfinite(v[k]))
+        bad(line, fmt::format("{}: expected a finite number, got \"{}\"", four[k], f));
+    }
+    if (v[0] == v[2] && v[1] == v[3]) bad(line, "a joint of zero length (both ends at one point)");
+    segments.push_back({{v[0], v[1]}, {v[2], v[3]}});
+  }
+  if (columns == 0) r.fail("file", fmt::format("{}: no header, the file is empty", file.string()));
+  if (segments.empty())
+    r.fail("file", set ? fmt::format("{}: no row has set = {}", file.string(), *set)
+                       : fmt::format("{}: no joints after the header", file.string()));
+  return segments;
+}
+
+JointSet read_joint_set(const Reader& r, const fs::path& scene_dir) {
+  r.only(joint_set_keys);
+  JointSet j;
+  j.region = r.string("region");
+  // A set has one source of traces: statistics (angle, spacing, ...), a list, or a file.
+  const char* sources[] = {"angle", "segments", "file"};
+  const char* given = nullptr;
+  for (const char* k : sources)
+    if (r.has(k)) {
+      if (given)
+        r.fail(k, fmt::format("give one of angle, segments and file, not {} and {}", given, k));
+      given = k;
+    }
+  if (!given)
+    r.fail("angle", missing + " (give angle and spacing for a generated set, or segments or "
+                              "file for explicit joints)");
+  j.generated = std::string_view(given) == "angle";
+  if (!j.generated)
+    for (auto k : {"angle_distribution", "angle_scatter", "spacing", "spacing_distribution",
+                   "spacing_spread", "origin", "trace_length", "trace_distribution", "trace_spread",
+                   "persistence", "seed"})
+      r.not_with(
+          k, fmt::format("only used by a generated set (with angle), this one gives {}", given));
+  if (std::string_view(given) != "file") r.not_with("file_set", "only used with file");
+  if (j.generated) {
+    j.angle = r.number("angle");
+    j.angle_distribution = read_scatter(
+        r, "angle_distribution", "angle_scatter",
+        {{"fixed", Scatter::fixed}, {"normal", Scatter::normal}, {"fisher", Scatter::fisher}},
+        {Scatter::normal, Scatter::fisher}, j.angle_scatter);
+    j.spacing = r.number("spacing", positive);
+    const std::vector<std::pair<std::string_view, Scatter>> lengths = {
+        {"fixed", Scatter::fixed},
+        {"exponential", Scatter::exponential},
+        {"lognormal", Scatter::lognormal}};
+    j.spacing_distribution = read_scatter(r, "spacing_distribution", "spacing_spread", lengths,
+                                          {Scatter::lognormal}, j.spacing_spread);
+    if (r.has("origin")) j.origin = r.pair("origin");
+    const toml::node* t = r.find("trace_length");
+    const bool persistent = !t || (t->is_string() && t->as_string()->get() == "persistent");
+    if (!persistent) {
+      if (!t->is_number())
+        r.fail("trace_length",
+               fmt::format("expected \"persistent\" or a number > 0, got {}", describe(*t)));
+      j.trace_length = r.number("trace_length", positive);
+      j.trace_distribution = read_scatter(r, "trace_distribution", "trace_spread", lengths,
+                                          {Scatter::lognormal}, j.trace_spread);
+      // 1 would leave no rock bridge: that is a persistent set
+      j.persistence = r.number("persistence", Range{0.0, 1.0, false, false});
+    } else {
+      for (auto k : {"trace_distribution", "trace_spread", "persistence"})
+        r.not_with(k, "only used with a finite trace_length, this set is persistent");
+    }
+    j.seed = static_cast<std::uint64_t>(r.integer_or("seed", 0, 0));
+  } else if (r.has("segments")) {
+    j.segments = read_segments(r);
+  } else {
+    std::optional<std::string> set;
+    if (const toml::node* n = r.find("file_set")) {
+      if (n->is_integer())
+        set = std::to_string(n->as_integer()->get());
+      else
+        set = r.string("file_set");
+    }
+    j.segments = read_dfn(r, (scene_dir / fs::path(r.string("file"))).lexically_normal(), set);
+  }
+  j.min_length = r.number_or("min_length", 0.0, non_negative);
+  j.merge_tolerance = r.number_or("merge_tolerance", 0.0, non_negative);
+  auto model = r.choice<FractureModel>(
+      "model", {{"linear", FractureModel::linear}, {"cohesive", FractureModel::cohesive}},
+      FractureModel::linear);
+  j.params = read_joint_params(r, model, "model");
+  j.failed = r.choice<bool>("state", {{"intact", false}, {"failed", true}}, false);
+  return j;
+}
+
 ContactSettings read_contact(const Reader& r) {
   r.only(contact_keys);
   ContactSettings c;
@@ -439,6 +644,8 @@ Scene build_scene(const fs::path& file, const toml::table& root) {
     s.joints.push_back(read_joint(j));
     joint_curves.check(j, "curve", s.joints.back().curve);
   });
+  each_table(r, "joint_set",
+             [&](const Reader& j) { s.joint_sets.push_back(read_joint_set(j, s.dir)); });
   if (auto c = r.table("contact")) s.contact = read_contact(*c);
   each_table(r, "boundary", [&](const Reader& b) { s.boundaries.push_back(read_boundary(b)); });
   each_table(r, "constraint",

@@ -19,6 +19,7 @@ std::vector<std::string> scene_keys() {
       {"mesh", mesh_keys},
       {"material", material_keys},
       {"joint", joint_keys},
+      {"joint_set", joint_set_keys},
       {"contact", contact_keys},
       {"boundary", boundary_keys},
       {"boundary.wave", {wave_kind_key}},

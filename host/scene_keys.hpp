@@ -11,10 +11,10 @@ namespace fdemcl::scene_tables {
 
 using Keys = std::vector<std::string_view>;
 
-inline const Keys root_keys = {"run",      "mesh",     "material",         "joint",
-                               "contact",  "boundary", "constraint",       "initial_stress",
-                               "borehole", "monitor",  "initial_velocity", "gravity",
-                               "output"};
+inline const Keys root_keys = {
+    "run",      "mesh",       "material",       "joint",    "joint_set", "contact",
+    "boundary", "constraint", "initial_stress", "borehole", "monitor",   "initial_velocity",
+    "gravity",  "output"};
 inline const Keys run_keys = {"name",      "end_time", "dt", "dt_safety", "status_interval",
                               "precision", "device"};
 inline const Keys mesh_keys = {"file", "size", "parameters"};
@@ -38,6 +38,28 @@ inline Keys with_joint_law_keys(Keys keys) {
 inline const Keys material_keys =
     with_joint_law_keys({"region", "density", "young", "poisson", "damping", "fracture"});
 inline const Keys joint_keys = with_joint_law_keys({"curve", "model", "state"});
+// A joint set is generated (angle, spacing, ...) or explicit (segments or file); its joints have
+// one law, with the keys of [[joint]].
+inline const Keys joint_set_keys = with_joint_law_keys({"region",
+                                                        "angle",
+                                                        "angle_distribution",
+                                                        "angle_scatter",
+                                                        "spacing",
+                                                        "spacing_distribution",
+                                                        "spacing_spread",
+                                                        "origin",
+                                                        "trace_length",
+                                                        "trace_distribution",
+                                                        "trace_spread",
+                                                        "persistence",
+                                                        "seed",
+                                                        "segments",
+                                                        "file",
+                                                        "file_set",
+                                                        "min_length",
+                                                        "merge_tolerance",
+                                                        "model",
+                                                        "state"});
 inline const Keys contact_keys = {"penalty", "tangential_penalty", "friction", "buffer"};
 inline const Keys boundary_keys = {"curve", "type", "fix",      "vx",  "vy",
                                    "tx",    "ty",   "pressure", "wave"};

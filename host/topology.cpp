@@ -6,13 +6,15 @@
 //   one of smaller index;
 // - an edge on two [[joint]] curves belongs to the first of them; a joint curve beats a fracture
 //   region; an edge between two fracture regions takes the region of triangle A;
-// - joint elements: the [[joint]] curves in scene order, each in its edge order, then the
-//   fracture-region edges in order of (triangle A, its local edge);
+// - [[joint_set]] curves (joint_set_curve) come after the [[joint]] curves, in scene order;
+// - joint elements: the [[joint]] curves in scene order, each in its edge order, then the joint
+//   sets', then the fracture-region edges in order of (triangle A, its local edge);
 // - node copies: in order of (input node, smallest triangle index of the fan);
 // - a curve edge maps to one edge per triangle beside it, in triangle order, in its own
 //   direction; curve edges that are no triangle's edge (and nodes in no triangle) are dropped.
 #include "topology.hpp"
 
+#include "joint_set_mesh.hpp"
 #include "union_find.hpp"
 
 #include <fmt/format.h>
@@ -59,10 +61,14 @@ private:
     cuts_.push_back(h_a);
   }
 
+  // The [[joint]] curves, then the [[joint_set]] curves (sources after the joints').
   void cut_joint_curves() {
-    for (std::size_t i = 0; i < scene_.joints.size(); ++i) {
-      const auto& name = scene_.joints[i].curve;
-      const std::string key = fmt::format("joint.{}.curve", i);
+    const std::size_t n_joints = scene_.joints.size();
+    for (std::size_t i = 0; i < n_joints + scene_.joint_sets.size(); ++i) {
+      const bool of_set = i >= n_joints;
+      const auto name = of_set ? joint_set_curve(i - n_joints) : scene_.joints[i].curve;
+      const std::string key = of_set ? fmt::format("joint_set.{}.region", i - n_joints)
+                                     : fmt::format("joint.{}.curve", i);
       const auto it = mesh_.curves.find(name);
       if (it == mesh_.curves.end())
         input_error(scene_.file, key,
@@ -203,7 +209,7 @@ Topology split_mesh(const Scene& scene, const Mesh& mesh) {
   } catch (const std::invalid_argument& e) {
     input_error(scene.file, "mesh.file", e.what());
   }
-  if (scene.joints.empty() && !has_fracture_region(scene, mesh)) {
+  if (scene.joints.empty() && scene.joint_sets.empty() && !has_fracture_region(scene, mesh)) {
     Topology topo;
     topo.mesh = mesh;
     topo.adjacency = std::move(rock);

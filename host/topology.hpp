@@ -22,8 +22,9 @@ struct JointElement {
   // Its faces as half-edges of Topology::adjacency: face A (a0 -> a1 in triangle A) and face B
   // (b1 -> b0 in triangle B), each other's twins.
   std::array<int, 2> faces{};
-  // Where its model comes from: >= 0 the scene's [[joint]] of that index; < 0 the fracture
-  // region of [[material]] index (-1 - source).
+  // Where its model comes from: >= 0 the scene's [[joint]] of that index, or past the joints
+  // the [[joint_set]] of index (source - joints.size()); < 0 the fracture region of
+  // [[material]] index (-1 - source).
   int source = 0;
 };
 

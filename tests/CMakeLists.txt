@@ -34,6 +34,7 @@ fdemcl_test(test_pwave_joint validation test_pwave_joint.cpp)
 fdemcl_test(test_bench unit test_bench.cpp)
 fdemcl_test(test_docs unit test_docs.cpp)
 fdemcl_test(test_joint_sets unit test_joint_sets.cpp)
+fdemcl_test(test_joint_set_mesh validation test_joint_set_mesh.cpp)
 
 # clang compiles the kernels for other vendors' targets (test_portability.cpp); without one the
 # test skips and says so. -DFDEMCL_CLANG=... picks another.

@@ -655,6 +655,8 @@ TEST_P(BadSceneTest, NamesFileAndKey) {
 }
 
 const std::string pressure_boundary = "\n[[boundary]]\ncurve = \"p\"\ntype = \"pressure\"\n";
+const std::string joint_set = "\n[[joint_set]]\nregion = \"rock\"\nkn = 1e9\nks = 1e9\n";
+const std::string generated_set = joint_set + "angle = 30\nspacing = 0.5\n";
 const std::string hole = "\n[[borehole]]\ncurve = \"h\"\ncenter = [0, 0]\nradius = 0.05\n";
 
 INSTANTIATE_TEST_SUITE_P(
@@ -818,7 +820,82 @@ INSTANTIATE_TEST_SUITE_P(
                  "[initial_stress]\ntype = \"uniform\"\nk0 = 0.5\n", "initial_stress.k0",
                  "only allowed for type = \"geostatic\""},
         BadScene{"GasNotBoolean", "", "", hole + "peak_pressure = 1e8\ngas = \"yes\"\n",
-                 "borehole.0.gas", "expected a boolean"}),
+                 "borehole.0.gas", "expected a boolean"},
+        BadScene{"JointSetWithoutTraces", "", "", joint_set, "joint_set.0.angle",
+                 "required key is missing (give angle and spacing"},
+        BadScene{"JointSetTwoSources", "", "", generated_set + "segments = [[0, 0, 1, 1]]\n",
+                 "joint_set.0.segments",
+                 "give one of angle, segments and file, not angle and "
+                 "segments"},
+        BadScene{"JointSetUnknownKey", "", "", generated_set + "spacings = 1\n",
+                 "joint_set.0.spacings", "unknown key"},
+        BadScene{"JointSetMissingSpacing", "", "", joint_set + "angle = 30\n",
+                 "joint_set.0.spacing", "required key is missing"},
+        BadScene{"JointSetSpacingZero", "", "", joint_set + "angle = 30\nspacing = 0\n",
+                 "joint_set.0.spacing", "expected a number > 0, got 0"},
+        BadScene{"JointSetScatterWithoutDistribution", "", "",
+                 generated_set + "angle_scatter = 5\n", "joint_set.0.angle_scatter",
+                 "not used with angle_distribution = \"fixed\""},
+        BadScene{"JointSetFisherWithoutScatter", "", "",
+                 generated_set + "angle_distribution = \"fisher\"\n", "joint_set.0.angle_scatter",
+                 "required key is missing"},
+        BadScene{"JointSetBadSpacingDistribution", "", "",
+                 generated_set + "spacing_distribution = \"normal\"\n",
+                 "joint_set.0.spacing_distribution",
+                 "expected one of \"fixed\", \"exponential\", \"lognormal\""},
+        BadScene{"JointSetSpreadWithExponential", "", "",
+                 generated_set + "spacing_distribution = \"exponential\"\nspacing_spread = 1\n",
+                 "joint_set.0.spacing_spread",
+                 "not used with spacing_distribution = "
+                 "\"exponential\""},
+        BadScene{"JointSetLognormalTraceWithoutSpread", "", "",
+                 generated_set + "trace_length = 2\ntrace_distribution = \"lognormal\"\n"
+                                 "persistence = 0.5\n",
+                 "joint_set.0.trace_spread", "required key is missing"},
+        BadScene{"JointSetTraceLengthWord", "", "", generated_set + "trace_length = \"long\"\n",
+                 "joint_set.0.trace_length",
+                 "expected \"persistent\" or a number > 0, got a string (\"long\")"},
+        BadScene{"JointSetTraceLengthNegative", "", "", generated_set + "trace_length = -2\n",
+                 "joint_set.0.trace_length", "expected a number > 0, got -2"},
+        BadScene{"JointSetPersistenceOne", "", "",
+                 generated_set + "trace_length = 2\npersistence = 1\n", "joint_set.0.persistence",
+                 "expected a number in (0, 1), got 1"},
+        BadScene{"JointSetFiniteTracesWithoutPersistence", "", "",
+                 generated_set + "trace_length = 2\n", "joint_set.0.persistence",
+                 "required key is missing"},
+        BadScene{"JointSetPersistenceOfPersistentSet", "", "",
+                 generated_set + "persistence = 0.5\n", "joint_set.0.persistence",
+                 "only used with a finite trace_length"},
+        BadScene{"JointSetNegativeSeed", "", "", generated_set + "seed = -1\n", "joint_set.0.seed",
+                 "expected an integer >= 0"},
+        BadScene{"JointSetOriginNotPair", "", "", generated_set + "origin = [0]\n",
+                 "joint_set.0.origin", "expected an array of 2 numbers"},
+        BadScene{"JointSetGeneratedKeyWithSegments", "", "",
+                 joint_set + "segments = [[0, 0, 1, 1]]\nspacing = 1\n", "joint_set.0.spacing",
+                 "only used by a generated set (with angle), this one gives segments"},
+        BadScene{"JointSetSegmentOfThree", "", "", joint_set + "segments = [[0, 0, 1]]\n",
+                 "joint_set.0.segments.0", "expected [x0, y0, x1, y1], got an array of 3"},
+        BadScene{"JointSetSegmentNotNumber", "", "", joint_set + "segments = [[0, 0, 1, \"a\"]]\n",
+                 "joint_set.0.segments.0.3", "expected a number"},
+        BadScene{"JointSetZeroLengthSegment", "", "", joint_set + "segments = [[1, 2, 1, 2]]\n",
+                 "joint_set.0.segments.0", "a joint of zero length"},
+        BadScene{"JointSetEmptySegments", "", "", joint_set + "segments = []\n",
+                 "joint_set.0.segments", "expected a non-empty array"},
+        BadScene{"JointSetFileSetWithoutFile", "", "", generated_set + "file_set = 1\n",
+                 "joint_set.0.file_set", "only used with file"},
+        BadScene{"JointSetMissingFile", "", "", joint_set + "file = \"nowhere.csv\"\n",
+                 "joint_set.0.file", "cannot read the joint file"},
+        BadScene{"JointSetNegativeMinLength", "", "", generated_set + "min_length = -1\n",
+                 "joint_set.0.min_length", "expected a number >= 0"},
+        BadScene{"JointSetNegativeMergeTolerance", "", "", generated_set + "merge_tolerance = -1\n",
+                 "joint_set.0.merge_tolerance", "expected a number >= 0"},
+        BadScene{"JointSetCohesiveKeyOnLinear", "", "", generated_set + "GI = 10\n",
+                 "joint_set.0.GI", "only used with model = \"cohesive\""},
+        BadScene{"JointSetMissingKs", "", "",
+                 "[[joint_set]]\nregion = \"rock\"\nangle = 0\nspacing = 1\nkn = 1e9\n",
+                 "joint_set.0.ks", "required key is missing"},
+        BadScene{"JointSetMissingRegion", "", "", "[[joint_set]]\nangle = 0\nspacing = 1\n",
+                 "joint_set.0.region", "required key is missing"}),
     [](const ::testing::TestParamInfo<BadScene>& info) { return info.param.name; });
 
 // The integer-typed run.status_interval refuses a float (it counts steps).
@@ -862,4 +939,126 @@ TEST_F(SceneTest, DuplicateMaterialRegion) {
                      ": material.1.region: \"rock\" is already used by material.0.region"),
             std::string::npos)
       << msg;
+}
+
+// ---------------------------------------------------------------------------------------------
+// [[joint_set]]: a generated set's keys read back; explicit segments; a DFN file and its rows.
+
+TEST_F(SceneTest, JointSetsReadBack) {
+  std::ofstream(dir / "dfn.csv") << "x0,y0,x1,y1,set\n0,0,1,1,1\n 2 , 3 , 4 , 5 , 2\n\n"
+                                    "-1.5,0.25,1e-3,7,2\n";
+  const fs::path file = write(minimal + R"(
+[[joint_set]]
+region = "rock"
+angle = 30
+angle_distribution = "fisher"
+angle_scatter = 5.0
+spacing = 0.5
+spacing_distribution = "lognormal"
+spacing_spread = 0.2
+origin = [1.0, 2.0]
+trace_length = 2.0
+trace_distribution = "exponential"
+persistence = 0.6
+seed = 7
+min_length = 0.05
+merge_tolerance = 1e-3
+kn = 5e9
+ks = 2e9
+max_closure = 1e-4
+state = "failed"
+
+[[joint_set]]
+region = "rock"
+segments = [[0, 0, 1, 0], [0.5, -1, 0.5, 1]]
+model = "cohesive"
+tensile_strength = 1e6
+cohesion = 2e6
+GI = 10
+GII = 50
+
+[[joint_set]]
+region = "rock"
+file = "dfn.csv"
+file_set = 2
+kn = 1e9
+ks = 1e9
+
+[[joint_set]]
+region = "rock"
+angle = 0
+spacing = 1
+trace_length = "persistent"
+kn = 1e9
+ks = 1e9
+)");
+  const Scene s = load_scene(file);
+  ASSERT_EQ(s.joint_sets.size(), 4u);
+  const JointSet& g = s.joint_sets[0];
+  EXPECT_TRUE(g.generated);
+  EXPECT_EQ(g.region, "rock");
+  EXPECT_EQ(g.angle, 30.0);
+  EXPECT_EQ(g.angle_distribution, Scatter::fisher);
+  EXPECT_EQ(g.angle_scatter, 5.0);
+  EXPECT_EQ(g.spacing, 0.5);
+  EXPECT_EQ(g.spacing_distribution, Scatter::lognormal);
+  EXPECT_EQ(g.spacing_spread, 0.2);
+  ASSERT_TRUE(g.origin);
+  EXPECT_EQ(*g.origin, (std::array<double, 2>{1.0, 2.0}));
+  ASSERT_TRUE(g.trace_length);
+  EXPECT_EQ(*g.trace_length, 2.0);
+  EXPECT_EQ(g.trace_distribution, Scatter::exponential);
+  EXPECT_EQ(g.persistence, 0.6);
+  EXPECT_EQ(g.seed, 7u);
+  EXPECT_EQ(g.min_length, 0.05);
+  EXPECT_EQ(g.merge_tolerance, 1e-3);
+  EXPECT_EQ(g.params.model, FractureModel::linear);
+  EXPECT_EQ(g.params.kn, 5e9);
+  EXPECT_EQ(g.params.max_closure, 1e-4);
+  EXPECT_TRUE(g.failed);
+
+  const JointSet& e = s.joint_sets[1];
+  EXPECT_FALSE(e.generated);
+  ASSERT_EQ(e.segments.size(), 2u);
+  EXPECT_EQ(e.segments[1].a, (std::array<double, 2>{0.5, -1.0}));
+  EXPECT_EQ(e.segments[1].b, (std::array<double, 2>{0.5, 1.0}));
+  EXPECT_EQ(e.params.model, FractureModel::cohesive);
+  EXPECT_EQ(e.params.GII, 50.0);
+
+  const JointSet& f = s.joint_sets[2];
+  ASSERT_EQ(f.segments.size(), 2u); // the rows of set 2 only, spaces and blank lines allowed
+  EXPECT_EQ(f.segments[0].a, (std::array<double, 2>{2.0, 3.0}));
+  EXPECT_EQ(f.segments[1].a, (std::array<double, 2>{-1.5, 0.25}));
+  EXPECT_EQ(f.segments[1].b, (std::array<double, 2>{1e-3, 7.0}));
+
+  EXPECT_FALSE(s.joint_sets[3].trace_length); // persistent, the default spelt out
+  EXPECT_EQ(s.joint_sets[3].seed, 0u);
+}
+
+// A DFN file's mistakes name the key, the file and the line.
+TEST_F(SceneTest, BadDfnFiles) {
+  const std::string set = "\n[[joint_set]]\nregion = \"rock\"\nkn = 1e9\nks = 1e9\nfile = "
+                          "\"dfn.csv\"\n";
+  const struct {
+    std::string csv, extra, what;
+  } cases[] = {
+      {"x0,y0,x1,y1,id\n0,0,1,1,1\n", "",
+       "line 1: expected the header x0,y0,x1,y1,set (or x0,y0,x1,y1), got \"x0,y0,x1,y1,id\""},
+      {"x0,y0,x1,y1\n0,0,1,1\n0,0,x,1\n", "", "line 3: x1: expected a finite number, got \"x\""},
+      {"x0,y0,x1,y1\n0,0,1\n", "", "line 2: expected 4 comma-separated values, got 3"},
+      {"x0,y0,x1,y1\n0,0,0,0\n", "", "line 2: a joint of zero length"},
+      {"x0,y0,x1,y1\n0,0,1,1\n", "file_set = 1\n",
+       "file_set is given, but the file has no "
+       "set column"},
+      {"x0,y0,x1,y1,set\n0,0,1,1,1\n", "file_set = \"b\"\n", "no row has set = b"},
+      {"x0,y0,x1,y1,set\n", "", "no joints after the header"},
+      {"", "", "no header, the file is empty"},
+  };
+  for (const auto& c : cases) {
+    std::ofstream(dir / "dfn.csv") << c.csv;
+    const fs::path file = write(minimal + set + c.extra);
+    const std::string msg = error_of(file);
+    EXPECT_NE(msg.find(file.string() + ": joint_set.0.file"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(c.what), std::string::npos) << msg;
+  }
 }

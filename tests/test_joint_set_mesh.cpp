@@ -1,0 +1,224 @@
+// Joint sets through gmsh (host/joint_set_mesh.cpp) into joint elements (topology) and their
+// law (model): persistent sets cut a square into exactly the blocks their spacing gives, with
+// the blocks' areas, because the mesh conforms to the joints and they end on the boundary.
+#include "fragments.hpp"
+#include "joint_set_mesh.hpp"
+#include "mesh.hpp"
+#include "model.hpp"
+#include "scene.hpp"
+#include "temp_folder.hpp"
+#include "topology.hpp"
+
+#include "../kernels/fdem_shared.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+using namespace fdemcl;
+
+namespace {
+
+const std::string data_dir = FDEMCL_SOURCE_DIR "/tests/data/";
+
+Scene square_scene(double size = 0.05) {
+  Scene s;
+  s.file = "joint_sets.toml";
+  s.mesh.file = data_dir + "square.geo";
+  s.mesh.size = size;
+  Material m;
+  m.region = "rock";
+  m.density = 2650.0;
+  m.young = 20.0e9;
+  m.poisson = 0.25;
+  s.materials.push_back(m);
+  return s;
+}
+
+JointSet persistent(double angle, double spacing, std::array<double, 2> origin) {
+  JointSet j;
+  j.region = "rock";
+  j.angle = angle;
+  j.spacing = spacing;
+  j.origin = origin;
+  j.params.kn = 1.0e10;
+  j.params.ks = 5.0e9;
+  return j;
+}
+
+// The in-situ blocks: fragments with every joint broken.
+std::vector<Fragment> blocks(const Topology& topo) {
+  std::vector<std::array<int, 4>> nodes;
+  for (const auto& j : topo.joints)
+    nodes.push_back(j.nodes);
+  const std::vector<std::array<double, 2>> v(topo.mesh.nodes.size(), {0.0, 0.0});
+  return find_fragments(topo.mesh.nodes, v, topo.mesh.triangles, nodes,
+                        std::vector<bool>(nodes.size(), false));
+}
+
+std::vector<double> sorted_areas(const std::vector<Fragment>& f) {
+  std::vector<double> a;
+  for (const auto& x : f)
+    a.push_back(x.area);
+  std::sort(a.rbegin(), a.rend());
+  return a;
+}
+
+} // namespace
+
+// Two orthogonal persistent sets at spacing s = 0.25 from the corner cut the unit square into
+// (1/s)^2 = 16 blocks of s^2 each (the lines on the square's own edges are no joints).
+TEST(JointSetMesh, OrthogonalPersistentSetsCutSixteenEqualBlocks) {
+  Scene s = square_scene();
+  s.joint_sets = {persistent(0.0, 0.25, {0.0, 0.0}), persistent(90.0, 0.25, {0.0, 0.0})};
+  const Mesh mesh = load_mesh(s);
+  ASSERT_TRUE(mesh.curves.count(joint_set_curve(0)));
+  ASSERT_TRUE(mesh.curves.count(joint_set_curve(1)));
+  const Topology topo = split_mesh(s, mesh);
+  const auto f = blocks(topo);
+  ASSERT_EQ(f.size(), 16u);
+  for (double a : sorted_areas(f))
+    EXPECT_NEAR(a, 0.0625, 0.01 * 0.0625);
+  // whole, the joints hold the square together
+  std::vector<std::array<int, 4>> nodes;
+  for (const auto& j : topo.joints)
+    nodes.push_back(j.nodes);
+  const std::vector<std::array<double, 2>> v(topo.mesh.nodes.size(), {0.0, 0.0});
+  EXPECT_EQ(find_fragments(topo.mesh.nodes, v, topo.mesh.triangles, nodes,
+                           std::vector<bool>(nodes.size(), true))
+                .size(),
+            1u);
+  // the boundary curves still name the whole boundary, split where the joints end on it
+  double bottom = 0.0;
+  for (const auto& e : mesh.curves.at("bottom"))
+    bottom += std::hypot(mesh.nodes[e[1]][0] - mesh.nodes[e[0]][0],
+                         mesh.nodes[e[1]][1] - mesh.nodes[e[0]][1]);
+  EXPECT_NEAR(bottom, 1.0, 1e-12);
+}
+
+// Lines at 0.1, 0.4, 0.7 both ways (spacing 0.3 from (0.1, 0.1)): 4 x 4 blocks whose sides are
+// 0.1, 0.3, 0.3 and 0.3, so areas w_i w_j.
+TEST(JointSetMesh, UnevenPersistentGridHasTheBlocksOfItsLines) {
+  Scene s = square_scene();
+  s.joint_sets = {persistent(0.0, 0.3, {0.1, 0.1}), persistent(90.0, 0.3, {0.1, 0.1})};
+  const Topology topo = split_mesh(s, load_mesh(s));
+  const auto got = sorted_areas(blocks(topo));
+  const double w[] = {0.1, 0.3, 0.3, 0.3};
+  std::vector<double> expected;
+  for (double a : w)
+    for (double b : w)
+      expected.push_back(a * b);
+  std::sort(expected.rbegin(), expected.rend());
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t i = 0; i < got.size(); ++i)
+    EXPECT_NEAR(got[i], expected[i], 0.01 * expected[i]) << "block " << i;
+}
+
+// An oblique persistent set: lines at 45 degrees through (0.5, 0.5) and 0.5 / sqrt 2 apart
+// (through (0, 0.5) and (0.5, 0)... spacing s = sqrt(2)/4) cut the square into a central band
+// and corner triangles: areas 1/8, 3/8, 3/8, 1/8.
+TEST(JointSetMesh, ObliqueSetCutsBandsOfTheirArea) {
+  Scene s = square_scene();
+  s.joint_sets = {persistent(45.0, std::sqrt(2.0) / 4.0, {0.5, 0.5})};
+  const auto got = sorted_areas(blocks(split_mesh(s, load_mesh(s))));
+  // lines x - y = 0 and x - y = +-0.5 (x - y = +-1 only touch the corners)
+  const std::vector<double> expected = {0.375, 0.375, 0.125, 0.125};
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t i = 0; i < got.size(); ++i)
+    EXPECT_NEAR(got[i], expected[i], 0.01 * expected[i]);
+}
+
+// Explicit joints, clipped to the square and split where they meet: y = 0.5 across; x = 0.5
+// from below, overshooting the crossing by 0.03 (a dangling end shorter than min_length = 0.05,
+// dropped); x = 0.2 from above, stopping 5e-4 short of y = 0.5 (within merge_tolerance = 1e-3,
+// so it is joined to it). Blocks: 0.25 and 0.25 below, 0.1 and 0.4 above.
+TEST(JointSetMesh, ExplicitSegmentsAreClippedSplitAndJoined) {
+  Scene s = square_scene();
+  JointSet j = persistent(0.0, 1.0, {0.0, 0.0});
+  j.generated = false;
+  j.origin.reset();
+  j.segments = {{{-1.0, 0.5}, {2.0, 0.5}}, {{0.5, -1.0}, {0.5, 0.53}}, {{0.2, 0.5005}, {0.2, 2.0}}};
+  j.min_length = 0.05;
+  j.merge_tolerance = 1.0e-3;
+  s.joint_sets = {j};
+  const Topology topo = split_mesh(s, load_mesh(s));
+  const auto got = sorted_areas(blocks(topo));
+  const std::vector<double> expected = {0.4, 0.25, 0.25, 0.1};
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t i = 0; i < got.size(); ++i)
+    EXPECT_NEAR(got[i], expected[i], 0.01 * expected[i]);
+  // the joint elements lie on those three lines only
+  for (const auto& e : topo.joints) {
+    const auto& a = topo.mesh.nodes[e.nodes[0]];
+    const auto& b = topo.mesh.nodes[e.nodes[1]];
+    const auto on = [&](int axis, double at, double lo, double hi) {
+      return std::abs(a[axis] - at) < 1e-12 && std::abs(b[axis] - at) < 1e-12 &&
+             std::min(a[1 - axis], b[1 - axis]) >= lo - 1e-12 &&
+             std::max(a[1 - axis], b[1 - axis]) <= hi + 1e-12;
+    };
+    EXPECT_TRUE(on(1, 0.5, 0.0, 1.0) || on(0, 0.5, 0.0, 0.5) || on(0, 0.2, 0.5, 1.0))
+        << a[0] << " " << a[1] << " - " << b[0] << " " << b[1];
+  }
+}
+
+// The set's law reaches its joint elements: every joint element of the set has a linear model
+// with the set's kn and ks and its failed state.
+TEST(JointSetMesh, SetLawAndStateReachTheModel) {
+  Scene s = square_scene(0.1);
+  JointSet j = persistent(0.0, 0.5, {0.0, 0.25});
+  j.params.kn = 3.0e9;
+  j.params.ks = 2.0e9;
+  j.params.max_closure = 1.0e-4;
+  j.failed = true;
+  s.joint_sets = {j};
+  const Model model = build_model(s);
+  ASSERT_FALSE(model.joints.empty());
+  for (const auto& e : model.joints) {
+    const JointModel& m = model.joint_models[e.model];
+    EXPECT_EQ(m.model, FractureModel::linear);
+    EXPECT_EQ(m.values[LINEAR_KN], 3.0e9);
+    EXPECT_EQ(m.values[LINEAR_KS], 2.0e9);
+    EXPECT_EQ(m.values[LINEAR_MAX_CLOSURE], 1.0e-4);
+    EXPECT_TRUE(e.failed);
+  }
+  // lines at y = 0.25 and 0.75: two joints of length 1
+  double length = 0.0;
+  for (const auto& e : model.joints)
+    length += std::hypot(e.ref[0], e.ref[1]);
+  EXPECT_NEAR(length, 2.0, 1e-9);
+}
+
+// Bad regions are input errors naming the set's key.
+TEST(JointSetMesh, RegionThatIsNoSurfaceIsAnInputError) {
+  Scene s = square_scene();
+  JointSet j = persistent(0.0, 0.25, {0.0, 0.0});
+  j.region = "granite";
+  s.joint_sets = {j};
+  try {
+    load_mesh(s);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint_sets.toml: joint_set.0.region: no physical "
+                                         "surface \"granite\""),
+              std::string::npos)
+        << e.what();
+  }
+}
+
+// A .geo built with OpenCASCADE is refused by name, not meshed without its joints.
+TEST(JointSetMesh, OpenCascadeGeometryIsAnInputError) {
+  Scene s = square_scene(0.5);
+  s.mesh.file = data_dir + "blast_small.geo";
+  s.joint_sets = {persistent(0.0, 0.25, {0.0, 0.0})};
+  try {
+    load_mesh(s);
+    FAIL() << "no InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint_set.0.region: blast_small.geo is built with "
+                                         "OpenCASCADE"),
+              std::string::npos)
+        << e.what();
+  }
+}
