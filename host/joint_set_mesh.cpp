@@ -8,10 +8,17 @@
 #include <fmt/format.h>
 #include <gmsh.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
 #include <map>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 
 namespace fdemcl {
@@ -36,6 +43,7 @@ struct Curve {
   int start = -1, end = -1; // point tags; -1 for a closed curve
   bool straight = false;
   std::vector<Segment> pieces;
+  double sagitta = 0.0; // the largest distance of the curve from its pieces
 };
 
 constexpr int curved_pieces = 64;
@@ -48,12 +56,15 @@ Curve read_curve(int tag) {
   std::vector<double> lo, hi, xyz;
   gmsh::model::getParametrizationBounds(1, tag, lo, hi);
   const int n = c.straight ? 1 : curved_pieces;
-  std::vector<double> u;
-  for (int k = 0; k <= n; ++k)
-    u.push_back(lo[0] + (hi[0] - lo[0]) * k / n);
+  std::vector<double> u; // the pieces' ends, and between them the curve's midpoints
+  for (int k = 0; k <= 2 * n; ++k)
+    u.push_back(lo[0] + (hi[0] - lo[0]) * k / (2 * n));
   gmsh::model::getValue(1, tag, u, xyz);
-  for (int k = 0; k < n; ++k)
-    c.pieces.push_back({{xyz[3 * k], xyz[3 * k + 1]}, {xyz[3 * k + 3], xyz[3 * k + 4]}});
+  for (int k = 0; k < n; ++k) {
+    const double* p = &xyz[6 * k];
+    c.pieces.push_back({{p[0], p[1]}, {p[6], p[7]}});
+    c.sagitta = std::max(c.sagitta, distance_to({p[3], p[4]}, c.pieces.back()));
+  }
   gmsh::vectorpair ends;
   gmsh::model::getBoundary({{1, tag}}, ends, false, false, false);
   // tell start from end by position: the nearest point to each end of the parametrisation
@@ -85,6 +96,60 @@ struct Group {
   std::vector<int> entities;
 };
 
+// A mesh size field's list of curves or surfaces (Distance's CurvesList, ...), which must follow
+// the entities the joints split or rebuild, or the mesh loses its grading there.
+struct FieldList {
+  int field = 0;
+  std::string option;
+  int dim = 0;
+  std::vector<double> tags;
+};
+
+// gmsh 4.8 has no getters for fields, but writes them into a .geo_unrolled: read them back.
+std::vector<FieldList> read_field_lists() {
+  const auto file = std::filesystem::temp_directory_path() /
+                    fmt::format("fdemcl_fields_{}.geo_unrolled", ::getpid());
+  gmsh::write(file.string());
+  std::ifstream in(file);
+  std::vector<FieldList> lists;
+  std::string line;
+  while (std::getline(in, line)) {
+    int field = 0;
+    char option[64] = {};
+    int used = 0;
+    if (std::sscanf(line.c_str(), "Field[%d].%63[A-Za-z] = {%n", &field, option, &used) != 2 ||
+        used == 0)
+      continue;
+    const std::string name = option;
+    const int dim = name == "CurvesList" || name == "EdgesList"     ? 1
+                    : name == "SurfacesList" || name == "FacesList" ? 2
+                                                                    : 0;
+    if (dim == 0) continue;
+    FieldList l{field, name, dim, {}};
+    std::istringstream values(line.substr(used));
+    for (double tag; values >> tag;) {
+      l.tags.push_back(tag);
+      values.ignore(1); // the comma
+    }
+    lists.push_back(l);
+  }
+  in.close();
+  std::filesystem::remove(file);
+  return lists;
+}
+
+// Points each field list at what its entities became.
+void remap_field_lists(const std::vector<FieldList>& lists,
+                       const std::function<std::vector<int>(int, int)>& became) {
+  for (const auto& l : lists) {
+    std::vector<double> tags;
+    for (double t : l.tags)
+      for (int r : became(l.dim, static_cast<int>(t)))
+        tags.push_back(r);
+    if (tags != l.tags) gmsh::model::mesh::field::setNumbers(l.field, l.option, tags);
+  }
+}
+
 class Embedder {
 public:
   explicit Embedder(const Scene& scene) : scene_(scene) {}
@@ -105,7 +170,12 @@ public:
     for (std::size_t k = 0; k < scene_.joint_sets.size(); ++k)
       sources.push_back(clipped_set(k));
     const JointNetwork net = build_network(sources, all_boundary, eps_);
-    write(net);
+    gmsh::vectorpair occ;
+    gmsh::model::occ::getEntities(occ, 2);
+    if (occ.empty())
+      write(net);
+    else
+      write_occ(net);
   }
 
 private:
@@ -217,6 +287,7 @@ private:
   }
 
   void write(const JointNetwork& net) {
+    const auto fields = read_field_lists();
     // points, and which set first uses each vertex (for messages)
     std::vector<int> set_of(net.vertices.size(), -1);
     for (std::size_t i = 0; i < net.pieces.size(); ++i)
@@ -289,6 +360,7 @@ private:
       if (dim == 2 && new_surface.count(e)) return std::vector<int>{new_surface.at(e)};
       return std::vector<int>{e};
     };
+    remap_field_lists(fields, renamed);
     gmsh::model::removePhysicalGroups();
     for (const auto& g : groups_) {
       std::vector<int> entities;
@@ -298,6 +370,100 @@ private:
       gmsh::model::addPhysicalGroup(g.dim, entities, g.tag);
       if (!g.name.empty()) gmsh::model::setPhysicalName(g.dim, g.tag, g.name);
     }
+    add_set_groups(set_lines);
+    for (const auto& [s, lines] : lines_in) {
+      const int target = new_surface.count(s) ? new_surface.at(s) : s;
+      gmsh::model::mesh::embed(1, lines, 2, target);
+    }
+    for (const auto& [s, entities] : embedded)
+      for (const auto& [dim, tag] : entities)
+        gmsh::model::mesh::embed(dim, {tag}, 2, new_surface.at(s));
+  }
+
+  // With OpenCASCADE, its `fragment` does what write() does by hand: it splits the surfaces
+  // and their curves where the joints end and embeds the joints (gmsh's documentation of
+  // mesh::embed), exactly also on curved curves. A joint that ends on a curved boundary ends on
+  // the clipping's chord of it, inside the hole or short of the curve by at most the chord's
+  // sagitta: it is lengthened past the curve by twice the sagitta, and fragment's piece beyond
+  // the curve, outside every surface, is removed.
+  void write_occ(const JointNetwork& net) {
+    const double lc = scene_.mesh.size.value_or(0.0);
+    std::vector<double> reach(net.vertices.size(), 0.0); // lengthening at a curved boundary
+    for (std::size_t v = 0; v < net.vertices.size(); ++v)
+      for (const auto& [c, info] : curves_)
+        if (!info.straight)
+          for (const auto& piece : info.pieces)
+            if (distance_to(net.vertices[v], piece) <= eps_)
+              reach[v] = std::max(reach[v], 2.0 * info.sagitta);
+    std::vector<int> point(net.vertices.size(), -1);
+    gmsh::vectorpair tools;
+    std::vector<int> tool_set;
+    for (std::size_t i = 0; i < net.pieces.size(); ++i) {
+      std::array<int, 2> ends{};
+      for (int k = 0; k < 2; ++k) {
+        const int v = net.pieces[i][k], w = net.pieces[i][1 - k];
+        const Point& p = net.vertices[v];
+        if (reach[v] == 0.0) {
+          if (point[v] < 0) point[v] = gmsh::model::occ::addPoint(p[0], p[1], 0.0, lc);
+          ends[k] = point[v];
+          continue;
+        }
+        const Point& q = net.vertices[w];
+        const double l = std::hypot(p[0] - q[0], p[1] - q[1]);
+        ends[k] = gmsh::model::occ::addPoint(p[0] + reach[v] * (p[0] - q[0]) / l,
+                                             p[1] + reach[v] * (p[1] - q[1]) / l, 0.0, lc);
+      }
+      tools.push_back({1, gmsh::model::occ::addLine(ends[0], ends[1])});
+      tool_set.push_back(net.piece_source[i]);
+    }
+    const auto fields = read_field_lists();
+    gmsh::vectorpair objects, curves, out;
+    gmsh::model::getEntities(objects, 2);
+    gmsh::model::getEntities(curves, 1);
+    objects.insert(objects.end(), curves.begin(), curves.end());
+    std::vector<gmsh::vectorpair> map;
+    gmsh::model::occ::fragment(objects, tools, out, map);
+    std::map<std::pair<int, int>, std::vector<int>> became; // old entity -> its pieces
+    for (std::size_t i = 0; i < objects.size(); ++i)
+      for (const auto& [dim, tag] : map[i])
+        became[objects[i]].push_back(tag);
+    std::vector<std::vector<int>> set_lines(scene_.joint_sets.size());
+    std::set<int> seen;
+    for (std::size_t i = 0; i < tools.size(); ++i)
+      for (const auto& [dim, tag] : map[objects.size() + i]) {
+        if (!seen.insert(tag).second) continue;
+        double x = 0, y = 0, z = 0;
+        gmsh::model::occ::getCenterOfMass(1, tag, x, y, z);
+        const auto& surfaces = region_surfaces(tool_set[i]);
+        if (std::none_of(surfaces.begin(), surfaces.end(), [&](int s) {
+              return inside_region({x, y}, surface(s).boundary);
+            }))
+          gmsh::model::occ::remove({{1, tag}});
+        else
+          set_lines[tool_set[i]].push_back(tag);
+      }
+    gmsh::model::occ::synchronize();
+    const auto renamed = [&](int dim, int e) {
+      const auto it = became.find({dim, e});
+      return it == became.end() ? std::vector<int>{e} : it->second;
+    };
+    remap_field_lists(fields, renamed);
+    gmsh::model::removePhysicalGroups();
+    for (const auto& g : groups_) {
+      std::vector<int> entities;
+      for (int e : g.entities)
+        for (int r : renamed(g.dim, e))
+          entities.push_back(r);
+      std::sort(entities.begin(), entities.end());
+      entities.erase(std::unique(entities.begin(), entities.end()), entities.end());
+      gmsh::model::addPhysicalGroup(g.dim, entities, g.tag);
+      if (!g.name.empty()) gmsh::model::setPhysicalName(g.dim, g.tag, g.name);
+    }
+    add_set_groups(set_lines);
+  }
+
+  // One physical curve per set, named joint_set_curve(k).
+  void add_set_groups(const std::vector<std::vector<int>>& set_lines) {
     for (std::size_t k = 0; k < set_lines.size(); ++k) {
       const std::string name = joint_set_curve(k);
       for (const auto& g : groups_)
@@ -308,13 +474,6 @@ private:
                                   scene_.mesh.file.filename().string(), name));
       gmsh::model::setPhysicalName(1, gmsh::model::addPhysicalGroup(1, set_lines[k]), name);
     }
-    for (const auto& [s, lines] : lines_in) {
-      const int target = new_surface.count(s) ? new_surface.at(s) : s;
-      gmsh::model::mesh::embed(1, lines, 2, target);
-    }
-    for (const auto& [s, entities] : embedded)
-      for (const auto& [dim, tag] : entities)
-        gmsh::model::mesh::embed(dim, {tag}, 2, new_surface.at(s));
   }
 
   // A plane surface like `s` on the split lines: its boundary chained into loops, the loop of
@@ -378,13 +537,6 @@ private:
 } // namespace
 
 void embed_joint_sets(const Scene& scene) {
-  gmsh::vectorpair occ;
-  gmsh::model::occ::getEntities(occ, 2);
-  if (!occ.empty())
-    input_error(scene.file, "joint_set.0.region",
-                fmt::format("{} is built with OpenCASCADE (SetFactory); joint sets are put "
-                            "into .geo files of gmsh's built-in kernel only",
-                            scene.mesh.file.filename().string()));
   Embedder(scene).run();
 }
 

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <map>
 
 using namespace fdemcl;
 
@@ -207,18 +208,54 @@ TEST(JointSetMesh, RegionThatIsNoSurfaceIsAnInputError) {
   }
 }
 
-// A .geo built with OpenCASCADE is refused by name, not meshed without its joints.
-TEST(JointSetMesh, OpenCascadeGeometryIsAnInputError) {
-  Scene s = square_scene(0.5);
+// OpenCASCADE geometry with a borehole: blast_small.geo's rock [-1.5, 1.5] x [-2, 1] around a
+// hole of radius R0 = 0.05 at the origin. Persistent sets at spacing 1 through the origin cut
+// it at x = -1, 0, 1 and y = -1, 0, the lines through the hole ending on its (curved) wall:
+// 4 x 3 blocks of the columns' and rows' sizes, the four at the origin short of a quarter hole.
+TEST(JointSetMesh, OpenCascadeRegionWithAHoleIsCutIntoItsBlocks) {
+  Scene s = square_scene(0.3);
   s.mesh.file = data_dir + "blast_small.geo";
-  s.joint_sets = {persistent(0.0, 0.25, {0.0, 0.0})};
-  try {
-    load_mesh(s);
-    FAIL() << "no InputError";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("joint_set.0.region: blast_small.geo is built with "
-                                         "OpenCASCADE"),
-              std::string::npos)
-        << e.what();
+  s.mesh.size.reset();
+  s.joint_sets = {persistent(0.0, 1.0, {0.0, 0.0}), persistent(90.0, 1.0, {0.0, 0.0})};
+  const Mesh mesh = load_mesh(s);
+  const Topology topo = split_mesh(s, mesh);
+  const auto got = sorted_areas(blocks(topo));
+  // the meshed hole: the rock's area short of the full rectangle
+  double rock = 0.0;
+  for (const auto& t : mesh.triangles) {
+    const auto &a = mesh.nodes[t[0]], &b = mesh.nodes[t[1]], &c = mesh.nodes[t[2]];
+    rock += 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]));
   }
+  const double quarter = (9.0 - rock) / 4.0; // a quarter of the meshed (polygonal) hole
+  const double w[] = {0.5, 1.0, 1.0, 0.5}, h[] = {1.0, 1.0, 1.0};
+  std::vector<double> expected;
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 3; ++j)
+      expected.push_back(w[i] * h[j] - ((i == 1 || i == 2) && (j == 1 || j == 2) ? quarter : 0));
+  std::sort(expected.rbegin(), expected.rend());
+  ASSERT_EQ(got.size(), expected.size());
+  for (std::size_t i = 0; i < got.size(); ++i)
+    EXPECT_NEAR(got[i], expected[i], 0.01 * expected[i]) << "block " << i;
+  // the hole's wall is still the physical curve "hole", a closed ring on the circle
+  std::map<int, int> ends;
+  for (const auto& e : mesh.curves.at("hole"))
+    for (int n : e) {
+      ++ends[n];
+      EXPECT_NEAR(std::hypot(mesh.nodes[n][0], mesh.nodes[n][1]), 0.05, 1e-9);
+    }
+  EXPECT_GE(ends.size(), 8u); // split where the four joints end on it
+  for (const auto& [n, count] : ends)
+    EXPECT_EQ(count, 2);
+  // and the .geo's size field still grades the mesh from the split wall: without the joints
+  // 152 triangles lie within 0.5 m of the hole, 44 where the field lost the wall's curve
+  int near = 0;
+  for (const auto& t : mesh.triangles) {
+    double x = 0, y = 0;
+    for (int n : t) {
+      x += mesh.nodes[n][0] / 3;
+      y += mesh.nodes[n][1] / 3;
+    }
+    near += std::hypot(x, y) < 0.5;
+  }
+  EXPECT_GT(near, 120);
 }
