@@ -259,3 +259,59 @@ TEST(JointSetMesh, OpenCascadeRegionWithAHoleIsCutIntoItsBlocks) {
   }
   EXPECT_GT(near, 120);
 }
+
+// A region of two surfaces sharing a line that is itself a [[joint]] (topo_joint_square.geo,
+// x = 0.5): a persistent set along y = 0.5 ends on that line from both sides, so it is split
+// and both surfaces rebuilt; the [[joint]] curve keeps all its length and the four quadrants
+// are the blocks.
+TEST(JointSetMesh, SetAcrossTwoSurfacesAndAJointCurve) {
+  Scene s = square_scene();
+  s.mesh.file = data_dir + "topo_joint_square.geo";
+  Joint joint;
+  joint.curve = "joint";
+  joint.params.kn = 1.0e10;
+  joint.params.ks = 5.0e9;
+  s.joints = {joint};
+  s.joint_sets = {persistent(0.0, 0.5, {0.0, 0.5})};
+  const Mesh mesh = load_mesh(s);
+  double length = 0.0;
+  for (const auto& e : mesh.curves.at("joint"))
+    length += std::hypot(mesh.nodes[e[1]][0] - mesh.nodes[e[0]][0],
+                         mesh.nodes[e[1]][1] - mesh.nodes[e[0]][1]);
+  EXPECT_NEAR(length, 1.0, 1e-12);
+  const Topology topo = split_mesh(s, mesh);
+  const auto got = sorted_areas(blocks(topo));
+  ASSERT_EQ(got.size(), 4u);
+  for (double a : got)
+    EXPECT_NEAR(a, 0.25, 0.0025);
+  // joint elements of both sources: the [[joint]] (source 0) and the set (source 1)
+  int of_joint = 0, of_set = 0;
+  for (const auto& j : topo.joints)
+    (j.source == 0 ? of_joint : of_set) += 1;
+  EXPECT_GT(of_joint, 0);
+  EXPECT_GT(of_set, 0);
+}
+
+// A set too dense to generate, and one with no joint in its region, are input errors naming
+// the set's keys.
+TEST(JointSetMesh, UnusableSetsAreInputErrors) {
+  const auto error_of = [](const Scene& s) {
+    try {
+      load_mesh(s);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no InputError");
+  };
+  Scene s = square_scene();
+  s.joint_sets = {persistent(0.0, 1e-9, {0.0, 0.0})};
+  EXPECT_NE(error_of(s).find("joint_set.0.spacing: more than 1000000 joints"), std::string::npos)
+      << error_of(s);
+  JointSet outside = persistent(0.0, 1.0, {0.0, 0.0});
+  outside.generated = false;
+  outside.segments = {{{2.0, 2.0}, {3.0, 3.0}}};
+  s.joint_sets = {outside};
+  EXPECT_NE(error_of(s).find("joint_set.0.region: no joint of the set lies in \"rock\""),
+            std::string::npos)
+      << error_of(s);
+}
