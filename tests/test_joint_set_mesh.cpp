@@ -191,6 +191,31 @@ TEST(JointSetMesh, SetLawAndStateReachTheModel) {
   EXPECT_NEAR(length, 2.0, 1e-9);
 }
 
+// The same scene meshes to the same mesh: a random set (every distribution drawn) through gmsh
+// twice gives the same nodes and triangles, bit for bit.
+TEST(JointSetMesh, SameSeedSameMesh) {
+  Scene s = square_scene();
+  JointSet j = persistent(25.0, 0.15, {0.0, 0.0});
+  j.origin.reset();
+  j.angle_distribution = Scatter::fisher;
+  j.angle_scatter = 10.0;
+  j.spacing_distribution = Scatter::exponential;
+  j.trace_length = 0.4;
+  j.trace_distribution = Scatter::lognormal;
+  j.trace_spread = 0.2;
+  j.persistence = 0.6;
+  j.seed = 5;
+  j.min_length = 0.02;
+  j.merge_tolerance = 0.005;
+  s.joint_sets = {j};
+  const Mesh a = load_mesh(s), b = load_mesh(s);
+  ASSERT_GT(a.curves.at(joint_set_curve(0)).size(), 20u);
+  EXPECT_EQ(a.nodes, b.nodes);
+  EXPECT_EQ(a.triangles, b.triangles);
+  s.joint_sets[0].seed = 6;
+  EXPECT_NE(load_mesh(s).nodes, a.nodes);
+}
+
 // Bad regions are input errors naming the set's key.
 TEST(JointSetMesh, RegionThatIsNoSurfaceIsAnInputError) {
   Scene s = square_scene();

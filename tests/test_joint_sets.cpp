@@ -315,6 +315,16 @@ TEST(JointSets, NetworkSplitsAtCrossingsAndMergesNearJoints) {
   EXPECT_EQ(net.pieces.size(), 3u); // the long joint split at x = 0.3, and the branch
   net = build_network({{t_joint, 0.0, 1e-4}}, box, 1e-12);
   EXPECT_EQ(net.pieces.size(), 2u); // too far apart: two joints that do not meet
+
+  // two near-coincident overlapping joints 5e-4 apart are one within merge_tolerance 1e-3:
+  // the pieces of [0.2, 0.8] along the first, split where the second's ends fall
+  const std::vector<Segment> twins = {{{0.2, 0.5}, {0.8, 0.5}}, {{0.4, 0.5005}, {0.9, 0.5005}}};
+  net = build_network({{twins, 0.0, 1e-3}}, box, 1e-12);
+  double total = 0.0;
+  for (const auto& p : net.pieces)
+    total += length({net.vertices[p[0]], net.vertices[p[1]]});
+  EXPECT_EQ(net.pieces.size(), 3u); // 0.2-0.4, 0.4-0.8 on the first, 0.8-0.9 of the second
+  EXPECT_NEAR(total, 0.7, 1e-3);
 }
 
 // Dangling ends shorter than min_length go; long ones, and short pieces ending on the
