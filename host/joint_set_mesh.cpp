@@ -360,17 +360,7 @@ private:
       if (dim == 2 && new_surface.count(e)) return std::vector<int>{new_surface.at(e)};
       return std::vector<int>{e};
     };
-    remap_field_lists(fields, renamed);
-    gmsh::model::removePhysicalGroups();
-    for (const auto& g : groups_) {
-      std::vector<int> entities;
-      for (int e : g.entities)
-        for (int r : renamed(g.dim, e))
-          entities.push_back(r);
-      gmsh::model::addPhysicalGroup(g.dim, entities, g.tag);
-      if (!g.name.empty()) gmsh::model::setPhysicalName(g.dim, g.tag, g.name);
-    }
-    add_set_groups(set_lines);
+    restore_groups(fields, renamed, set_lines);
     for (const auto& [s, lines] : lines_in) {
       const int target = new_surface.count(s) ? new_surface.at(s) : s;
       gmsh::model::mesh::embed(1, lines, 2, target);
@@ -447,6 +437,14 @@ private:
       const auto it = became.find({dim, e});
       return it == became.end() ? std::vector<int>{e} : it->second;
     };
+    restore_groups(fields, renamed, set_lines);
+  }
+
+  // The .geo's physical groups, with their tags and names, and its size fields' curve lists, on
+  // the entities each old one became (renamed(dim, tag)), then one group per set.
+  template <class Renamed>
+  void restore_groups(const std::vector<FieldList>& fields, const Renamed& renamed,
+                      const std::vector<std::vector<int>>& set_lines) {
     remap_field_lists(fields, renamed);
     gmsh::model::removePhysicalGroups();
     for (const auto& g : groups_) {
@@ -454,7 +452,7 @@ private:
       for (int e : g.entities)
         for (int r : renamed(g.dim, e))
           entities.push_back(r);
-      std::sort(entities.begin(), entities.end());
+      std::sort(entities.begin(), entities.end()); // a fragment may map two entities to one
       entities.erase(std::unique(entities.begin(), entities.end()), entities.end());
       gmsh::model::addPhysicalGroup(g.dim, entities, g.tag);
       if (!g.name.empty()) gmsh::model::setPhysicalName(g.dim, g.tag, g.name);
