@@ -17,7 +17,7 @@ namespace {
 constexpr double cp = 3010.0, frequency = 20.0;
 
 std::map<std::string, std::vector<double>> run_bar(const std::string& precision) {
-  const auto out = std::filesystem::temp_directory_path() / ("fdemcl_bar_wave_" + precision);
+  const auto out = fdemcl::testing::test_folder("bar_wave_" + precision);
   const Scene scene = load_scene(FDEMCL_SOURCE_DIR "/cases/bar_wave/scene.toml",
                                  {"run.precision=\"" + precision + "\"", "mesh.size=0.5"});
   const RunResult r = fdemcl::testing::run_quietly(scene, out);

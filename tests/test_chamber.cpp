@@ -6,6 +6,7 @@
 #include "kernels/fdem_shared.h"
 #include "model.hpp"
 #include "scene.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -48,7 +49,7 @@ Model build(const std::string& name, const std::string& geo, double size, bool f
   for (const auto& [curve, c] : holes)
     body += "[[borehole]]\ncurve = \"" + curve + "\"\ncenter = [" + std::to_string(c[0]) + ", " +
             std::to_string(c[1]) + "]\nradius = 0.1\npeak_pressure = 1.0e8\n";
-  const auto dir = std::filesystem::temp_directory_path() / ("fdemcl_chamber_" + name);
+  const auto dir = fdemcl::testing::test_folder("chamber_" + name);
   std::filesystem::create_directories(dir);
   const auto file = dir / "scene.toml";
   std::ofstream(file) << body;

@@ -6,6 +6,9 @@
 #include "scene.hpp"
 #include "solver.hpp"
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -40,9 +43,19 @@ read_histories_csv(const std::filesystem::path& f) {
   return columns;
 }
 
-// Writes `toml` as scene.toml in a fresh folder fdemcl_<name> of the temporary directory.
+// A folder fdemcl_<test>_<name> of the temporary directory, <test> the running test's suite and
+// name: ctest runs tests at once, each in its own process, and a run's output folder takes one
+// run at a time, so two tests must never share one.
+inline std::filesystem::path test_folder(const std::string& name) {
+  const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string id = test ? std::string(test->test_suite_name()) + "." + test->name() : "none";
+  std::replace(id.begin(), id.end(), '/', '_');
+  return std::filesystem::temp_directory_path() / ("fdemcl_" + id + "_" + name);
+}
+
+// Writes `toml` as scene.toml in a fresh test_folder(name).
 inline std::filesystem::path write_scene(const std::string& name, const std::string& toml) {
-  const auto dir = std::filesystem::temp_directory_path() / ("fdemcl_" + name);
+  const auto dir = test_folder(name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   std::ofstream(dir / "scene.toml") << toml;
