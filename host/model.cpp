@@ -155,6 +155,10 @@ void add_triangles(const Scene& scene, const Mesh& mesh, Model& model) {
   }
 }
 
+// Joints as stiff as rock in compression are 10 E stiff over their length (SPEC 3.2: the cohesive
+// joint's default penalty); the bounded closure's stiffest tangent is the same 10 E / h0.
+constexpr double stiff_joint_modulus_over_young = 10.0;
+
 double radians(double degrees) {
   return degrees * 3.14159265358979323846 / 180.0;
 }
@@ -165,7 +169,7 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
   // in the order of kernels/fdem_shared.h: COHESIVE_PENALTY ... COHESIVE_GII, LINEAR_KN ...
   // LINEAR_CLOSURE_MODULUS
   if (p.model == FractureModel::cohesive)
-    m.values = {p.penalty.value_or(10.0 * rock.young),
+    m.values = {p.penalty.value_or(stiff_joint_modulus_over_young * rock.young),
                 p.tensile_strength,
                 p.cohesion,
                 std::tan(radians(p.friction_angle)),
@@ -179,7 +183,7 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
                 std::tan(radians(p.friction_angle)),
                 std::tan(radians(p.residual_friction_angle)),
                 p.max_closure,
-                10.0 * rock.young}; // the closure law's stiffest tangent 10 E / h0
+                stiff_joint_modulus_over_young * rock.young};
   return m;
 }
 
@@ -276,17 +280,20 @@ std::vector<std::string> fracture_region_notes(const Scene& scene, const Model& 
     }
     if (count == 0) continue;
     const double h = std::sqrt(4 * area / count / std::sqrt(3.0)); // equilateral of mean area
-    const double kn = mat.fracture == FractureModel::linear
-                          ? mat.joint.kn
-                          : mat.joint.penalty.value_or(10 * mat.young) / h;
+    const double kn =
+        mat.fracture == FractureModel::linear
+            ? mat.joint.kn
+            : mat.joint.penalty.value_or(stiff_joint_modulus_over_young * mat.young) / h;
     const double effective = 1 / (1 / mat.young + std::sqrt(3.0) / (kn * h));
     notes.push_back(fmt::format("fracture region \"{}\": mean element {:.3g} m, effective modulus "
                                 "{:.4g} Pa ({:.3g} of E)",
                                 mat.region, h, effective, effective / mat.young));
-    // a bounded closure (docs/physics.md 3.1) closes by at most V_m + sigma h0 / E
+    // a bounded closure (docs/physics.md 3.1) closes by at most V_m + sigma h0 / (10 E)
     const double vm = mat.fracture == FractureModel::linear ? mat.joint.max_closure : 0.0;
     const double closure =
-        vm > 0 ? std::min(load / kn, vm + load * shortest / mat.young) : load / kn;
+        vm > 0 ? std::min(load / kn,
+                          vm + load * shortest / (stiff_joint_modulus_over_young * mat.young))
+               : load / kn;
     if (load > 0 && closure > 0.1 * shortest)
       notes.push_back(fmt::format("WARNING: the load of {:.3g} Pa closes the joints of \"{}\" by "
                                   "{:.3g} m, more than a tenth of its smallest element ({:.3g} m): "

@@ -370,14 +370,16 @@ namespace {
 void check_loads_resolved(const Scene& scene, double dt) {
   for (std::size_t i = 0; i < scene.boundaries.size(); ++i) {
     const Boundary& b = scene.boundaries[i];
-    const std::pair<const char*, const std::optional<History>*> loads[] = {
-        {"vx", &b.vx}, {"vy", &b.vy}, {"tx", &b.tx}, {"ty", &b.ty}, {"pressure", &b.pressure}};
-    std::vector<std::pair<std::string, const History*>> histories;
-    for (const auto& [key, h] : loads)
-      if (*h) histories.emplace_back(key, &**h);
-    if (b.wave) histories.emplace_back("wave", &b.wave->velocity);
-    for (const auto& [key, h] : histories) {
-      if (h->shape != History::Shape::half_sine) continue;
+    const History* wave = b.wave ? &b.wave->velocity : nullptr;
+    const std::pair<const char*, const History*> loads[] = {
+        {"vx", b.vx ? &*b.vx : nullptr},
+        {"vy", b.vy ? &*b.vy : nullptr},
+        {"tx", b.tx ? &*b.tx : nullptr},
+        {"ty", b.ty ? &*b.ty : nullptr},
+        {"pressure", b.pressure ? &*b.pressure : nullptr},
+        {"wave", wave}};
+    for (const auto& [key, h] : loads) {
+      if (!h || h->shape != History::Shape::half_sine) continue;
       const double lasts = 0.5 / h->frequency;
       if (lasts < dt)
         input_error(scene.file, fmt::format("boundary.{}.{}", i, key),

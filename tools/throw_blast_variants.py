@@ -23,6 +23,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import provenance  # noqa: E402
 import throw_blast_figures as figs  # noqa: E402
+from throw_blast_study import num, thousands  # noqa: E402
 
 ROOT = provenance.ROOT
 SCENE = "cases/throw_blast/scene.toml"
@@ -53,10 +54,6 @@ MESH = [("0.21 (the case)", "gas"), ("0.15", "mesh_015_gas"), ("0.11", "mesh_011
 
 def run_dir(name):
     return os.path.join(ROOT, STUDY, name)
-
-
-def num(v, f):
-    return "-" if v is None or v != v else f % v
 
 
 def checks(r):
@@ -96,8 +93,8 @@ def tables(res, meta):
         if ref in res and res[ref]["wall_time"]:
             wall += " (x%.2f)" % (r["wall_time"] / res[ref]["wall_time"])
         lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
-            label, r["status"], "{:,}".format(r["triangles"]), num(r["dt"], "%.3g"), wall,
-            "{:,}".format(r["fractures_total"]), num(r["crack_length"], "%.1f"),
+            label, r["status"], thousands(r["triangles"]), num(r["dt"], "%.3g"), wall,
+            thousands(r["fractures_total"]), num(r["crack_length"], "%.1f"),
             num(r["x50"], "%.3g"), " | ".join(checks(r))))
     lines.append("")
     lines.append("Mesh study (with gas; far size `mesh.size`, the wall at 0.08 m in all three):")
@@ -111,7 +108,7 @@ def tables(res, meta):
             lines.append("| %s | not run | | | | | |" % label)
             continue
         lines.append("| %s | %s | %s | %s | %s | %s | %s |" % (
-            label, "{:,}".format(r["triangles"]), "{:,}".format(r["fractures_total"]),
+            label, thousands(r["triangles"]), thousands(r["fractures_total"]),
             num(r["crack_length"], "%.1f"), num(r["x50"], "%.3g"), num(r["overlap_area"], "%.1e"),
             num(r["wall_time"], "%.1f")))
     fine, finer = res.get("mesh_015_gas"), res.get("mesh_011_gas")
