@@ -51,7 +51,7 @@ void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& 
   // new pairs: springs relaxed, the overlaps to ignore taken when they first meet
   std::vector<Real> springs(CONTACT_STATE * n, Real(0));
   for (std::size_t p = 0; p < n; ++p)
-    std::fill_n(&springs[CONTACT_STATE * p + CONTACT_SPRINGS], CONTACT_SPRINGS,
+    std::fill_n(&springs[CONTACT_STATE * p + CONTACT_SPRINGS], CONTACT_IGNORED,
                 Real(CONTACT_UNSET));
   std::vector<Real2> force(CONTACT_SLOTS * n, Real2{0, 0});
   std::vector<Acc> work(n, Acc(0));

@@ -2,7 +2,7 @@
  * to the target (kernels/contact_physics.h), every pair both ways, Coulomb friction with a
  * tangential spring per contactor edge. Each pair writes its six node forces into its own slots
  * (no atomics); integrate_nodes gathers them through the contact node -> slot list. */
-#include "contact_physics.h"
+#include "overlap_physics.h"
 
 FDEM_FN Vec2 vec2(REAL2 a) {
   Vec2 r;
@@ -33,7 +33,7 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
   if (p >= n_pairs) return;
   __global REAL2* slot = contact_force + CONTACT_SLOTS * p;
   __global REAL* spring = friction + CONTACT_STATE * p;
-  __global REAL* ignored = spring + CONTACT_SPRINGS; /* overlap each edge started with */
+  __global REAL* ignored = spring + CONTACT_SPRINGS; /* potential each way started with */
   const int joint = pair_joint[p];
   REAL2 f[6] = {(REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0),
                 (REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0)};
@@ -66,25 +66,32 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
                        fmax(fmax(x[3].y, x[4].y), x[5].y) < fmin(fmin(x[0].y, x[1].y), x[2].y);
     for (int dir = 0; dir < 2 && !apart; ++dir) {
       const int c = 3 * dir, t = 3 - c; /* contactor and target offsets */
+      /* A pair that meets already overlapping (it became a candidate, or was handed over, with
+       * its faces inside each other) pushes back only against what it overlaps beyond that. The
+       * overlap is measured by this direction's potential energy over pc, e; the force is scaled
+       * by 1 - e0 / e, a function of e alone, so it stays the gradient of a potential and does no
+       * net work over a cycle; e0 = min(e0, e) follows the overlap down as it shrinks, with no
+       * force there, so the contact never fires such faces apart (docs/physics.md 4). e0 is 0
+       * for a pair that met from outside, and then e is not needed. */
+      REAL keep = 1;
+      REAL e0 = ignored[dir];
+      if (e0 != 0) {
+        const Vec2 tc[3] = {x[c], x[c + 1], x[c + 2]}, tt[3] = {x[t], x[t + 1], x[t + 2]};
+        const REAL energy = triangle_contact_potential(tc, tt);
+        e0 = e0 == CONTACT_UNSET ? energy : fmin(e0, energy);
+        ignored[dir] = e0;
+        keep = energy > e0 ? 1 - e0 / energy : 0;
+      }
       for (int e = 0; e < 3; ++e) {
         const int i0 = c + e, i1 = c + (e + 1) % 3;
         const EdgeContact ec = edge_contact(x[i0], x[i1], x[t], x[t + 1], x[t + 2], pc);
         REAL s = spring[3 * dir + e];
-        /* An edge that meets its target already overlapping (a pair that became a candidate,
-         * or was handed over, with its faces inside each other) pushes back only against what
-         * it overlaps beyond that; as the overlap shrinks the ignored part shrinks with it, so
-         * the contact never fires such faces apart (docs/physics.md 4). */
-        REAL start = ignored[3 * dir + e];
-        if (start == CONTACT_UNSET) start = ec.magnitude;
-        start = fmin(start, ec.magnitude);
-        ignored[3 * dir + e] = start;
-        const REAL pushed = ec.magnitude - start;
+        const REAL pushed = keep * ec.magnitude;
         if (pushed > 0) {
-          const REAL share = pushed / ec.magnitude;
-          f[i0] += share * (REAL2)(ec.f_edge[0].x, ec.f_edge[0].y);
-          f[i1] += share * (REAL2)(ec.f_edge[1].x, ec.f_edge[1].y);
+          f[i0] += keep * (REAL2)(ec.f_edge[0].x, ec.f_edge[0].y);
+          f[i1] += keep * (REAL2)(ec.f_edge[1].x, ec.f_edge[1].y);
           for (int k = 0; k < 3; ++k)
-            f[t + k] += share * (REAL2)(ec.f_target[k].x, ec.f_target[k].y);
+            f[t + k] += keep * (REAL2)(ec.f_target[k].x, ec.f_target[k].y);
           /* tangential spring at the point of application: slip of the contactor edge's point
            * against the target's material point there; capped by Coulomb (SPEC 4) */
           const REAL2 d = (REAL2)(x[i1].x - x[i0].x, x[i1].y - x[i0].y);
@@ -114,12 +121,14 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
         spring[3 * dir + e] = s;
       }
     }
-    if (apart)
+    if (apart) {
       for (int k = 0; k < CONTACT_SPRINGS; ++k)
-        spring[k] = ignored[k] = 0;
+        spring[k] = 0;
+      ignored[0] = ignored[1] = 0;
+    }
   } else {
     for (int k = 0; k < CONTACT_SPRINGS; ++k)
-      spring[k] = 0; /* the ignored overlaps stay unset until the joint lets go */
+      spring[k] = 0; /* the ignored potentials stay unset until the joint lets go */
   }
   /* work done on the contact, trapezoidal with last step's forces (as in nodes.cl) */
   ACC w = 0;

@@ -163,11 +163,12 @@ typedef struct {
 /* Contact (SPEC 4): each candidate pair writes the forces on its six nodes (the first triangle's
  * three corners, then the second's) into CONTACT_SLOTS slots of its own, and keeps per
  * contactor edge, both ways, a tangential spring (the first CONTACT_SPRINGS reals of its
- * CONTACT_STATE) and the overlap it started with, which it ignores (the next CONTACT_SPRINGS;
- * CONTACT_UNSET until the pair first meets: docs/physics.md 4). */
+ * CONTACT_STATE) and, each way, the overlap potential it started with, which it ignores (the
+ * next CONTACT_IGNORED; CONTACT_UNSET until the pair first meets: docs/physics.md 4). */
 #define CONTACT_SLOTS 6
 #define CONTACT_SPRINGS 6
-#define CONTACT_STATE 12
+#define CONTACT_IGNORED 2
+#define CONTACT_STATE (CONTACT_SPRINGS + CONTACT_IGNORED)
 #define CONTACT_UNSET (-1)
 
 /* A gas chamber's constants in chamber_real (CHAMBER_REALS each, SPEC 7): its gas amount

@@ -6,7 +6,7 @@
 #include "device.hpp"
 
 #define REAL double
-#include "kernels/contact_physics.h"
+#include "kernels/overlap_physics.h"
 
 #include <gtest/gtest.h>
 
@@ -393,6 +393,81 @@ TEST(ContactPhysics, TranslationAndRotationInvariance) {
   EXPECT_NEAR(m2, m, 1e-12 * m);
   for (int i = 0; i < 6; ++i)
     expect_vec(g[i], rot(f[i]), m, "triangle_contact");
+}
+
+// Pairs of triangles that overlap in every way (a corner in, an edge across, one nearly inside
+// the other, rotated), for the potential's tests.
+std::vector<std::array<Vec2, 6>> overlapping_pairs() {
+  std::vector<std::array<Vec2, 6>> out;
+  const Vec2 a[3] = {v2(0, 0), v2(2, 0), v2(1, 1.6)};
+  const double shifts[][2] = {{1.2, 0.5}, {0.3, 0.9}, {-0.8, 0.2}, {0.1, -0.3}, {0.15, 0.1}};
+  for (const auto& sh : shifts)
+    for (double angle : {0.0, 0.4, 2.0}) {
+      std::array<Vec2, 6> pr{};
+      const double c = std::cos(angle), s = std::sin(angle);
+      const Vec2 ca = centroid(a[0], a[1], a[2]);
+      for (int i = 0; i < 3; ++i) {
+        pr[i] = a[i];
+        const double x = 0.8 * (a[i].x - ca.x), y = 0.8 * (a[i].y - ca.y);
+        pr[3 + i] = v2(ca.x + c * x - s * y + sh[0], ca.y + s * x + c * y + sh[1]);
+      }
+      out.push_back(pr);
+    }
+  return out;
+}
+
+// Fact: the contact potential over pc is the integral of max(0, phi) of the target over the
+// contactor, i.e. of phi over their intersection: against an 800 x 800 midpoint sum over the
+// contactor's bounding box (phi from signed distances, no clipping), to 1e-4 of the largest.
+TEST(ContactPhysics, PotentialIsTheTargetsPhiIntegratedOverTheOverlap) {
+  for (const auto& pr : overlapping_pairs()) {
+    const Vec2* c = pr.data();
+    const Vec2* t = pr.data() + 3;
+    const double x0 = std::min({c[0].x, c[1].x, c[2].x}), x1 = std::max({c[0].x, c[1].x, c[2].x});
+    const double y0 = std::min({c[0].y, c[1].y, c[2].y}), y1 = std::max({c[0].y, c[1].y, c[2].y});
+    const int n = 800;
+    const double hx = (x1 - x0) / n, hy = (y1 - y0) / n;
+    long double sum = 0;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        const Vec2 p = v2(x0 + (i + 0.5) * hx, y0 + (j + 0.5) * hy);
+        const auto l = area_coords(p, c[0], c[1], c[2]);
+        if (std::min({l[0], l[1], l[2]}) < 0) continue; // outside the contactor
+        sum += std::max(0.0, phi_at(p, t[0], t[1], t[2]));
+      }
+    const double want = double(sum) * hx * hy;
+    EXPECT_NEAR(triangle_contact_potential(c, t), want, 1e-4 * (0.5 * area2(c[0], c[1], c[2])));
+  }
+}
+
+// Fact: against a fixed target, the contact forces on the contactor's corners are minus the
+// gradient of pc times that potential (the edge integrals are the boundary form of the area
+// integral), so scaling them by a function of the potential keeps them conservative: central
+// differences (step 1e-6) of pc e against triangle_contact's corner forces, to 1e-6 of the
+// largest force.
+TEST(ContactPhysics, ContactorForcesAreMinusThePotentialsGradient) {
+  for (const auto& pr : overlapping_pairs()) {
+    Vec2 c[3] = {pr[0], pr[1], pr[2]};
+    const Vec2* t = pr.data() + 3;
+    Vec2 f[6];
+    triangle_contact(c[0], c[1], c[2], t[0], t[1], t[2], pc, f);
+    const double scale = std::max({norm(f[0]), norm(f[1]), norm(f[2])});
+    ASSERT_GT(scale, 0);
+    const double h = 1e-6;
+    for (int k = 0; k < 3; ++k)
+      for (int axis = 0; axis < 2; ++axis) {
+        double* q = axis == 0 ? &c[k].x : &c[k].y;
+        const double q0 = *q;
+        *q = q0 + h;
+        const double up = triangle_contact_potential(c, t);
+        *q = q0 - h;
+        const double down = triangle_contact_potential(c, t);
+        *q = q0;
+        const double gradient = pc * (up - down) / (2 * h);
+        EXPECT_NEAR(axis == 0 ? f[k].x : f[k].y, -gradient, 1e-6 * scale)
+            << "corner " << k << " axis " << axis;
+      }
+  }
 }
 
 // Fact: degenerate inputs never give NaN and give zero forces: a zero-length edge (inside or
