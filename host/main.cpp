@@ -77,6 +77,10 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
         std::printf("      closure: hyperbolic (Bandis-Barton), max_closure = %g m, linear beyond "
                     "the tangent 10 E / h0 = %g Pa / h0\n",
                     v[LINEAR_MAX_CLOSURE], v[LINEAR_CLOSURE_MODULUS]);
+      else if (v[LINEAR_MAX_CLOSURE_STRAIN] > 0)
+        std::printf("      closure: hyperbolic (Bandis-Barton), max_closure = %g h0 (the joint's "
+                    "length), linear beyond the tangent 10 E / h0 = %g Pa / h0\n",
+                    v[LINEAR_MAX_CLOSURE_STRAIN], v[LINEAR_CLOSURE_MODULUS]);
       else
         std::printf("      closure: linear (kn in compression, unbounded)\n");
     }

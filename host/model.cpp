@@ -34,7 +34,7 @@ bool Model::has_prescribed_velocity() const {
 // The stiffest tangent the normal law reaches: the stable step must follow it (SPEC 5).
 double JointModel::normal_stiffness(double h0) const {
   if (model == FractureModel::cohesive) return values[COHESIVE_PENALTY] / h0;
-  if (values[LINEAR_MAX_CLOSURE] > 0)
+  if (values[LINEAR_MAX_CLOSURE] > 0 || values[LINEAR_MAX_CLOSURE_STRAIN] > 0)
     return std::max(values[LINEAR_KN], values[LINEAR_CLOSURE_MODULUS] / h0);
   return values[LINEAR_KN];
 }
@@ -183,7 +183,8 @@ JointModel joint_model(const JointParams& p, const MaterialConstants& rock) {
                 std::tan(radians(p.friction_angle)),
                 std::tan(radians(p.residual_friction_angle)),
                 p.max_closure,
-                stiff_joint_modulus_over_young * rock.young};
+                stiff_joint_modulus_over_young * rock.young,
+                p.max_closure_strain};
   return m;
 }
 
@@ -289,7 +290,9 @@ std::vector<std::string> fracture_region_notes(const Scene& scene, const Model& 
                                 "{:.4g} Pa ({:.3g} of E)",
                                 mat.region, h, effective, effective / mat.young));
     // a bounded closure (docs/physics.md 3.1) closes by at most V_m + sigma h0 / (10 E)
-    const double vm = mat.fracture == FractureModel::linear ? mat.joint.max_closure : 0.0;
+    const double vm = mat.fracture == FractureModel::linear
+                          ? mat.joint.max_closure + mat.joint.max_closure_strain * shortest
+                          : 0.0;
     const double closure =
         vm > 0 ? std::min(load / kn,
                           vm + load * shortest / (stiff_joint_modulus_over_young * mat.young))
@@ -298,7 +301,7 @@ std::vector<std::string> fracture_region_notes(const Scene& scene, const Model& 
       notes.push_back(fmt::format("WARNING: the load of {:.3g} Pa closes the joints of \"{}\" by "
                                   "{:.3g} m, more than a tenth of its smallest element ({:.3g} m): "
                                   "triangles may pass through each other; use a stiffer kn, a "
-                                  "max_closure or larger elements there",
+                                  "max_closure (or max_closure_strain) or larger elements there",
                                   load, mat.region, closure, shortest));
   }
   return notes;

@@ -142,7 +142,7 @@ JointParams read_joint_params(const Reader& r, FractureModel model, std::string_
                        selector, model_name(model));
   };
   if (model != FractureModel::linear)
-    for (auto k : {"kn", "ks", "residual_friction_angle", "max_closure"})
+    for (auto k : {"kn", "ks", "residual_friction_angle", "max_closure", "max_closure_strain"})
       r.not_with(k, only_with("\"linear\""));
   if (model != FractureModel::cohesive)
     for (auto k : {"GI", "GII", "penalty"})
@@ -162,6 +162,10 @@ JointParams read_joint_params(const Reader& r, FractureModel model, std::string_
     p.friction_angle = r.number_or("friction_angle", 0.0, angle);
     p.residual_friction_angle = r.number_or("residual_friction_angle", p.friction_angle, angle);
     p.max_closure = r.number_or("max_closure", 0.0, non_negative);
+    p.max_closure_strain = r.number_or("max_closure_strain", 0.0, Range{0.0, 1.0, true, false});
+    if (r.has("max_closure") && r.has("max_closure_strain"))
+      r.fail("max_closure_strain", "expected one of max_closure (m) and max_closure_strain (a "
+                                   "fraction of the joint's length), not both");
   } else { // SPEC 3.2: o_t = GI / (I_z ft) and s_t = GII / (I_z fs) divide by both strengths
     p.tensile_strength = r.number("tensile_strength", positive);
     p.cohesion = r.number("cohesion", positive);

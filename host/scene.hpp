@@ -49,6 +49,7 @@ struct JointParams {
   double friction_angle = 0.0;          // degrees
   double residual_friction_angle = 0.0; // degrees; defaults to friction_angle
   double max_closure = 0.0;             // linear: m; 0 = the seed's linear law in compression
+  double max_closure_strain = 0.0;      // linear: the same as a fraction of the joint's length
   double GI = 0.0, GII = 0.0;           // cohesive: J/m^2
   std::optional<double> penalty;        // cohesive: Pa; empty = "auto" (10 E)
 };

@@ -26,6 +26,7 @@ inline const Keys joint_law_keys = {"kn",
                                     "friction_angle",
                                     "residual_friction_angle",
                                     "max_closure",
+                                    "max_closure_strain",
                                     "GI",
                                     "GII",
                                     "penalty"};

@@ -111,10 +111,12 @@ typedef struct {
 #define JOINT_HANDED 128   /* broken and separated: its faces belong to contact now (SPEC 3.1) */
 
 /* Parameters of one joint model in the device's table (JOINT_PARAMS reals each):
- * linear: kn, ks, ft, c, tan(phi), tan(phi_r), maximum closure (0: the seed's linear law) and
- * 10 times the Young's modulus of its rock (the closure law's stiffest tangent is 10 E / h0);
- * cohesive: p, ft, c, tan(phi), GI, GII (the last two reals unused). */
-#define JOINT_PARAMS 8
+ * linear: kn, ks, ft, c, tan(phi), tan(phi_r), maximum closure (m), 10 times the Young's
+ * modulus of its rock (the closure law's stiffest tangent is 10 E / h0) and the maximum closure
+ * as a strain of the joint's length h0; a joint's maximum closure is
+ * LINEAR_MAX_CLOSURE + LINEAR_MAX_CLOSURE_STRAIN h0 (both 0: the seed's linear law);
+ * cohesive: p, ft, c, tan(phi), GI, GII (the last three reals unused). */
+#define JOINT_PARAMS 9
 #define LINEAR_KN 0
 #define LINEAR_KS 1
 #define LINEAR_FT 2
@@ -123,6 +125,7 @@ typedef struct {
 #define LINEAR_TAN_PHI_R 5
 #define LINEAR_MAX_CLOSURE 6
 #define LINEAR_CLOSURE_MODULUS 7
+#define LINEAR_MAX_CLOSURE_STRAIN 8
 #define COHESIVE_PENALTY 0
 #define COHESIVE_FT 1
 #define COHESIVE_COHESION 2

@@ -70,7 +70,8 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
 #endif
     {
       int failed = (flags >> k) & 1;
-      q[k] = linear_joint_point(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_MAX_CLOSURE],
+      q[k] = linear_joint_point(o, s, pr[LINEAR_KN], pr[LINEAR_KS],
+                                pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * h0,
                                 pr[LINEAR_CLOSURE_MODULUS] / h0, pr[LINEAR_FT], pr[LINEAR_COHESION],
                                 pr[LINEAR_TAN_PHI], pr[LINEAR_TAN_PHI_R], &failed, &state[k],
                                 &new_mode);
@@ -112,7 +113,7 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
 #else
   const REAL o0 = dot(g.d[0], g.n), s0 = dot(g.d[0], g.t);
   const REAL o1 = dot(g.d[2], g.n), s1 = dot(g.d[2], g.t);
-  const REAL vm = pr[LINEAR_MAX_CLOSURE];
+  const REAL vm = pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * h0;
   REAL2 fa0, fa1;
   if (vm > 0) { /* the closure law is not linear in the separation: the three Simpson points */
     const REAL k_max = pr[LINEAR_CLOSURE_MODULUS] / h0;
@@ -174,9 +175,10 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
         e[k] = cohesive_point_energy(o, s, length(ref), pr[COHESIVE_PENALTY], pr[COHESIVE_FT],
                                      pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], state[k]);
       else
-        e[k] = linear_point_energy(o, s, pr[LINEAR_KN], pr[LINEAR_KS], pr[LINEAR_MAX_CLOSURE],
-                                   pr[LINEAR_CLOSURE_MODULUS] / length(ref), (flags >> k) & 1,
-                                   state[k]);
+        e[k] = linear_point_energy(
+            o, s, pr[LINEAR_KN], pr[LINEAR_KS],
+            pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * length(ref),
+            pr[LINEAR_CLOSURE_MODULUS] / length(ref), (flags >> k) & 1, state[k]);
     }
     const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
     /* a broken joint stores only what acts: the part of its length still facing */

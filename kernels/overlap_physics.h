@@ -30,7 +30,7 @@ FDEM_FN int clip_to_triangle(const Vec2 a[3], Vec2 b0, Vec2 b1, Vec2 b2, Vec2 po
       const Vec2 s = poly[k], t = poly[k + 1 == n ? 0 : k + 1];
       const REAL ds = contact_cross(d, contact_sub(s, p)), dt = contact_cross(d, contact_sub(t, p));
       if (ds >= 0) next[m++] = s; /* inside: left of the edge */
-      if ((ds >= 0) != (dt >= 0))  /* the side s -> t crosses the edge's line */
+      if ((ds >= 0) != (dt >= 0)) /* the side s -> t crosses the edge's line */
         next[m++] = contact_add(s, contact_scale(contact_sub(t, s), ds / (ds - dt)));
     }
     n = m;

@@ -532,6 +532,28 @@ TEST(JointKernel, UniformClosureFollowsTheBoundedClosureLaw) {
   }
 }
 
+// The maximum closure as a strain of the joint's length (max_closure_strain): elements of
+// lengths 0.05, 0.1 and 0.4 m given vm / 0.1 m close by the law with vm scaled by their length,
+// so an element h long and closed by c h carries the same stress at every length.
+TEST(JointKernel, ClosureStrainScalesTheMaximumClosureWithTheElement) {
+  if (!has_fp64()) GTEST_SKIP() << "no fp64 on the CPU device";
+  const double strain = vm / 0.1, modulus = k_max * 0.1;
+  std::array<double, JOINT_PARAMS> table{kn, ks, ft, cohesion, tan_phi, tan_phi_r, 0, modulus};
+  table[LINEAR_MAX_CLOSURE_STRAIN] = strain;
+  for (double h : {0.05, 0.1, 0.4}) {
+    JointRig<double> rig(false, table, h, 0, 0, true);
+    for (double closure_strain : {1e-4, 8e-3, 1.5e-2}) {
+      const double c = closure_strain * h;
+      rig.set_local({{{-c, 0}, {-c, 0}, {0, 0}, {0, 0}}});
+      const auto f = rig.run();
+      const double mag = -linear_normal_traction(-c, kn, strain * h, modulus / h) * h / 2;
+      ASSERT_GT(mag, 0);
+      expect_force(f[0], {0, mag}, 1e-12, 0, "f_a0");
+      expect_force(f[1], {0, mag}, 1e-12, 0, "f_a1");
+    }
+  }
+}
+
 TEST(JointKernel, RotatedElementUsesItsOwnNormalAndTangent) {
   if (!has_fp64()) GTEST_SKIP() << "no fp64 on the CPU device";
   const double h = 0.3, angle = 0.7, o = 3e-5, s = -2e-5;

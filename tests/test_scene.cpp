@@ -734,6 +734,13 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"JointNegativeMaxClosure", "", "",
                  "[[joint]]\ncurve = \"j\"\nkn = 1e9\nks = 1e9\nmax_closure = -1e-3\n",
                  "joint.0.max_closure", "expected a number >= 0"},
+        BadScene{"JointClosureStrainOfOne", "", "",
+                 "[[joint]]\ncurve = \"j\"\nkn = 1e9\nks = 1e9\nmax_closure_strain = 1\n",
+                 "joint.0.max_closure_strain", "expected a number in [0, 1)"},
+        BadScene{"JointBothMaxClosures", "", "",
+                 "[[joint]]\ncurve = \"j\"\nkn = 1e9\nks = 1e9\nmax_closure = 1e-4\n"
+                 "max_closure_strain = 1e-4\n",
+                 "joint.0.max_closure_strain", "expected one of max_closure (m) and"},
         BadScene{"JointBadState", "", "",
                  "[[joint]]\ncurve = \"j\"\nkn = 1e9\nks = 1e9\nstate = \"broken\"\n",
                  "joint.0.state", "expected one of \"intact\", \"failed\""},
