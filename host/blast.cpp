@@ -74,6 +74,10 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     auto& h = holes_[i];
     h.chamber = -1;
     if (!b.gas || t < b.detonation_time) continue;
+    if (!b.gas_in_cracks) { // the chamber is the hole: no front, no crack, no merging
+      h.front_radius = b.radius;
+      continue;
+    }
     h.front_radius = b.radius + b.gas_velocity * (t - b.detonation_time);
     reached[i] = geometry_.reach(static_cast<int>(i), joint_flags, x, b.center, h.front_radius);
   }

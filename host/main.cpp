@@ -91,8 +91,9 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
     std::printf(
         "  borehole %zu: P0 = %.4g Pa (%s), %zu wall edges, %s\n", i, model.holes[i].peak_pressure,
         scene.boreholes[i].explosive ? "from the explosive" : "given", model.holes[i].edges.size(),
-        scene.boreholes[i].gas ? "detonation gas in the cracks it reaches"
-                               : "stress wave only (pulse on the wall)");
+        !scene.boreholes[i].gas            ? "stress wave only (pulse on the wall)"
+        : scene.boreholes[i].gas_in_cracks ? "detonation gas in the cracks it reaches"
+                                           : "detonation gas in the hole alone (enters no crack)");
   std::printf("  stable dt: %.6g s (Gershgorin bound %.6g s x safety %g), set by %s\n", step.dt,
               step.dt_critical, scene.run.dt_safety, step.limit.c_str());
   if (scene.run.dt)

@@ -566,11 +566,17 @@ Borehole read_borehole(const Reader& r) {
   b.decay_time = r.number_or("decay_time", b.decay_time, positive);
   b.gamma = r.number_or("gamma", b.gamma, above_one);
   b.gas = r.boolean_or("gas", b.gas);
+  if (!b.gas) r.not_with("gas_in_cracks", "only used with gas = true");
+  b.gas_in_cracks = r.boolean_or("gas_in_cracks", b.gas_in_cracks);
   b.gas_velocity = r.number_or("gas_velocity", b.gas_velocity, non_negative);
   b.chamber_area = r.choice<Borehole::AreaMethod>(
       "chamber_area",
       {{"exact", Borehole::AreaMethod::exact}, {"approx", Borehole::AreaMethod::approx}},
       b.chamber_area);
+  // the approximate area is the free area within the gas front, which the borehole alone has not
+  if (!b.gas_in_cracks && b.chamber_area == Borehole::AreaMethod::approx)
+    r.fail("chamber_area", "expected \"exact\" with gas_in_cracks = false (the approximate area "
+                           "is that within the gas front, and the gas enters no crack)");
   b.refresh_interval = r.integer_or("refresh_interval", b.refresh_interval, 1);
   b.vent = r.boolean_or("vent", b.vent);
   b.vent_time = r.number_or("vent_time", b.vent_time, positive);

@@ -151,6 +151,7 @@ struct Borehole {
   double rise_time = 0.0, decay_time = 1.0e-3;
   double gamma = 1.4;
   bool gas = true;
+  bool gas_in_cracks = true; // false: the gas's pressure acts on the borehole's wall alone
   double gas_velocity = 200.0;
   enum class AreaMethod { exact, approx } chamber_area = AreaMethod::exact;
   int refresh_interval = 10;

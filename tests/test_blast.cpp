@@ -484,6 +484,41 @@ TEST(BlastUnit, MergedChambersShareOnePressure) {
   }
 }
 
+// gas_in_cracks = false (issue 13's no-crack variant): the same broken bridge and dilated rock
+// that merge the two chambers above leave each hole its own chamber, the hole alone: no crack,
+// the hole's area (1.21 V0_i), its own adiabat P0_i (V0_i / V)^gamma, and only the hole walls
+// loaded.
+TEST(BlastUnit, GasInTheHoleAloneEntersNoCrack) {
+  TwoHoles h = two_hole_model(0.1e9);
+  for (auto& b : h.scene.boreholes)
+    b.gas_in_cracks = false;
+  const Model& m = h.model;
+  const ChamberGeometry geometry(m);
+  std::vector<int> broken(m.joints.size(), 0);
+  for (int j : h.bridge)
+    broken[j] = JOINT_BROKEN;
+  Blast blast(h.scene, m);
+  blast.refresh(1.0e-2, m.X, broken); // detonation: V0 the holes' own areas
+  blast.refresh(1.0e-2, scaled(m, 1.1), broken);
+  const auto& s = blast.holes();
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_NE(s[0].chamber, s[1].chamber);
+  int hole_edges = 0;
+  for (int i = 0; i < 2; ++i) {
+    const double a = geometry.hole_area(i), p = i == 0 ? p0 : 0.1e9;
+    ASSERT_GE(s[i].chamber, 0);
+    EXPECT_EQ(s[i].cracks, 0);
+    EXPECT_LT(relative(s[i].initial_area, a), 1e-12);
+    EXPECT_LT(relative(s[i].area, 1.21 * a), 1e-9);
+    EXPECT_LT(relative(s[i].pressure, p * std::pow(1 / 1.21, gamma_gas)), 1e-9);
+    hole_edges += static_cast<int>(m.holes[i].edges.size());
+  }
+  int loaded = 0;
+  for (int k : blast.face_chamber())
+    loaded += k >= 0;
+  EXPECT_EQ(loaded, hole_edges);
+}
+
 // SPEC 7: halving the refresh interval must not change the results materially. The one-hole
 // run with refresh_interval 10 and 5: the gas work and the kinetic energy at 2 ms agree within
 // 10%, and neither exceeds what the adiabatic gas can give, P0 V0 / (gamma - 1).
