@@ -12,7 +12,7 @@ add_custom_command(
 add_library(fdemcl_core STATIC
   scene.cpp scene_keys.cpp scene_overrides.cpp toml_reader.cpp history.cpp
   mesh.cpp joint_sets.cpp joint_set_mesh.cpp mesh_adjacency.cpp model.cpp model_loads.cpp stable_step.cpp device.cpp topology.cpp
-  fragments.cpp chamber.cpp blast.cpp frame_writer.cpp contact.cpp
+  fragments.cpp rock_mass.cpp chamber.cpp blast.cpp frame_writer.cpp contact.cpp
   solver.cpp phase.cpp device_model.cpp element_update.cpp joint_phase.cpp contact_phase.cpp
   gas_phase.cpp boundary_loads.cpp overlap_check.cpp diagnostics.cpp snapshots.cpp progress.cpp run_summary.cpp
   atomic_file.cpp output_folder.cpp hdf5_file.cpp json.cpp histories.cpp vtk_frames.cpp state_file.cpp output.cpp

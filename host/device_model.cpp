@@ -94,7 +94,7 @@ DeviceModel<Real, Acc>::DeviceModel(Device& device, const Model& m, const Featur
   hist_real = {device, to_real<Real>(h.reals)};
   hist_table = {device, to_real<Real>(h.table)};
 
-  const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, {0, 0, 0}};
+  const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, 0, 0, {0}};
   status = {device, std::vector<StatusBlock>{clean}};
 }
 

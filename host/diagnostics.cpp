@@ -73,8 +73,11 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
                         "friction", "fracture", "balance_error"})
     histories_.add(fmt::format("energy/{}", q));
   col_fracture_ = histories_.series.size();
-  for (const char* q : {"total", "tensile", "shear", "length"})
-    histories_.add(fmt::format("fracture/{}", q));
+  // all fractures, then split by origin: new cracks through intact rock and failures of
+  // pre-existing joints ([[joint]] and [[joint_set]] curves)
+  for (const char* origin : {"", "rock_", "joint_"})
+    for (const char* q : {"total", "tensile", "shear", "length"})
+      histories_.add(fmt::format("fracture/{}{}", origin, q));
   col_max_speed_ = histories_.add("max_speed"); // largest node speed anywhere (m/s)
   // work done on the contact penalties: stored while pressed, friction once released
   col_contact_ = histories_.add("energy/contact");
@@ -214,8 +217,21 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
     for (std::size_t k = 0; k < std::size(values); ++k)
       s[col_energy_ + k].second.push_back(values[k]);
     const StatusBlock& st = statuses[r];
-    const double counts[] = {double(st.fractures_total), double(st.fractures_tensile),
-                             double(st.fractures_shear), joint[JOINT_SUM_BROKEN_LENGTH]};
+    const int joint_tensile = st.fractures_joint_tensile, joint_shear = st.fractures_joint_shear;
+    const int rock_tensile = st.fractures_tensile - joint_tensile;
+    const int rock_shear = st.fractures_shear - joint_shear;
+    const double counts[] = {double(st.fractures_total),
+                             double(st.fractures_tensile),
+                             double(st.fractures_shear),
+                             joint[JOINT_SUM_BROKEN_LENGTH],
+                             double(rock_tensile + rock_shear),
+                             double(rock_tensile),
+                             double(rock_shear),
+                             joint[JOINT_SUM_BROKEN_LENGTH_ROCK],
+                             double(joint_tensile + joint_shear),
+                             double(joint_tensile),
+                             double(joint_shear),
+                             joint[JOINT_SUM_BROKEN_LENGTH_JOINT]};
     for (std::size_t k = 0; k < std::size(counts); ++k)
       s[col_fracture_ + k].second.push_back(counts[k]);
     if (phases_.overlap) {
@@ -285,10 +301,16 @@ template <class Real, class Acc> Json Diagnostics<Real, Acc>::fracture_summary()
     const auto& v = histories_.series[col_fracture_ + k].second;
     return v.empty() ? 0.0 : v.back();
   };
-  return {{"total", static_cast<std::int64_t>(last(0))},
-          {"tensile", static_cast<std::int64_t>(last(1))},
-          {"shear", static_cast<std::int64_t>(last(2))},
-          {"length", last(3)}};
+  const auto counts = [&](std::size_t k) {
+    return Json{{"total", static_cast<std::int64_t>(last(k))},
+                {"tensile", static_cast<std::int64_t>(last(k + 1))},
+                {"shear", static_cast<std::int64_t>(last(k + 2))},
+                {"length", last(k + 3)}};
+  };
+  Json all = counts(0);
+  all["rock"] = counts(4);
+  all["joint"] = counts(8);
+  return all;
 }
 
 template <class Real, class Acc> Json Diagnostics<Real, Acc>::overlap_summary() const {

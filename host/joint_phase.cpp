@@ -17,6 +17,7 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
     ref.push_back({Real(j.ref[0]), Real(j.ref[1])});
     model_index.push_back(j.model);
     int f = m.joint_models[j.model].model == FractureModel::cohesive ? JOINT_COHESIVE : 0;
+    if (j.pre_existing) f |= JOINT_PRE_EXISTING;
     if (j.failed) f |= JOINT_POINTS | JOINT_BROKEN | (MODE_INITIAL << JOINT_MODE_SHIFT);
     initial_flags.push_back(f);
   }

@@ -3,10 +3,12 @@
 #include "bench.hpp"
 #include "device.hpp"
 #include "fragments.hpp"
+#include "joint_set_mesh.hpp"
 #include "kernels/fdem_shared.h"
 #include "mesh.hpp"
 #include "model.hpp"
 #include "output.hpp"
+#include "rock_mass.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
 #include "stable_step.hpp"
@@ -14,6 +16,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -43,6 +46,28 @@ std::size_t model_bytes(const Model& m, Precision p) {
       4 * EDGE_INTS + r * EDGE_REALS + acc * EDGE_ENERGIES + 2 * (2 * r + 4);
   return m.n_nodes() * per_node + m.n_triangles() * per_triangle + m.joints.size() * per_joint +
          m.gas_faces.size() * per_gas_face + m.edges.size() * per_edge;
+}
+
+// The joint sets as meshed and the in-situ blocks the pre-existing joints enclose (issue 13).
+void print_rock_mass(const Scene& scene, const Model& model) {
+  for (const JointSetStats& s : joint_set_stats(scene, model)) {
+    std::printf("  joint set %d (%s): %d joints, %d elements, length %.6g m over %.6g m2, "
+                "P21 = %.4g m/m2, mean orientation %.4g deg, ",
+                s.set, joint_set_curve(s.set).c_str(), s.joints, s.elements, s.length, s.area,
+                s.p21, s.orientation);
+    if (s.spacing_samples > 0)
+      std::printf("mean spacing %.4g m (%d spacings on %d scanlines normal to it)\n", s.spacing,
+                  s.spacing_samples, s.scanlines);
+    else
+      std::printf("spacing not measured (no scanline of %d crosses two joints)\n", s.scanlines);
+  }
+  const bool jointed = std::any_of(model.joints.begin(), model.joints.end(),
+                                   [](const Joint4& j) { return j.pre_existing; });
+  if (!jointed) return;
+  const FragmentStats b = fragment_stats(insitu_blocks(model), scene.output.oversize);
+  std::printf("  in-situ blocks (enclosed by the [[joint]] and [[joint_set]] joints): %d; X50 = "
+              "%.4g m, X80 = %.4g m, largest %.4g m, %.1f%% of the area above %.4g m\n",
+              b.count, b.x50, b.x80, b.largest, 100 * b.oversize_fraction, b.oversize);
 }
 
 int info(const std::string& scene_file, const std::vector<std::string>& overrides) {
@@ -83,6 +108,7 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
   }
   for (const auto& line : fracture_region_notes(scene, model))
     std::printf("  %s\n", line.c_str());
+  print_rock_mass(scene, model);
   for (std::size_t i = 0; i < model.holes.size(); ++i)
     std::printf(
         "  borehole %zu: P0 = %.4g Pa (%s), %zu wall edges, %s\n", i, model.holes[i].peak_pressure,

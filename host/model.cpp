@@ -213,6 +213,8 @@ void add_joints(const Scene& scene, const Topology& topo, Model& model) {
     e.failed =
         j.source >= 0 && (j.source < n_joints ? scene.joints[j.source].failed
                                               : scene.joint_sets[j.source - n_joints].failed);
+    e.pre_existing = j.source >= 0;
+    e.joint_set = j.source >= n_joints ? j.source - n_joints : -1;
     e.faces = j.faces;
     for (int h : j.faces)
       model.halfedge_joint[h] = static_cast<int>(model.joints.size());

@@ -51,6 +51,10 @@ struct Joint4 {
   std::array<double, 2> ref{}; // reference a0 -> a1
   int model = 0;               // index into joint_models
   bool failed = false;         // state = "failed": broken from the start
+  // Its origin: a pre-existing joint (a [[joint]] or [[joint_set]] curve's edge) or intact rock
+  // (an edge of a fracture region); joint_set is the [[joint_set]] index, -1 for none.
+  bool pre_existing = false;
+  int joint_set = -1;
   // half-edges of Model::adjacency: face A (a0 -> a1 in triangle A), face B (b1 -> b0 in B)
   std::array<int, 2> faces{};
 };

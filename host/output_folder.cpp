@@ -18,8 +18,9 @@ namespace {
 
 // What a run writes (DESIGN.md "Outputs"); frames/ holds the numbered frames of frames.pvd.
 bool run_output(const fs::path& name) {
-  static const char* files[] = {"histories.csv", "histories.h5", "summary.json",
-                                "fragments.csv", "state.h5",     "frames.pvd"};
+  static const char* files[] = {"histories.csv",    "histories.h5", "summary.json",
+                                "fragments.csv",    "state.h5",     "frames.pvd",
+                                "insitu_blocks.csv"};
   for (const char* f : files)
     if (name == f) return true;
   return false;

@@ -1,5 +1,7 @@
 #include "run_summary.hpp"
 
+#include "rock_mass.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -64,6 +66,10 @@ Json write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
   state.oversize = scene.output.oversize;
   write_final_state(dir, state);
   Json fragments = fragment_summary(fragment_stats(r.final_state.fragments, scene.output.oversize));
+  // the blocks the pre-existing joints enclose, for the passing curve before the blast
+  const auto blocks = insitu_blocks(model);
+  write_fragments_csv(dir / "insitu_blocks.csv", blocks);
+  Json insitu = fragment_summary(fragment_stats(blocks, scene.output.oversize));
   write_histories(dir, *r.histories,
                   {{"scene", scene.file.string()},
                    {"version", "0.1.0"},
@@ -105,6 +111,8 @@ Json write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
       {"contact", r.contact},
       {"overlap", r.overlap},
       {"fragments", fragments},
+      {"joint_sets", joint_set_summary(joint_set_stats(scene, model))},
+      {"insitu_blocks", insitu},
       {"warnings", r.warnings}};
   write_summary(dir, summary);
   return summary;

@@ -78,7 +78,8 @@ template <class Real, class Acc> void Snapshots<Real, Acc>::finish() {
 }
 
 // Joints for ParaView: each a quad a0, a1, b1, b0 at current positions, its state, largest
-// damage (cohesive D; linear: failed points / 3), mean opening and slip, mode of its break.
+// damage (cohesive D; linear: failed points / 3), mean opening and slip, mode of its break, its
+// origin (rock or pre-existing joint) and set, and what its break is (new crack or old joint).
 template <class Real, class Acc>
 JointFrame Snapshots<Real, Acc>::joint_frame(const Snapshot& snap, double t) const {
   JointFrame jf;
@@ -101,7 +102,15 @@ JointFrame Snapshots<Real, Acc>::joint_frame(const Snapshot& snap, double t) con
     const double dx = 0.5 * (a0[0] - b0[0] + a1[0] - b1[0]),
                  dy = 0.5 * (a0[1] - b0[1] + a1[1] - b1[1]);
     jf.opening.push_back({-ty * dx + tx * dy, tx * dx + ty * dy});
-    jf.mode.push_back((flags >> JOINT_MODE_SHIFT) & JOINT_MODE_MASK);
+    const int mode = (flags >> JOINT_MODE_SHIFT) & JOINT_MODE_MASK;
+    jf.mode.push_back(mode);
+    const Joint4& joint = model_.joints[j];
+    jf.origin.push_back(joint.pre_existing ? 1 : 0);
+    jf.joint_set.push_back(joint.joint_set);
+    jf.fracture.push_back(!(flags & JOINT_BROKEN) ? 0
+                          : mode == MODE_INITIAL  ? 3
+                          : joint.pre_existing    ? 2
+                                                  : 1);
   }
   return jf;
 }

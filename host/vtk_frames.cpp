@@ -142,6 +142,9 @@ void check_joint_frame(const JointFrame& frame, const fs::path& file) {
   check_size(frame.damage.size(), joints, "damage", "joint", file);
   check_size(frame.opening.size(), joints, "opening", "joint", file);
   check_size(frame.mode.size(), joints, "mode", "joint", file);
+  check_size(frame.origin.size(), joints, "origin", "joint", file);
+  check_size(frame.joint_set.size(), joints, "joint_set", "joint", file);
+  check_size(frame.fracture.size(), joints, "fracture", "joint", file);
 }
 
 vtkSmartPointer<vtkDoubleArray> scalar_array(const char* name, const std::vector<double>& values) {
@@ -179,6 +182,9 @@ vtkSmartPointer<vtkUnstructuredGrid> joint_grid(const JointFrame& frame) {
   grid->GetCellData()->AddArray(scalar_array("damage", frame.damage));
   grid->GetCellData()->AddArray(component_array<2>("opening", {"normal", "slip"}, frame.opening));
   grid->GetCellData()->AddArray(int_array("mode", frame.mode));
+  grid->GetCellData()->AddArray(int_array("origin", frame.origin));
+  grid->GetCellData()->AddArray(int_array("joint_set", frame.joint_set));
+  grid->GetCellData()->AddArray(int_array("fracture", frame.fracture));
   add_time(*grid, frame.time);
   return grid;
 }

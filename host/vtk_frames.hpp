@@ -34,10 +34,16 @@ struct JointFrame {
   std::vector<double> damage;                 // largest of the 3 points (0..1)
   std::vector<std::array<double, 2>> opening; // mean normal opening, mean slip (m)
   std::vector<std::int32_t> mode;             // 0 none, 1 tensile, 2 shear, 3 started failed
+  std::vector<std::int32_t> origin;           // 0 intact rock, 1 pre-existing joint
+  std::vector<std::int32_t> joint_set;        // its [[joint_set]], -1 none
+  // 0 not broken, 1 a new crack through rock, 2 a pre-existing joint that failed in the run,
+  // 3 a joint that started failed
+  std::vector<std::int32_t> fracture;
 };
 
 // Writes dir/frames/joints_NNNN.vtu (VTK_QUAD cells, double points, z = 0; cell data "state",
-// "damage", "opening" (2 components: normal, slip), "mode"), atomically like write_frame.
+// "damage", "opening" (2 components: normal, slip), "mode", "origin", "joint_set", "fracture"),
+// atomically like write_frame.
 void write_joint_frame(const std::filesystem::path& dir, int index, const JointFrame& frame);
 
 // Writes dir/frames.pvd listing the given (time, file relative to dir) pairs.

@@ -82,7 +82,9 @@ typedef int32_t fdem_int;
 
 /* The status block, written by kernels and read by the host every status_interval steps.
  * Indices of the first offending element (FDEM_NONE when there is none) and fracture counts
- * (joints broken during the run; joints that start failed are not fractures). */
+ * (joints broken during the run; joints that start failed are not fractures): all, by mode, and
+ * of those the pre-existing joints' (JOINT_PRE_EXISTING) by mode; the rest are new cracks
+ * through intact rock. */
 #define FDEM_NONE 0x7fffffff
 typedef struct {
   fdem_int inverted_triangle; /* smallest triangle index with J <= 0 */
@@ -90,7 +92,9 @@ typedef struct {
   fdem_int fractures_total;
   fdem_int fractures_tensile;
   fdem_int fractures_shear;
-  fdem_int reserved[3];
+  fdem_int fractures_joint_tensile;
+  fdem_int fractures_joint_shear;
+  fdem_int reserved[1];
 } StatusBlock;
 
 /* Joint elements (SPEC 3). Failure modes of a point or an element. */
@@ -109,6 +113,7 @@ typedef struct {
 #define JOINT_MODE_MASK 3  /* after the shift */
 #define JOINT_COHESIVE 64  /* the element's model; linear otherwise */
 #define JOINT_HANDED 128   /* broken and separated: its faces belong to contact now (SPEC 3.1) */
+#define JOINT_PRE_EXISTING 256 /* on a [[joint]] or [[joint_set]] curve; else intact rock */
 
 /* Parameters of one joint model in the device's table (JOINT_PARAMS reals each):
  * linear: kn, ks, ft, c, tan(phi), tan(phi_r), maximum closure (0: the seed's linear law) and
@@ -132,13 +137,16 @@ typedef struct {
 
 /* Per work-group sums of reduce_joints (JOINT_SUMS per group): stored energy of linear and of
  * cohesive joints, energy absorbed (work done on them) by linear and by cohesive joints, length
- * of the joints broken during the run. */
-#define JOINT_SUMS 5
+ * of the joints broken during the run, and that length split into new cracks through intact rock
+ * and pre-existing joints (JOINT_PRE_EXISTING). */
+#define JOINT_SUMS 7
 #define JOINT_SUM_STORED_LINEAR 0
 #define JOINT_SUM_STORED_COHESIVE 1
 #define JOINT_SUM_ABSORBED_LINEAR 2
 #define JOINT_SUM_ABSORBED_COHESIVE 3
 #define JOINT_SUM_BROKEN_LENGTH 4
+#define JOINT_SUM_BROKEN_LENGTH_ROCK 5
+#define JOINT_SUM_BROKEN_LENGTH_JOINT 6
 
 /* Values per work-group in the reductions' rows: reduce_nodes (kinetic energy, gravity work,
  * largest speed squared, momentum x and y, sum of |m v|, work of the supports' reactions) and

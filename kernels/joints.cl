@@ -82,6 +82,9 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
     flags |= JOINT_BROKEN | (mode << JOINT_MODE_SHIFT);
     atomic_inc(&status->fractures_total);
     atomic_inc(mode == MODE_TENSILE ? &status->fractures_tensile : &status->fractures_shear);
+    if (flags & JOINT_PRE_EXISTING) /* an old joint failed; otherwise a new crack in rock */
+      atomic_inc(mode == MODE_TENSILE ? &status->fractures_joint_tensile
+                                      : &status->fractures_joint_shear);
   }
 #if WITH_CONTACT
   /* A broken joint acts over the part of its length where its faces still face each other: its
@@ -154,7 +157,7 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
                             __global const REAL2* u, __local ACC* scratch, const int row,
                             __global ACC* partial) {
   const int j = get_global_id(0);
-  ACC sums[JOINT_SUMS] = {0, 0, 0, 0, 0};
+  ACC sums[JOINT_SUMS] = {0, 0, 0, 0, 0, 0, 0};
   if (j < n_joints) {
     const REAL2 ref = joint_ref[j];
     const JointGeometry g = joint_geometry(joint_nodes[j], ref, u);
@@ -189,8 +192,11 @@ __kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes
     sums[JOINT_SUM_ABSORBED_LINEAR + cohesive] = sums[JOINT_SUM_STORED_LINEAR + cohesive];
 #endif
     const int mode = (flags >> JOINT_MODE_SHIFT) & JOINT_MODE_MASK;
-    if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL)
+    if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL) {
       sums[JOINT_SUM_BROKEN_LENGTH] = (ACC)length(ref);
+      sums[(flags & JOINT_PRE_EXISTING) ? JOINT_SUM_BROKEN_LENGTH_JOINT
+                                        : JOINT_SUM_BROKEN_LENGTH_ROCK] = (ACC)length(ref);
+    }
   }
   group_sums(sums, JOINT_SUMS, -1, scratch, row, partial);
 }

@@ -69,7 +69,7 @@ template <class Real> struct KernelRunner {
     u = device->buffer(m.n_nodes() * sizeof(Real2));
     v = device->buffer(m.n_nodes() * sizeof(Real2));
     slots = device->buffer(static_cast<std::size_t>(m.n_slots) * sizeof(Real2));
-    const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, {0, 0, 0}};
+    const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, 0, 0, {0}};
     status = device->buffer(sizeof clean, &clean);
     stress = device->buffer(m.n_triangles() * 4 * sizeof(Real));
     inv_mass = device->buffer(im);

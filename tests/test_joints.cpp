@@ -413,7 +413,7 @@ template <class Real> struct JointRig {
     u = device->buffer(zero);
     v = device->buffer(zero);
     slots = device->buffer(zero);
-    const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, {0, 0, 0}};
+    const StatusBlock clean{FDEM_NONE, FDEM_NONE, 0, 0, 0, 0, 0, {0}};
     status = device->buffer(sizeof clean, &clean);
   }
 
@@ -692,4 +692,49 @@ TEST(JointKernel, CohesiveDamageNeverDecreasesAndFollowsThePointLaw) {
   EXPECT_EQ(st.fractures_total, 1);
   EXPECT_EQ(st.fractures_tensile, 1);
   EXPECT_EQ(st.fractures_shear, 0);
+}
+
+// Issue 13: a break is a failure of a pre-existing joint when the element carries
+// JOINT_PRE_EXISTING (a [[joint]] or [[joint_set]] curve's), a new crack through rock otherwise;
+// the status block counts the old joints' breaks by mode beside the totals, so the rock's are
+// the totals less the joints'. A pre-existing linear joint opened past ft / kn breaks in tension,
+// one slid past c / ks in shear, and a cohesive rock element opened past its softening range
+// breaks in tension without touching the joint counters.
+TEST(JointKernel, PreExistingJointBreaksAreCountedApartFromNewRockCracks) {
+  if (!has_fp64()) GTEST_SKIP() << "no fp64 on the CPU device";
+  const double h = 0.5, o_ft = ft / kn;
+  {
+    JointRig<double> rig(false, linear_table, h, JOINT_PRE_EXISTING);
+    rig.set_ends(2.5 * o_ft, 2.5 * o_ft);
+    rig.run();
+    EXPECT_EQ(rig.read_flags(),
+              JOINT_PRE_EXISTING | 7 | JOINT_BROKEN | (MODE_TENSILE << JOINT_MODE_SHIFT));
+    const StatusBlock st = rig.read_status();
+    EXPECT_EQ(st.fractures_total, 1);
+    EXPECT_EQ(st.fractures_tensile, 1);
+    EXPECT_EQ(st.fractures_joint_tensile, 1);
+    EXPECT_EQ(st.fractures_joint_shear, 0);
+  }
+  {
+    JointRig<double> rig(false, linear_table, h, JOINT_PRE_EXISTING);
+    const double s = 1.5 * cohesion / ks;
+    rig.set_local({{{0, s}, {0, s}, {0, 0}, {0, 0}}});
+    rig.run();
+    const StatusBlock st = rig.read_status();
+    EXPECT_EQ(st.fractures_total, 1);
+    EXPECT_EQ(st.fractures_shear, 1);
+    EXPECT_EQ(st.fractures_joint_tensile, 0);
+    EXPECT_EQ(st.fractures_joint_shear, 1);
+  }
+  {
+    JointRig<double> rig(true, cohesive_table, h0, JOINT_COHESIVE);
+    const double o = (1.0 + 1.1 * o_soft / o_peak) * o_peak;
+    rig.set_local({{{o, 0}, {o, 0}, {0, 0}, {0, 0}}});
+    rig.run();
+    const StatusBlock st = rig.read_status();
+    EXPECT_EQ(st.fractures_total, 1);
+    EXPECT_EQ(st.fractures_tensile, 1);
+    EXPECT_EQ(st.fractures_joint_tensile, 0);
+    EXPECT_EQ(st.fractures_joint_shear, 0);
+  }
 }

@@ -321,6 +321,9 @@ JointFrame sample_joint_frame() {
   f.damage = {0.25, 1.0};
   f.opening = {{0.0, 1.0 / 3.0}, {1.5e-6, -2e-7}};
   f.mode = {0, 1};
+  f.origin = {0, 1};
+  f.joint_set = {-1, 2};
+  f.fracture = {0, 2};
   return f;
 }
 
@@ -375,6 +378,16 @@ TEST_F(OutputTest, JointFrameReadsBackWithVtk) {
     EXPECT_EQ(opening->GetComponent(j, 1), f.opening[i][1]);
     EXPECT_EQ(mode->GetComponent(j, 0), f.mode[i]);
   }
+  // where each joint comes from and what its break is (issue 13 item 4)
+  for (const auto& [name, values] :
+       {std::pair{"origin", &f.origin}, std::pair{"joint_set", &f.joint_set},
+        std::pair{"fracture", &f.fracture}}) {
+    vtkDataArray* array = grid->GetCellData()->GetArray(name);
+    ASSERT_NE(array, nullptr) << name;
+    EXPECT_EQ(array->GetDataType(), VTK_INT) << name;
+    for (vtkIdType j = 0; j < 2; ++j)
+      EXPECT_EQ(array->GetComponent(j, 0), (*values)[std::size_t(j)]) << name << " " << j;
+  }
   vtkDataArray* time = grid->GetFieldData()->GetArray("TimeValue");
   ASSERT_NE(time, nullptr);
   EXPECT_EQ(time->GetComponent(0, 0), f.time);
@@ -391,7 +404,8 @@ TEST_F(OutputTest, JointFrameWithoutJointsIsValid) {
   vtkUnstructuredGrid* grid = reader->GetOutput();
   EXPECT_EQ(grid->GetNumberOfPoints(), 0);
   EXPECT_EQ(grid->GetNumberOfCells(), 0);
-  for (const char* name : {"state", "damage", "opening", "mode"}) {
+  for (const char* name :
+       {"state", "damage", "opening", "mode", "origin", "joint_set", "fracture"}) {
     vtkDataArray* array = grid->GetCellData()->GetArray(name);
     ASSERT_NE(array, nullptr) << name;
     EXPECT_EQ(array->GetNumberOfTuples(), 0) << name;

@@ -11,6 +11,8 @@ Use Debian's /usr/bin/python3 (numpy, matplotlib). Examples:
     /usr/bin/python3 tools/plot_fragments.py results/plots/passing.png results/fragments.csv
     /usr/bin/python3 tools/plot_fragments.py cmp.png a/fragments.csv b/fragments.csv \\
         --label "h = 0.5 m" --label "h = 0.25 m" --oversize 0.3
+    /usr/bin/python3 tools/plot_fragments.py passing.png DIR/fragments.csv \
+        DIR/insitu_blocks.csv --label blasted --label in-situ   # before and after the blast
 X50, X80, largest and the oversize fraction of each file go to stdout too.
 """
 
