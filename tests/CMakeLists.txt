@@ -37,6 +37,7 @@ fdemcl_test(test_joint_sets unit test_joint_sets.cpp)
 fdemcl_test(test_joint_set_mesh validation test_joint_set_mesh.cpp)
 fdemcl_test(test_rock_mass unit test_rock_mass.cpp)
 fdemcl_test(test_fracture_origin validation test_fracture_origin.cpp)
+fdemcl_test(test_jointed_bar validation test_jointed_bar.cpp)
 
 # clang compiles the kernels for other vendors' targets (test_portability.cpp); without one the
 # test skips and says so. -DFDEMCL_CLANG=... picks another.
