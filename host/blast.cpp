@@ -4,6 +4,8 @@
 
 #include "../kernels/fdem_shared.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -168,6 +170,62 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     }
     for (const auto& f : faces)
       if (const int k = face_index(f); k >= 0) face_chamber_[k] = c;
+  }
+}
+
+void Blast::checkpoint(CheckpointIO& io) {
+  // holes: one row each of the flags and one of the numbers
+  std::vector<std::array<int, 3>> hole_ints;
+  std::vector<std::array<double, 5>> hole_reals;
+  for (const auto& h : holes_) {
+    hole_ints.push_back({int(h.detonated), h.chamber, h.cracks});
+    hole_reals.push_back({h.pressure, h.area, h.front_radius, h.initial_area, h.vent_start});
+  }
+  // chambers: their constants, and their loops one after the other (offsets)
+  std::vector<std::array<double, 6>> loads;
+  std::vector<int> offset{0};
+  std::vector<std::array<int, 2>> segments;
+  for (const auto& c : chambers_) {
+    loads.push_back({c.amount, c.gamma, c.vent_start, c.vent_time, c.area, c.floor});
+    segments.insert(segments.end(), c.segments.begin(), c.segments.end());
+    offset.push_back(static_cast<int>(segments.size()));
+  }
+  io.values("hole_flags", hole_ints);
+  io.values("hole_values", hole_reals);
+  io.values("face_chamber", face_chamber_);
+  io.values("chamber_pressure", chamber_pressure_);
+  io.values("chamber_constants", loads);
+  io.values("chamber_segment_offset", offset);
+  io.values("chamber_segments", segments);
+  if (!io.loading()) return;
+  if (hole_ints.size() != holes_.size() || hole_reals.size() != holes_.size())
+    io.mismatch("hole_flags", fmt::format("expected {} holes", holes_.size()));
+  if (face_chamber_.size() != model_.gas_faces.size())
+    io.mismatch("face_chamber", fmt::format("expected {} gas faces", model_.gas_faces.size()));
+  if (offset.size() != loads.size() + 1 || offset.back() != static_cast<int>(segments.size()))
+    io.mismatch("chamber_segment_offset", "does not fit the chambers and their segments");
+  for (std::size_t i = 0; i < holes_.size(); ++i) {
+    auto& h = holes_[i];
+    h.detonated = hole_ints[i][0] != 0;
+    h.chamber = hole_ints[i][1];
+    h.cracks = hole_ints[i][2];
+    h.pressure = hole_reals[i][0];
+    h.area = hole_reals[i][1];
+    h.front_radius = hole_reals[i][2];
+    h.initial_area = hole_reals[i][3];
+    h.vent_start = hole_reals[i][4];
+  }
+  chambers_.clear();
+  for (std::size_t c = 0; c < loads.size(); ++c) {
+    ChamberLoad load;
+    load.amount = loads[c][0];
+    load.gamma = loads[c][1];
+    load.vent_start = loads[c][2];
+    load.vent_time = loads[c][3];
+    load.area = loads[c][4];
+    load.floor = loads[c][5];
+    load.segments.assign(segments.begin() + offset[c], segments.begin() + offset[c + 1]);
+    chambers_.push_back(std::move(load));
   }
 }
 

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "chamber.hpp"
+#include "checkpoint.hpp"
 #include "model.hpp"
 #include "scene.hpp"
 
@@ -48,6 +49,8 @@ public:
   const std::vector<ChamberLoad>& chambers() const { return chambers_; }
   const std::vector<HoleState>& holes() const { return holes_; }
   int refresh_interval() const { return refresh_interval_; }
+  // Saves or restores the holes' states and the chambers of the last refresh.
+  void checkpoint(CheckpointIO& io);
 
 private:
   int face_index(const GasFace& f) const;

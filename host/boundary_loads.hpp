@@ -3,6 +3,7 @@
 // loads and the energy the dashpots radiate. Left out of a scene without such edges.
 #pragma once
 
+#include "checkpoint.hpp"
 #include "device_model.hpp"
 #include "phase.hpp"
 
@@ -21,6 +22,8 @@ public:
   };
   // The energies of rows [0, rows), summed over the edges.
   std::vector<Energies> read_samples(int rows);
+  // Saves or restores the edges' energies (the last forces are in the slots).
+  void checkpoint(CheckpointIO& io) { io.array("energy", energy_); }
 
   static constexpr const char* phase = "boundary loads";
 

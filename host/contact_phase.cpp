@@ -32,7 +32,7 @@ template <class Real, class Acc> void ContactPhase<Real, Acc>::compute_forces(Ph
 template <class Real, class Acc>
 void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& x,
                                       const std::vector<int>& joint_flags, int fractures) {
-  const std::size_t nn = model_.n_nodes(), old_n = pairs_.pairs.size();
+  const std::size_t old_n = pairs_.pairs.size();
   ContactPairs next = broad_.find(x, joint_flags);
   fractures_at_build_ = fractures;
   const std::size_t n = next.pairs.size();
@@ -67,7 +67,18 @@ void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& 
   }
   for (std::size_t q = 0; q < old_n; ++q)
     if (!carried[q]) work_dropped_ += double(old_work[q]);
+  install(std::move(next), springs, force, work);
+  max_pairs_ = std::max(max_pairs_, n);
+  travel_ = 0;
+  ++rebuilds_;
+}
 
+// The pairs with their springs, last forces and work onto the device, and the gather's lists.
+template <class Real, class Acc>
+void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>& springs,
+                                      const std::vector<Real2>& force,
+                                      const std::vector<Acc>& work) {
+  const std::size_t nn = model_.n_nodes(), n = next.pairs.size();
   // node -> contact slots: pair p writes CONTACT_SLOTS p + k for the nodes of its first triangle
   // and CONTACT_SLOTS p + 3 + k for those of its second
   std::vector<std::vector<int>> slots(nn);
@@ -99,9 +110,34 @@ void ContactPhase<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& 
       .set("contact_work", work_);
   reduce_.set("n", static_cast<int>(n)).set("values", work_).set("partial", ring_);
   pairs_ = std::move(next);
-  max_pairs_ = std::max(max_pairs_, n);
-  travel_ = 0;
-  ++rebuilds_;
+}
+
+template <class Real, class Acc> void ContactPhase<Real, Acc>::checkpoint(CheckpointIO& io) {
+  ContactPairs pairs = pairs_;
+  std::vector<Real> springs;
+  std::vector<Real2> force;
+  std::vector<Acc> work;
+  if (!io.loading()) {
+    springs = springs_.read();
+    force = force_.read();
+    work = work_.read();
+  }
+  io.values("pairs", pairs.pairs);
+  io.values("pair_joint", pairs.joint);
+  io.values("springs", springs);
+  io.values("force", force);
+  io.values("work", work);
+  io.value("work_dropped", work_dropped_);
+  io.value("travel", travel_);
+  io.value("rebuilds", rebuilds_);
+  io.value("fractures_at_build", fractures_at_build_);
+  io.value("pairs_max", max_pairs_);
+  if (!io.loading()) return;
+  const std::size_t n = pairs.pairs.size();
+  if (pairs.joint.size() != n || springs.size() != CONTACT_STATE * n ||
+      force.size() != CONTACT_SLOTS * n || work.size() != n)
+    io.mismatch("pairs", "the pair list and its springs, forces and work disagree in size");
+  install(std::move(pairs), springs, force, work);
 }
 
 template <class Real, class Acc>

@@ -3,6 +3,7 @@
 // kernel that computes the pairs' forces every step. Left out when nothing can touch.
 #pragma once
 
+#include "checkpoint.hpp"
 #include "contact.hpp"
 #include "device_model.hpp"
 #include "output.hpp"
@@ -28,6 +29,9 @@ public:
   // bodies may have moved half the buffer since the last build (the largest speed bounds how far
   // anything moved) or new cracks freed faces.
   bool rebuild_due(double max_speed, int steps, int fractures);
+  // Saves or restores the pairs, their springs, forces and work, and the rebuild bookkeeping
+  // (at a status read: no pending rows). Then node_offset() and friends are new arrays.
+  void checkpoint(CheckpointIO& io);
 
   void sample(int row);
   // Work done on the contact penalties at rows [0, rows), the pairs that left the list included.
@@ -61,6 +65,8 @@ private:
   DeviceArray<Real2> force_;
   DeviceArray<Acc> work_, ring_;
   Kernel forces_, reduce_;
+  void install(ContactPairs next, const std::vector<Real>& springs, const std::vector<Real2>& force,
+               const std::vector<Acc>& work);
   std::size_t groups_ = 0, max_pairs_ = 0;
   double work_dropped_ = 0; // work of pairs that left the list at rebuilds
   double travel_ = 0;       // bound on the largest displacement since the last build

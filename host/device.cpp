@@ -244,6 +244,13 @@ std::string kernel_source(const std::string& file) {
   return expand_includes(file, seen);
 }
 
+std::vector<std::string> embedded_kernel_files() {
+  std::vector<std::string> files;
+  for (const auto& [name, text] : embedded_kernel_sources())
+    files.push_back(name);
+  return files;
+}
+
 Buffer::Buffer(cl_context context, std::size_t bytes, const void* data, std::size_t* counter)
     : bytes_(bytes), counter_(counter) {
   cl_int code = CL_SUCCESS;

@@ -50,6 +50,8 @@ DeviceInfo select_device(const std::string& choice, const std::string& where);
 // The text of a kernel source file: from $FDEMCL_KERNEL_DIR when set (editing without
 // rebuilding), else the copy embedded at build time. `#include "x.h"` lines are expanded.
 std::string kernel_source(const std::string& file);
+// The names of the kernel source files embedded at build time.
+std::vector<std::string> embedded_kernel_files();
 
 class Buffer {
 public:

@@ -5,6 +5,7 @@
 #pragma once
 
 #include "../kernels/fdem_shared.h"
+#include "checkpoint.hpp"
 #include "device.hpp"
 #include "model.hpp"
 #include "solver.hpp"
@@ -50,6 +51,19 @@ template <class Real, class Acc> struct DeviceModel {
   // Sets the arguments of triangle_state() (kernels/triangle_element.h) that every triangle
   // kernel takes, by name: tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v.
   void set_triangle_state_args(Kernel& kernel) const;
+
+  // Saves or restores what changes as the run goes: the nodes' state and work, the triangles'
+  // damping work, the slots (the loads' work is trapezoidal with last step's forces) and the
+  // status block (fracture counts).
+  void checkpoint(CheckpointIO& io) {
+    io.array("u", u);
+    io.array("v", v);
+    io.array("v_prev", v_prev);
+    io.array("reaction_work", reaction_work);
+    io.array("damping_work", tri_damping_work);
+    io.array("slot_force", slot_force);
+    io.array("status", status);
+  }
 };
 
 } // namespace fdemcl

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <stdexcept>
 
 namespace fdemcl {
 
@@ -301,6 +302,33 @@ template <class Real, class Acc> Json Diagnostics<Real, Acc>::overlap_summary() 
           {"pairs", static_cast<std::int64_t>(phases_.overlap->pairs())},
           {"pairs_max", static_cast<std::int64_t>(phases_.overlap->pairs_max())},
           {"rebuilds", phases_.overlap->rebuilds()}};
+}
+
+template <class Real, class Acc> void Diagnostics<Real, Acc>::checkpoint(CheckpointIO& io) {
+  if (!pending_times_.empty())
+    throw std::logic_error("Diagnostics::checkpoint with samples pending (not at a status read)");
+  CheckpointIO h = io.group("histories");
+  h.values("time", histories_.time);
+  for (auto& [name, values] : histories_.series) {
+    h.values(name, values);
+    if (values.size() != histories_.time.size())
+      h.mismatch(name,
+                 fmt::format("{} values for {} times", values.size(), histories_.time.size()));
+  }
+  io.value("next_sample", next_sample_);
+  io.value("largest_overlap", largest_overlap_);
+  io.value("largest_overlap_time", largest_overlap_time_);
+  io.value("overlap_area", overlap_area_);
+  io.value("overlap_area_time", overlap_area_time_);
+  io.value("energy_in0", energy_in0_);
+  io.value("fractures", fractures_);
+  io.value("status_fractures", status_fractures_);
+  io.value("max_speed", max_speed_);
+  io.value("last_mechanical", last_mechanical_);
+  io.value("last_input", last_input_);
+  io.values("peak_speed", peak_speed_);
+  if (peak_speed_.size() != model_.monitors.size())
+    io.mismatch("peak_speed", fmt::format("expected {} monitors", model_.monitors.size()));
 }
 
 #define INSTANTIATE(R, A) template class Diagnostics<R, A>;

@@ -57,6 +57,9 @@ public:
   Json overlap_summary() const;
   // Whether a triangle was ever overlapped by another over more than half its area.
   bool overlap_above_half() const { return largest_overlap_ > 0.5; }
+  // Saves or restores the histories so far and the sampling state, at a status read (no rows
+  // pending).
+  void checkpoint(CheckpointIO& io);
 
   static constexpr const char* phase = "sampling";
 

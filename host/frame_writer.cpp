@@ -4,8 +4,9 @@
 
 namespace fdemcl {
 
-FrameWriter::FrameWriter(std::filesystem::path dir, std::size_t depth)
-    : dir_(std::move(dir)), depth_(std::max<std::size_t>(1, depth)), thread_([this] { work(); }) {}
+FrameWriter::FrameWriter(std::filesystem::path dir, std::size_t depth, Written written)
+    : dir_(std::move(dir)), depth_(std::max<std::size_t>(1, depth)), written_(std::move(written)),
+      thread_([this] { work(); }) {}
 
 FrameWriter::~FrameWriter() {
   {

@@ -21,7 +21,11 @@ namespace fdemcl {
 
 class FrameWriter {
 public:
-  explicit FrameWriter(std::filesystem::path dir, std::size_t depth = 2);
+  // The frames on disk, for the .pvd: (time, files relative to dir).
+  using Written = std::vector<std::pair<double, std::vector<std::string>>>;
+
+  // `written`: frames already on disk that the .pvd lists before the new ones (a continued run's).
+  explicit FrameWriter(std::filesystem::path dir, std::size_t depth = 2, Written written = {});
   ~FrameWriter(); // finishes the queue; an error is lost here (call finish() to see it)
   FrameWriter(const FrameWriter&) = delete;
   FrameWriter& operator=(const FrameWriter&) = delete;
@@ -48,7 +52,7 @@ private:
   std::deque<Job> queue_;
   bool busy_ = false, stop_ = false;
   std::exception_ptr error_;
-  std::vector<std::pair<double, std::vector<std::string>>> written_; // for the .pvd
+  Written written_; // for the .pvd
   std::thread thread_;
 };
 

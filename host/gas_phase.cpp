@@ -61,6 +61,11 @@ template <class Real, class Acc>
 void GasPhase<Real, Acc>::refresh(double t, const std::vector<std::array<double, 2>>& x,
                                   const std::vector<int>& joint_flags) {
   blast_.refresh(t, x, joint_flags);
+  upload();
+}
+
+// The refreshed chambers onto the device.
+template <class Real, class Acc> void GasPhase<Real, Acc>::upload() {
   face_chamber_.write(blast_.face_chamber());
   // the chambers' loops and constants, from which update_chambers recomputes area and pressure
   // every step until the next refresh
@@ -122,6 +127,15 @@ std::vector<typename GasPhase<Real, Acc>::Sample> GasPhase<Real, Acc>::read_samp
   }
   pending_holes_.clear();
   return out;
+}
+
+template <class Real, class Acc> void GasPhase<Real, Acc>::checkpoint(CheckpointIO& io) {
+  CheckpointIO blast = io.group("blast");
+  blast_.checkpoint(blast);
+  io.array("pressure", pressure_);
+  io.array("area", area_);
+  io.array("work", work_);
+  if (io.loading()) upload();
 }
 
 #define INSTANTIATE(R, A) template class GasPhase<R, A>;

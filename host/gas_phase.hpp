@@ -31,6 +31,9 @@ public:
     std::vector<std::array<double, 3>> boreholes; // per hole: pressure, area, front radius
   };
   std::vector<Sample> read_samples(int rows);
+  // Saves or restores the chambers (host and device) and the faces' work (at a status read: no
+  // pending samples).
+  void checkpoint(CheckpointIO& io);
 
   static constexpr const char* phase = "gas";
   static constexpr const char* refresh_phase = "gas chamber refresh";
@@ -48,6 +51,7 @@ private:
   DeviceArray<Acc> work_, ring_;
   Kernel chambers_kernel_, faces_kernel_, reduce_;
   std::vector<std::vector<HoleState>> pending_holes_; // the holes' state at each pending sample
+  void upload();
 };
 
 } // namespace fdemcl

@@ -191,4 +191,32 @@ double File::read_number_attribute(const std::string& key) const {
   return value;
 }
 
+bool File::has(const std::string& name) const {
+  // H5Lexists checks one link: every group on the way must exist first
+  for (std::size_t slash = name.find('/'); slash != std::string::npos;
+       slash = name.find('/', slash + 1))
+    if (H5Lexists(file_.get(), name.substr(0, slash).c_str(), H5P_DEFAULT) <= 0) return false;
+  return H5Lexists(file_.get(), name.c_str(), H5P_DEFAULT) > 0;
+}
+
+std::string File::read_string_attribute(const std::string& key) const {
+  const std::string what = " for attribute " + key;
+  if (H5Aexists(file_.get(), key.c_str()) <= 0)
+    fail(shown_as_, fmt::format("missing attribute '{}' on the root", key));
+  const Handle attribute = checked(H5Aopen(file_.get(), key.c_str(), H5P_DEFAULT), H5Aclose,
+                                   shown_as_, "H5Aopen" + what);
+  const Handle stored =
+      checked(H5Aget_type(attribute.get()), H5Tclose, shown_as_, "H5Aget_type" + what);
+  if (H5Tget_class(stored.get()) != H5T_STRING || H5Tis_variable_str(stored.get()) <= 0)
+    fail(shown_as_, fmt::format("attribute '{}' is not a variable-length string", key));
+  const Handle type = checked(H5Tcopy(H5T_C_S1), H5Tclose, shown_as_, "H5Tcopy" + what);
+  check_status(H5Tset_size(type.get(), H5T_VARIABLE), shown_as_, "H5Tset_size" + what);
+  check_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), shown_as_, "H5Tset_cset" + what);
+  char* text = nullptr;
+  check_status(H5Aread(attribute.get(), type.get(), &text), shown_as_, "H5Aread" + what);
+  std::string value = text ? text : "";
+  H5free_memory(text);
+  return value;
+}
+
 } // namespace fdemcl::h5

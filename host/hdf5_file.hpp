@@ -59,6 +59,15 @@ public:
       flat.insert(flat.end(), row.begin(), row.end());
     write_array(name, {rows.size(), N}, flat.data());
   }
+  // Dataset `name` of flat.size() / columns rows x `columns` elements (rank 1 when columns is 1),
+  // from row-major `flat`.
+  template <typename T>
+  void write_table(const std::string& name, const std::vector<T>& flat, std::size_t columns) {
+    if (columns <= 1)
+      write_array(name, {flat.size()}, flat.data());
+    else
+      write_array(name, {flat.size() / columns, columns}, flat.data());
+  }
   // Scalar attributes on the root. Strings are variable-length UTF-8, so h5py reads them as str.
   void write_attribute(const std::string& key, const std::string& value);
   void write_attribute(const std::string& key, double value);
@@ -78,8 +87,17 @@ public:
         rows[r][k] = flat[N * r + k];
     return rows;
   }
+  // Dataset /name written by write_table with `columns`, row-major.
+  template <typename T>
+  std::vector<T> read_table(const std::string& name, std::size_t columns) const {
+    return read_array<T>(name, columns <= 1 ? 0 : columns);
+  }
+  // Whether /name exists (a dataset or a group).
+  bool has(const std::string& name) const;
   // A numeric scalar attribute on the root, as a double.
   double read_number_attribute(const std::string& key) const;
+  // A string scalar attribute on the root (as write_attribute writes it).
+  std::string read_string_attribute(const std::string& key) const;
 
   // Closes the file and reports a failed final flush, which the destructor cannot. Every object
   // the calls above open is closed before they return, so this really closes the file.

@@ -3,6 +3,7 @@
 // (reduce_joints). Left out of a scene without joints.
 #pragma once
 
+#include "checkpoint.hpp"
 #include "device_model.hpp"
 #include "phase.hpp"
 
@@ -22,6 +23,12 @@ public:
   void sample(int row);
   // Reads rows [0, rows) of the ring: the sums of each row over all work groups (JOINT_SUM_*).
   std::vector<Sums> read_samples(int rows);
+  // Saves or restores the joints' flags, state and work.
+  void checkpoint(CheckpointIO& io) {
+    io.array("flags", flags);
+    io.array("state", state);
+    io.array("work", work_);
+  }
 
   // joint_flags bits (JOINT_*), per joint; contact reads them to know which joints still act
   DeviceArray<int> flags;

@@ -1,6 +1,7 @@
 // The fdemcl command: run, info, fragments, bench (docs/outputs.md). Turns exceptions into exit
 // codes: 0 success, 1 run failure (instability, device error), 2 bad input.
 #include "bench.hpp"
+#include "checkpoint.hpp"
 #include "device.hpp"
 #include "fragments.hpp"
 #include "kernels/fdem_shared.h"
@@ -145,7 +146,7 @@ int main(int argc, char** argv) {
   CLI::App app{"fdemcl: 2D combined finite-discrete element blasting solver on OpenCL"};
   app.require_subcommand(1);
 
-  std::string scene_file, out_dir, device, precision;
+  std::string scene_file, out_dir, device, precision, restart, resume;
   std::vector<std::string> overrides;
   bool quiet = false, force_dt = false, separate_kernels = false;
 
@@ -160,6 +161,9 @@ int main(int argc, char** argv) {
   run->add_flag("--quiet", quiet, "no progress output");
   run->add_flag("--separate-kernels", separate_kernels,
                 "separate triangle and node kernels even on a fully discrete mesh (to compare)");
+  run->add_option("--restart", restart, "continue from this checkpoint file");
+  run->add_option("--resume", resume,
+                  "continue the run of this output folder from its newest checkpoint");
 
   auto* inf = app.add_subcommand("info", "list devices; for a scene: mesh, features, stable dt");
   inf->add_option("scene", scene_file, "scene file (.toml)");
@@ -203,13 +207,32 @@ int main(int argc, char** argv) {
     if (*bench) return bench_command(bench_options);
     if (!device.empty()) overrides.push_back("run.device=\"" + device + "\"");
     if (!precision.empty()) overrides.push_back("run.precision=\"" + precision + "\"");
-    const Scene scene = load_scene(scene_file, overrides);
     RunOptions options;
     options.out_dir = out_dir;
+    if (!restart.empty() && !resume.empty())
+      throw InputError("--restart and --resume: give one (--resume DIR takes DIR's newest "
+                       "checkpoint)");
+    if (!resume.empty()) {
+      std::error_code error;
+      if (!out_dir.empty() && !std::filesystem::equivalent(out_dir, resume, error))
+        throw InputError(fmt::format("--out \"{}\" with --resume \"{}\": the run continues in "
+                                     "the folder it resumes; leave --out out, or use --restart "
+                                     "FILE to continue into another folder",
+                                     out_dir, resume));
+      options.out_dir = resume;
+      options.restart = newest_checkpoint(resume);
+    }
+    if (!restart.empty()) options.restart = restart;
+    const Scene scene = load_scene(scene_file, overrides);
     options.quiet = quiet;
     options.force_dt = force_dt;
     options.separate_kernels = separate_kernels;
     const RunResult r = run_scene(scene, options);
+    if (r.interrupted) {
+      std::fprintf(stderr, "fdemcl: run %s\n  results so far are in %s\n", r.message.c_str(),
+                   r.out_dir.c_str());
+      return 1;
+    }
     if (!r.completed) {
       std::fprintf(stderr, "fdemcl: run stopped: %s\n  results so far are in %s\n",
                    r.message.c_str(), r.out_dir.c_str());

@@ -34,15 +34,30 @@ void OverlapCheck<Real, Acc>::rebuild(const std::vector<std::array<double, 2>>& 
         share |= i == j;
     if (!share) pairs.push_back({c, d});
   }
-  n_ = pairs.size();
+  use_pairs(pairs);
   max_pairs_ = std::max(max_pairs_, n_);
+  travel_ = 0;
+  ++rebuilds_;
+}
+
+template <class Real, class Acc>
+void OverlapCheck<Real, Acc>::use_pairs(const std::vector<std::array<int, 2>>& pairs) {
+  n_ = pairs.size();
   const std::size_t wg = device_.work_group_size();
   groups_ = (n_ + wg - 1) / wg;
   pairs_ = {device_, pairs};
   ring_ = {device_, ring_rows_ * groups_ * 2};
   measure_.set("n_pairs", static_cast<int>(n_)).set("pairs", pairs_).set("partial", ring_);
-  travel_ = 0;
-  ++rebuilds_;
+}
+
+template <class Real, class Acc> void OverlapCheck<Real, Acc>::checkpoint(CheckpointIO& io) {
+  std::vector<std::array<int, 2>> pairs;
+  if (!io.loading()) pairs = pairs_.read();
+  io.values("pairs", pairs);
+  io.value("pairs_max", max_pairs_);
+  io.value("travel", travel_);
+  io.value("rebuilds", rebuilds_);
+  if (io.loading()) use_pairs(pairs);
 }
 
 template <class Real, class Acc>

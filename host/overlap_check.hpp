@@ -6,6 +6,7 @@
 // than one body (a continuum cannot overlap without inverting, which stops the run).
 #pragma once
 
+#include "checkpoint.hpp"
 #include "device_model.hpp"
 #include "phase.hpp"
 
@@ -32,6 +33,8 @@ public:
   std::size_t pairs() const { return n_; }
   std::size_t pairs_max() const { return max_pairs_; }
   int rebuilds() const { return rebuilds_; }
+  // Saves or restores the pairs and the rebuild bookkeeping (at a status read: no pending rows).
+  void checkpoint(CheckpointIO& io);
 
   static constexpr const char* phase = "overlap check";
 
@@ -48,6 +51,7 @@ private:
   DeviceArray<std::array<int, 2>> pairs_;
   DeviceArray<Acc> ring_;
   Kernel measure_;
+  void use_pairs(const std::vector<std::array<int, 2>>& pairs);
 };
 
 } // namespace fdemcl

@@ -79,7 +79,9 @@ Json write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
         {"peak_particle_velocity", r.peak_speeds[m]}};
   Json summary = {
       {"scene", scene.file.string()},
-      {"status", result.completed ? "completed" : "unstable"},
+      {"status", result.completed     ? "completed"
+                 : result.interrupted ? "interrupted"
+                                      : "unstable"},
       {"message", result.message},
       {"device", r.device},
       {"precision", r.precision},
@@ -105,6 +107,7 @@ Json write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
       {"contact", r.contact},
       {"overlap", r.overlap},
       {"fragments", fragments},
+      {"checkpoint", r.checkpoint},
       {"warnings", r.warnings}};
   write_summary(dir, summary);
   return summary;

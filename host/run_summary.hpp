@@ -23,7 +23,7 @@ struct RunReport {
   std::vector<std::string> warnings;
   const Histories* histories = nullptr;
   Snapshot final_state;
-  Json fractures, contact, overlap;
+  Json fractures, contact, overlap, checkpoint;
   std::vector<double> peak_speeds; // per monitor
   double balance_error = 0, energy_in = 0;
   std::map<std::string, double> kernel_seconds;

@@ -616,13 +616,41 @@ OutputSettings read_output(const Reader* r, const std::string& run_name) {
   o.history_interval = r->number_or("history_interval", o.history_interval, non_negative);
   o.frame_interval = r->number_or("frame_interval", o.frame_interval, non_negative);
   o.checkpoint_interval = r->number_or("checkpoint_interval", o.checkpoint_interval, non_negative);
-  // A key users will set expecting restart files must not be silently ignored.
-  if (o.checkpoint_interval > 0)
-    r->fail("checkpoint_interval", "checkpoints are not written by this version of fdemcl: "
-                                   "expected 0 (or leave the key out)");
+  o.checkpoint_every_s = r->number_or("checkpoint_every_s", o.checkpoint_every_s, non_negative);
   o.oversize = r->number_or("oversize", o.oversize, positive);
   o.overlap = r->boolean_or("overlap", o.overlap);
   return o;
+}
+
+// Every value under `node` as (dotted path, text): numbers as the shortest text that reads back
+// to the same double (so 50 and 50.0 are one value), strings quoted.
+void flatten(const toml::node& node, const std::string& path,
+             std::vector<std::pair<std::string, std::string>>& out) {
+  const auto key = [&](std::string_view k) {
+    return path.empty() ? std::string(k) : path + "." + std::string(k);
+  };
+  if (const toml::table* t = node.as_table()) {
+    for (const auto& [k, v] : *t)
+      flatten(v, key(k.str()), out);
+  } else if (const toml::array* a = node.as_array()) {
+    for (std::size_t i = 0; i < a->size(); ++i)
+      flatten(*a->get(i), key(std::to_string(i)), out);
+  } else if (const auto i = node.value_exact<std::int64_t>()) {
+    out.emplace_back(path, fmt::format("{}", double(*i)));
+  } else if (const auto d = node.value_exact<double>()) {
+    out.emplace_back(path, fmt::format("{}", *d));
+  } else if (const auto b = node.value_exact<bool>()) {
+    out.emplace_back(path, *b ? "true" : "false");
+  } else if (const auto str = node.value_exact<std::string>()) {
+    std::string quoted = "\"";
+    for (const char c : *str)
+      quoted += c == '\n' ? std::string("\\n") : std::string(1, c); // one line per value
+    out.emplace_back(path, quoted + "\"");
+  } else {
+    std::ostringstream text; // dates and times
+    node.visit([&](const auto& v) { text << v; });
+    out.emplace_back(path, text.str());
+  }
 }
 
 Scene build_scene(const fs::path& file, const toml::table& root) {
@@ -704,7 +732,10 @@ Scene load_scene(const fs::path& file, const std::vector<std::string>& overrides
   }
   for (const std::string& o : overrides)
     apply_override(root, o);
-  return build_scene(file, root);
+  Scene scene = build_scene(file, root);
+  flatten(root, "", scene.settings);
+  std::sort(scene.settings.begin(), scene.settings.end());
+  return scene;
 }
 
 } // namespace fdemcl

@@ -176,9 +176,10 @@ struct OutputSettings {
   std::filesystem::path dir; // default results/<name>, relative to the working directory
   double history_interval = 1.0e-5;
   double frame_interval = 5.0e-3;
-  double checkpoint_interval = 0.0;
-  double oversize = 0.5; // m: fragments larger than this count as oversize (SPEC 8)
-  bool overlap = true;   // the overlap diagnostic at history samples (docs/physics.md 4.1)
+  double checkpoint_interval = 0.0; // s of simulated time between checkpoints; 0 = none
+  double checkpoint_every_s = 0.0;  // s of wall-clock time between checkpoints; 0 = none
+  double oversize = 0.5;            // m: fragments larger than this count as oversize (SPEC 8)
+  bool overlap = true; // the overlap diagnostic at history samples (docs/physics.md 4.1)
 };
 
 struct Scene {
@@ -198,6 +199,9 @@ struct Scene {
   std::vector<InitialVelocity> initial_velocities;
   std::optional<Gravity> gravity;
   OutputSettings output;
+  // Every value of the scene as read, after the --set overrides: (dotted path, value as text),
+  // sorted by path, array items by index ("joint.0.kn"). A checkpoint compares them.
+  std::vector<std::pair<std::string, std::string>> settings;
 };
 
 // Reads and validates a scene. `overrides` are "dotted.key=value" strings from --set, applied

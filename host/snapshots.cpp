@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 
+#include <fmt/format.h>
+
 namespace fdemcl {
 
 template <class Real, class Acc>
@@ -69,12 +71,37 @@ template <class Real, class Acc> void Snapshots<Real, Acc>::write_frame(double t
   }
   f.fragment = snap.fragment_of;
   if (!frames_) frames_.emplace(out_dir_);
+  frame_times_.push_back(t);
   frames_->push(frame_index_++, std::move(f),
                 joints_ ? std::optional<JointFrame>(joint_frame(snap, t)) : std::nullopt);
 }
 
 template <class Real, class Acc> void Snapshots<Real, Acc>::finish() {
   if (frames_) frames_->finish();
+}
+
+// A frame's files, relative to the output folder, as FrameWriter names them.
+template <class Real, class Acc>
+std::vector<std::string> Snapshots<Real, Acc>::frame_files(int index) const {
+  std::vector<std::string> files{fmt::format("frames/triangles_{:04d}.vtu", index)};
+  if (joints_) files.push_back(fmt::format("frames/joints_{:04d}.vtu", index));
+  return files;
+}
+
+template <class Real, class Acc> void Snapshots<Real, Acc>::checkpoint(CheckpointIO& io) {
+  io.value("next_frame", next_frame_);
+  io.values("frame_times", frame_times_);
+  if (!io.loading()) return;
+  frame_index_ = static_cast<int>(frame_times_.size());
+  FrameWriter::Written written;
+  for (int i = 0; i < frame_index_; ++i) {
+    auto files = frame_files(i);
+    if (std::all_of(files.begin(), files.end(),
+                    [&](const std::string& f) { return std::filesystem::exists(out_dir_ / f); }))
+      written.emplace_back(frame_times_[i], std::move(files));
+  }
+  if (!written.empty()) write_pvd(out_dir_, written);
+  frames_.emplace(out_dir_, 2, std::move(written));
 }
 
 // Joints for ParaView: each a quad a0, a1, b1, b0 at current positions, its state, largest

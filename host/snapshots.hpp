@@ -33,11 +33,16 @@ public:
   Snapshot take();
   // Waits for the frames still being written; throws a writer's error.
   void finish();
+  // Saves (after finish(): every frame so far on disk) or restores the frame count and times.
+  // A restored run lists in frames.pvd the earlier frames that are in its folder.
+  void checkpoint(CheckpointIO& io);
+  int frames() const { return frame_index_; } // frames so far
 
   static constexpr const char* phase = "frames";
 
 private:
   JointFrame joint_frame(const Snapshot& snap, double t) const;
+  std::vector<std::string> frame_files(int index) const;
 
   Device& device_;
   const Scene& scene_;
@@ -49,6 +54,7 @@ private:
   Kernel stress_kernel_;
   double next_frame_ = 0;
   int frame_index_ = 0;
+  std::vector<double> frame_times_;   // of the frames so far
   std::optional<FrameWriter> frames_; // from the first frame on
 };
 

@@ -2,6 +2,7 @@
 
 #include "../kernels/fdem_shared.h"
 #include "boundary_loads.hpp"
+#include "checkpoint.hpp"
 #include "contact_phase.hpp"
 #include "device_model.hpp"
 #include "diagnostics.hpp"
@@ -116,6 +117,24 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// What a checkpoint of this run records, and a continuation must match (checkpoint.hpp).
+RunIdentity run_identity(const Scene& scene, const RunSetup& setup, const Device& device) {
+  RunIdentity id;
+  id.version = program_version();
+  const bool dbl = scene.run.precision == Precision::double_, fp64 = device.info().fp64;
+  std::string kernels = build_options(setup.plan, scene.run.precision, fp64);
+  for (const auto& file : embedded_kernel_files())
+    kernels += "\n" + file + "\n" + kernel_source(file);
+  id.kernels = digest(kernels);
+  id.precision = dbl ? "double" : fp64 ? "float, energies in double" : "float";
+  id.settings = identity_settings(scene);
+  id.model = model_digest(setup.model);
+  id.dt = setup.step.dt;
+  id.device = device.info().describe();
+  id.work_group = static_cast<int>(device.work_group_size());
+  return id;
+}
+
 cl_program build_program(Device& device, const FeaturePlan& plan, Precision precision) {
   std::vector<std::string> files{"triangles.cl", "nodes.cl"};
   if (plan.joints) files.push_back("joints.cl");
@@ -133,9 +152,10 @@ public:
   using Real2 = std::array<Real, 2>;
 
   Simulation(const Scene& scene, const RunSetup& setup, Device& device,
-             const std::filesystem::path& out_dir, bool quiet)
-      : scene_(scene), model_(setup.model), plan_(setup.plan), dt_(setup.step.dt),
-        status_every_(scene.run.status_interval), setup_(setup), device_(device),
+             const std::filesystem::path& out_dir, bool quiet, RunIdentity identity)
+      : identity_(std::move(identity)), scene_(scene), model_(setup.model), plan_(setup.plan),
+        dt_(setup.step.dt), status_every_(scene.run.status_interval), setup_(setup),
+        device_(device),
         program_(build_program(
             device, plan_, std::is_same_v<Real, double> ? Precision::double_ : Precision::single)),
         timer_(device), dm_(device, model_, plan_), elements_(program_, model_, plan_, dm_, dt_),
@@ -160,10 +180,19 @@ public:
     snapshots_.emplace(device, program_, scene, model_, dm_, opt(joints_), out_dir);
   }
 
+  // Continues from checkpoint `file` (header read and checked): its state replaces the initial
+  // one, and run() starts at its step.
+  void restore(const std::filesystem::path& file, const CheckpointHeader& header);
   RunResult run();
+
+  static constexpr const char* checkpoint_phase = "checkpoint";
 
 private:
   bool step(long k, bool last);
+  // Everything that determines the rest of the run, saved or restored (at a status read).
+  void state(CheckpointIO& io);
+  bool checkpoint_due(long next_step);
+  void write_checkpoint(long next_step);
   bool read_status(long k, double t, bool last);
   void rebuild_contacts(int fractures);
   void refresh_gas(double t);
@@ -174,6 +203,7 @@ private:
   Real2 gravity_at(double t) const;
   template <class P> static P* opt(std::optional<P>& p) { return p ? &*p : nullptr; }
 
+  const RunIdentity identity_;
   const Scene& scene_;
   const Model& model_;
   const FeaturePlan& plan_;
@@ -199,6 +229,16 @@ private:
   long last_status_step_ = 0;
   double last_status_time_ = 0;
   RunResult result_;
+  // checkpoints: where this segment of the run starts, the wall time of earlier segments, and
+  // what was written
+  long first_step_ = 0;
+  double wall_before_ = 0;
+  std::filesystem::path restarted_from_;
+  double next_checkpoint_ = 0;      // simulated time of the next one (output.checkpoint_interval)
+  double last_checkpoint_wall_ = 0; // wall time of the last one (output.checkpoint_every_s)
+  int sequence_ = 0, checkpoints_ = 0; // the last one's number, and how many this segment wrote
+  double checkpoint_seconds_ = 0;
+  std::uintmax_t checkpoint_bytes_ = 0; // the last one's size
 };
 
 // Step k (SPEC 5): the forces of state k in the order of the physics, its history sample, the
@@ -247,26 +287,130 @@ bool Simulation<Real, Acc>::read_status(long k, double t, bool last) {
     rebuild_contacts(diagnostics_->status_fractures());
   if (overlap_ && overlap_->rebuild_due(diagnostics_->max_speed(), status_every_))
     rebuild_overlap_pairs();
-  return true;
+  // Checkpoints and interrupts at the regular status reads: nothing is pending there.
+  if (k % status_every_ != 0 || last) return true;
+  const int signal = InterruptGuard::received();
+  if (signal || checkpoint_due(k + 1)) write_checkpoint(k + 1);
+  if (!signal) return true;
+  result_.interrupted = true;
+  result_.message = fmt::format(
+      "interrupted by {} at step {} (t = {:.6g} s): the state is in {}; continue with fdemcl run "
+      "{} --resume {}",
+      InterruptGuard::name(signal), k + 1, (k + 1) * dt_, result_.checkpoint.string(),
+      scene_.file.string(), out_dir_.string());
+  return false;
+}
+
+// A checkpoint is due every output.checkpoint_interval of simulated time and every
+// output.checkpoint_every_s of wall time, whichever comes first.
+template <class Real, class Acc> bool Simulation<Real, Acc>::checkpoint_due(long next_step) {
+  const auto& o = scene_.output;
+  const double t = next_step * dt_;
+  bool due = false;
+  if (o.checkpoint_interval > 0 && t >= next_checkpoint_ - 1e-9 * dt_) {
+    next_checkpoint_ = (std::floor(t / o.checkpoint_interval + 1e-9) + 1) * o.checkpoint_interval;
+    due = true;
+  }
+  const double now = std::chrono::duration<double>(Clock::now() - start_).count();
+  return due || (o.checkpoint_every_s > 0 && now - last_checkpoint_wall_ >= o.checkpoint_every_s);
+}
+
+template <class Real, class Acc> void Simulation<Real, Acc>::write_checkpoint(long next_step) {
+  wait_for_device();
+  const HostTime host(timer_, checkpoint_phase);
+  const auto begin = Clock::now();
+  snapshots_->finish(); // the frames so far on disk, before a checkpoint says they are
+  CheckpointHeader header;
+  header.identity = identity_;
+  header.scene_file = scene_.file.string();
+  header.step = next_step;
+  header.time = next_step * dt_;
+  header.sequence = ++sequence_;
+  header.frames = snapshots_->frames();
+  header.wall_seconds = wall_before_ + std::chrono::duration<double>(begin - start_).count();
+  const WrittenCheckpoint written =
+      fdemcl::write_checkpoint(out_dir_, header, [&](CheckpointIO& io) { state(io); });
+  const auto end = Clock::now();
+  result_.checkpoint = written.file;
+  ++checkpoints_;
+  checkpoint_bytes_ = written.bytes;
+  checkpoint_seconds_ += std::chrono::duration<double>(end - begin).count();
+  last_checkpoint_wall_ = std::chrono::duration<double>(end - start_).count();
+}
+
+template <class Real, class Acc> void Simulation<Real, Acc>::state(CheckpointIO& io) {
+  CheckpointIO model = io.group("model");
+  dm_.checkpoint(model);
+  if (joints_) {
+    CheckpointIO g = io.group("joints");
+    joints_->checkpoint(g);
+  }
+  if (contact_) {
+    CheckpointIO g = io.group("contact");
+    contact_->checkpoint(g);
+    if (io.loading())
+      elements_.use_contact_forces(contact_->node_offset(), contact_->node_index(),
+                                   contact_->force());
+  }
+  if (gas_) {
+    CheckpointIO g = io.group("gas");
+    gas_->checkpoint(g);
+  }
+  if (loads_) {
+    CheckpointIO g = io.group("loads");
+    loads_->checkpoint(g);
+  }
+  if (overlap_) {
+    CheckpointIO g = io.group("overlap");
+    overlap_->checkpoint(g);
+  }
+  CheckpointIO diagnostics = io.group("diagnostics");
+  diagnostics_->checkpoint(diagnostics);
+  CheckpointIO frames = io.group("frames");
+  snapshots_->checkpoint(frames);
+}
+
+template <class Real, class Acc>
+void Simulation<Real, Acc>::restore(const std::filesystem::path& file,
+                                    const CheckpointHeader& header) {
+  const h5::File h5 = open_checkpoint(file);
+  CheckpointIO io = CheckpointIO::loading(h5);
+  state(io);
+  first_step_ = header.step;
+  wall_before_ = header.wall_seconds;
+  sequence_ = header.sequence;
+  restarted_from_ = file;
+  const double interval = scene_.output.checkpoint_interval;
+  if (interval > 0) next_checkpoint_ = (std::floor(header.time / interval + 1e-9) + 1) * interval;
 }
 
 template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
   const long n_steps = std::max(1L, static_cast<long>(std::ceil(scene_.run.end_time / dt_ - 1e-9)));
   result_.out_dir = out_dir_;
+  if (first_step_ > n_steps)
+    throw InputError(fmt::format("{}: the checkpoint is at step {}, beyond this run's last step {}",
+                                 restarted_from_.string(), first_step_, n_steps));
   start_ = Clock::now();
+  if (scene_.output.checkpoint_interval > 0 && first_step_ == 0)
+    next_checkpoint_ = scene_.output.checkpoint_interval;
   // The last pass (k = n_steps) also updates once more, for the kinetic energy at end_time
   // (SPEC 5 energy).
-  long k = 0;
-  for (; k <= n_steps; ++k)
-    if (!step(k, k == n_steps) || k == n_steps) break;
+  long k = first_step_;
+  {
+    const InterruptGuard interrupts;
+    for (; k <= n_steps; ++k)
+      if (!step(k, k == n_steps) || k == n_steps) break;
+  }
   device_.finish();
   snapshots_->finish();
   result_.completed = result_.message.empty();
-  result_.steps = k;
-  result_.wall_seconds = std::chrono::duration<double>(Clock::now() - start_).count();
+  // an interrupted run stops after step k's update: its state is that of step k + 1
+  result_.steps = result_.interrupted ? k + 1 : k;
+  const double segment = std::chrono::duration<double>(Clock::now() - start_).count();
+  result_.wall_seconds = wall_before_ + segment;
   result_.element_updates_per_second =
-      result_.wall_seconds > 0
-          ? double(model_.n_triangles() + model_.joints.size()) * k / result_.wall_seconds
+      segment > 0
+          ? double(model_.n_triangles() + model_.joints.size()) * (k - first_step_) / segment
           : 0;
 
   RunReport report;
@@ -302,6 +446,16 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
                                    broad_seconds)
                : Json{{"active", false}};
   report.overlap = diagnostics_->overlap_summary();
+  report.checkpoint = {
+      {"interval", scene_.output.checkpoint_interval},
+      {"every_s", scene_.output.checkpoint_every_s},
+      {"written", checkpoints_},
+      {"seconds", checkpoint_seconds_},
+      {"seconds_per_checkpoint", checkpoints_ > 0 ? checkpoint_seconds_ / checkpoints_ : 0.0},
+      {"bytes", static_cast<std::int64_t>(checkpoint_bytes_)},
+      {"last", result_.checkpoint.empty() ? Json(nullptr) : Json(result_.checkpoint.string())},
+      {"continued_from", restarted_from_.empty() ? Json(nullptr) : Json(restarted_from_.string())},
+      {"continued_at_step", static_cast<std::int64_t>(first_step_)}};
   if (diagnostics_->overlap_above_half())
     report.warnings.push_back(fmt::format(
         "a triangle was overlapped by another over {:.0f}% of its area at t = {:.6g} s (rock "
@@ -429,19 +583,46 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
                                  scene.file.string(), info.name));
   Device device(info);
   const auto out_dir = options.out_dir.empty() ? scene.output.dir : options.out_dir;
-  const OutputFolder folder(out_dir, options.out_dir.empty() ? scene.file.string() + ": output.dir"
-                                                             : std::string("--out"));
+  RunIdentity identity = run_identity(scene, *setup, device);
+  // A continuation is checked before the folder is touched: a refused one changes nothing.
+  std::optional<CheckpointHeader> from;
+  std::optional<FolderContinuation> continuation;
+  if (!options.restart.empty()) {
+    from = read_checkpoint_header(options.restart);
+    for (const auto& warning : check_identity(options.restart, from->identity, identity))
+      std::fprintf(stderr, "fdemcl: warning: %s\n", warning.c_str());
+    // a checkpoint of this folder's run: its frames and checkpoints up to it stay
+    std::error_code error;
+    const auto folder_of = options.restart.parent_path();
+    if (folder_of.filename() == "checkpoints" &&
+        std::filesystem::equivalent(folder_of.parent_path(), out_dir, error))
+      continuation = FolderContinuation{from->frames, from->sequence};
+  }
+  const OutputFolder folder(out_dir,
+                            options.out_dir.empty() ? scene.file.string() + ": output.dir"
+                                                    : std::string("--out"),
+                            continuation);
   if (!options.quiet)
     std::fprintf(stderr, "fdemcl: %s on %s, %s, %zu nodes, %zu triangles, dt = %.4g s (%s)\n",
                  scene.run.name.c_str(), info.describe().c_str(),
                  scene.run.precision == Precision::double_ ? "double" : "float", model.n_nodes(),
                  model.n_triangles(), step.dt, step.limit.c_str());
+  if (from && !options.quiet)
+    std::fprintf(stderr, "fdemcl: continuing from %s at step %ld (t = %.6g s)\n",
+                 options.restart.c_str(), from->step, from->time);
+  const auto run = [&](auto&& simulation) {
+    if (from) simulation.restore(options.restart, *from);
+    return simulation.run();
+  };
   // energies accumulate in double wherever the device has it (STYLE 10)
   if (scene.run.precision == Precision::double_)
-    return Simulation<double, double>(scene, *setup, device, out_dir, options.quiet).run();
+    return run(Simulation<double, double>(scene, *setup, device, out_dir, options.quiet,
+                                          std::move(identity)));
   if (info.fp64)
-    return Simulation<float, double>(scene, *setup, device, out_dir, options.quiet).run();
-  return Simulation<float, float>(scene, *setup, device, out_dir, options.quiet).run();
+    return run(Simulation<float, double>(scene, *setup, device, out_dir, options.quiet,
+                                         std::move(identity)));
+  return run(
+      Simulation<float, float>(scene, *setup, device, out_dir, options.quiet, std::move(identity)));
 }
 
 } // namespace fdemcl

@@ -50,11 +50,17 @@ struct RunOptions {
   bool quiet = false;
   bool force_dt = false;
   bool separate_kernels = false; // no fused triangle + node update (plan_features)
+  // A checkpoint to continue from (`--restart FILE`, or the newest of `--resume DIR`): the run
+  // goes on from its state. When it lies in out_dir/checkpoints, the folder's frames and
+  // checkpoints up to it are kept.
+  std::filesystem::path restart;
 };
 
 struct RunResult {
-  bool completed = false; // false: stopped as unstable (exit code 1)
-  std::string message;    // why it stopped, when it did
+  bool completed = false;           // false: stopped as unstable or interrupted (exit code 1)
+  bool interrupted = false;         // stopped by SIGINT or SIGTERM after writing a checkpoint
+  std::string message;              // why it stopped, when it did
+  std::filesystem::path checkpoint; // the last checkpoint written, if any
   long steps = 0;
   double wall_seconds = 0;
   double element_updates_per_second = 0;

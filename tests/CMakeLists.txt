@@ -35,6 +35,7 @@ fdemcl_test(test_bench unit test_bench.cpp)
 fdemcl_test(test_docs unit test_docs.cpp)
 fdemcl_test(test_joint_sets unit test_joint_sets.cpp)
 fdemcl_test(test_joint_set_mesh validation test_joint_set_mesh.cpp)
+fdemcl_test(test_checkpoint validation test_checkpoint.cpp)
 
 # clang compiles the kernels for other vendors' targets (test_portability.cpp); without one the
 # test skips and says so. -DFDEMCL_CLANG=... picks another.

@@ -213,7 +213,8 @@ ramp = 0.1
 dir = "out/full"
 history_interval = 2.0e-5
 frame_interval = 0.0
-checkpoint_interval = 0.0
+checkpoint_interval = 0.01
+checkpoint_every_s = 600.0
 oversize = 0.8
 )";
   const fs::path file = write(text);
@@ -374,7 +375,8 @@ oversize = 0.8
   EXPECT_EQ(s.output.dir, fs::path("out/full")); // kept relative, as given
   EXPECT_DOUBLE_EQ(s.output.history_interval, 2.0e-5);
   EXPECT_DOUBLE_EQ(s.output.frame_interval, 0.0);
-  EXPECT_DOUBLE_EQ(s.output.checkpoint_interval, 0.0);
+  EXPECT_DOUBLE_EQ(s.output.checkpoint_interval, 0.01);
+  EXPECT_DOUBLE_EQ(s.output.checkpoint_every_s, 600.0);
   EXPECT_DOUBLE_EQ(s.output.oversize, 0.8);
 }
 
@@ -403,6 +405,7 @@ TEST_F(SceneTest, DefaultsFollowTheDesign) {
   EXPECT_DOUBLE_EQ(s.output.history_interval, 1.0e-5);
   EXPECT_DOUBLE_EQ(s.output.frame_interval, 5.0e-3);
   EXPECT_DOUBLE_EQ(s.output.checkpoint_interval, 0.0);
+  EXPECT_DOUBLE_EQ(s.output.checkpoint_every_s, 0.0);
 }
 
 // Defaults inside sections: joints, contact, boreholes, boundaries, explosives, initial stress.
@@ -688,8 +691,10 @@ INSTANTIATE_TEST_SUITE_P(
                  "expected a number in (-1, 0.5), got 0.7"},
         BadScene{"NotFinite", "end_time = 0.01", "end_time = inf", "", "run.end_time",
                  "expected a finite number"},
-        BadScene{"CheckpointsNotWritten", "", "", "[output]\ncheckpoint_interval = 0.1\n",
-                 "output.checkpoint_interval", "checkpoints are not written"},
+        BadScene{"NegativeCheckpointInterval", "", "", "[output]\ncheckpoint_interval = -0.1\n",
+                 "output.checkpoint_interval", "expected a number"},
+        BadScene{"CheckpointEveryNotANumber", "", "", "[output]\ncheckpoint_every_s = \"1 h\"\n",
+                 "output.checkpoint_every_s", "expected a number"},
         BadScene{"BadEnumString", "end_time = 0.01", "end_time = 0.01\nprecision = \"single\"", "",
                  "run.precision", "expected one of \"float\", \"double\", got \"single\""},
         BadScene{"DtSafetyAboveOne", "end_time = 0.01", "end_time = 0.01\ndt_safety = 1.5", "",

@@ -11,7 +11,8 @@ from pathlib import Path
 # summary.json fields that measure the run, not the physics
 TIMING = {"wall_time", "steps_per_second", "element_updates_per_second", "kernel_time_share",
           "phase_time_share", "phase_seconds", "device_memory_bytes", "share_of_step_time", "broad_phase",
-          "broad_phase_seconds", "broad_phase_seconds_per_rebuild"}
+          "broad_phase_seconds", "broad_phase_seconds_per_rebuild",
+          "checkpoint"}  # checkpoint: what this run (segment) wrote and continued from
 
 
 def columns(folder):

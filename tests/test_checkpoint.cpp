@@ -1,0 +1,553 @@
+// Checkpoints and restart (issue 14, docs/outputs.md "Checkpoints"): a small blast scene with
+// gas, contact and frames, run by the fdemcl binary, killed with SIGKILL at a random moment
+// after a checkpoint three times in a row and resumed each time, ends with bitwise the
+// histories, fragments, frames and summary physics of an uninterrupted run; SIGINT and SIGTERM
+// write a checkpoint and stop with status "interrupted"; only the newest two checkpoints stay; a
+// checkpoint of another scene, precision or version, or a path that is none, is refused with
+// exit 2 and says why, and leaves the folder as it was.
+#include "checkpoint.hpp"
+#include "json.hpp"
+#include "test_support.hpp"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <csignal>
+#include <fcntl.h>
+#include <fstream>
+#include <random>
+#include <spawn.h>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace fdemcl {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+// tests/data/blast_small.geo (3 m x 3 m, one hole with gas 1 m below the free face, every
+// interior edge a linear joint): about 5 s of steps on two CPU cores, a checkpoint every
+// 4e-4 s of its 4e-3 s (about 0.5 s of wall time apart) and a frame every 5e-4 s.
+std::string blast_scene(const std::string& extra_output = "") {
+  return R"([run]
+name = "checkpoint_blast"
+end_time = 4.0e-3
+precision = "double"
+status_interval = 50
+[mesh]
+file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/blast_small.geo"
+size = 0.15
+parameters = { size_hole = 0.08, R0 = 0.05, burden = 1.0 }
+[[material]]
+region = "rock"
+density = 2700.0
+young = 50.0e9
+poisson = 0.25
+fracture = "linear"
+kn = 6.0e9
+ks = 6.0e9
+tensile_strength = 5.0e6
+cohesion = 15.0e6
+friction_angle = 35.0
+residual_friction_angle = 30.0
+[contact]
+penalty = 1.0e8
+friction = 0.5
+[[boundary]]
+curve = "left"
+type = "viscous"
+[[boundary]]
+curve = "right"
+type = "viscous"
+[[boundary]]
+curve = "bottom"
+type = "viscous"
+[initial_stress]
+type = "geostatic"
+surface_y = 1.0
+k0 = 0.5
+[gravity]
+g = [0.0, -9.81]
+[[borehole]]
+curve = "hole"
+center = [0.0, 0.0]
+radius = 0.05
+peak_pressure = 0.2e9
+gas = true
+refresh_interval = 4
+[[monitor]]
+name = "A"
+point = [0.0, 0.99]
+[output]
+history_interval = 2.0e-5
+frame_interval = 5.0e-4
+checkpoint_interval = 4.0e-4
+)" + extra_output;
+}
+
+// A few steps of an elastic block: checkpoints to test the refusals on.
+std::string small_scene() {
+  return R"([run]
+name = "checkpoint_small"
+end_time = 2.0e-3
+precision = "double"
+status_interval = 10
+[mesh]
+file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/square.geo"
+size = 0.25
+[[material]]
+region = "rock"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+[[boundary]]
+curve = "bottom"
+type = "fixed"
+fix = "xy"
+[[initial_velocity]]
+region = "rock"
+v = [0.0, 1.0]
+[output]
+history_interval = 1.0e-4
+frame_interval = 0.0
+checkpoint_interval = 2.0e-4
+)";
+}
+
+std::string read_file(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+void ensure_pocl_cache() {
+  if (std::getenv("POCL_CACHE_DIR")) return;
+  const auto cache = fs::temp_directory_path() / "fdemcl_test_checkpoint_pocl_cache";
+  fs::create_directories(cache);
+  ::setenv("POCL_CACHE_DIR", cache.c_str(), 1);
+}
+
+// The fdemcl binary as a child process, its output into `log`.
+class Child {
+public:
+  Child(const std::vector<std::string>& args, const fs::path& log) {
+    ensure_pocl_cache();
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    std::vector<std::string> all{FDEMCL_BINARY};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : all)
+      argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid_, FDEMCL_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Child() {
+    if (pid_ > 0 && !status_) {
+      ::kill(pid_, SIGKILL);
+      wait();
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  bool started() const { return pid_ > 0; }
+  // Whether it has ended (without waiting).
+  bool ended() {
+    if (status_) return true;
+    int s = 0;
+    if (::waitpid(pid_, &s, WNOHANG) == pid_) status_ = s;
+    return status_.has_value();
+  }
+  int wait() {
+    if (!status_) {
+      int s = 0;
+      ::waitpid(pid_, &s, 0);
+      status_ = s;
+    }
+    return *status_;
+  }
+  void signal(int sig) { ::kill(pid_, sig); }
+
+private:
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+};
+
+// Runs fdemcl to its end: the exit code (-signal when killed) and its output.
+struct Ran {
+  int code = -1;
+  std::string output;
+};
+Ran run_fdemcl(const std::vector<std::string>& args, const fs::path& log) {
+  fs::remove(log);
+  Child child(args, log);
+  if (!child.started()) return {};
+  const int status = child.wait();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status), read_file(log)};
+}
+
+int newest_sequence(const fs::path& out) {
+  const auto all = list_checkpoints(out);
+  return all.empty() ? 0 : all.back().first;
+}
+
+// summary.json without what measures the run rather than its physics (as
+// tools/compare_outputs.py: timings, shares, memory, and what this run's checkpoints were).
+Json physics(Json j) {
+  if (!j.is_object()) return j;
+  Json out = Json::object();
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    static const std::vector<std::string> skip = {"wall_time",
+                                                  "steps_per_second",
+                                                  "element_updates_per_second",
+                                                  "kernel_time_share",
+                                                  "phase_time_share",
+                                                  "phase_seconds",
+                                                  "device_memory_bytes",
+                                                  "share_of_step_time",
+                                                  "broad_phase_seconds",
+                                                  "broad_phase_seconds_per_rebuild",
+                                                  "checkpoint"};
+    if (std::find(skip.begin(), skip.end(), it.key()) == skip.end())
+      out[it.key()] = physics(it.value());
+  }
+  return out;
+}
+
+// What differs between two output folders: histories.csv (every line but the wall time),
+// fragments.csv, frames.pvd and the frames, byte for byte, and summary.json's physics.
+std::vector<std::string> differences(const fs::path& a, const fs::path& b) {
+  std::vector<std::string> out;
+  const auto without_wall_time = [](const std::string& text) {
+    std::istringstream in(text);
+    std::string kept;
+    for (std::string line; std::getline(in, line);)
+      if (!line.starts_with("# wall_time")) kept += line + "\n";
+    return kept;
+  };
+  if (without_wall_time(read_file(a / "histories.csv")) !=
+      without_wall_time(read_file(b / "histories.csv")))
+    out.push_back("histories.csv");
+  std::vector<std::string> files{"fragments.csv", "frames.pvd"};
+  for (const fs::path& dir : {a, b})
+    if (fs::is_directory(dir / "frames"))
+      for (const auto& e : fs::directory_iterator(dir / "frames"))
+        files.push_back("frames/" + e.path().filename().string());
+  std::sort(files.begin(), files.end());
+  files.erase(std::unique(files.begin(), files.end()), files.end());
+  for (const auto& f : files)
+    if (!fs::exists(a / f) || !fs::exists(b / f) || read_file(a / f) != read_file(b / f))
+      out.push_back(f);
+  const Json sa = physics(Json::parse(read_file(a / "summary.json")));
+  const Json sb = physics(Json::parse(read_file(b / "summary.json")));
+  for (auto it = sa.begin(); it != sa.end(); ++it)
+    if (!sb.contains(it.key()) || sb[it.key()] != it.value())
+      out.push_back("summary.json " + it.key());
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v)
+    s += x + "\n";
+  return s;
+}
+
+class Checkpoint : public ::testing::Test {
+protected:
+  // blast_scene() in a folder of this test's, and its uninterrupted run there (outputs name the
+  // scene file, so every run of the test reads this one).
+  static const fs::path& scene() {
+    static const fs::path file = testing::write_scene("scene", blast_scene());
+    return file;
+  }
+  static const fs::path& reference() {
+    static const fs::path out = [] {
+      const fs::path dir = scene().parent_path() / "reference";
+      const Ran r = run_fdemcl({"run", scene().string(), "--out", dir.string(), "--quiet"},
+                               scene().parent_path() / "reference.txt");
+      EXPECT_EQ(r.code, 0) << r.output;
+      return dir;
+    }();
+    return out;
+  }
+  // An output folder of this test's, and the file its run's output goes to.
+  static fs::path folder(const std::string& name) { return scene().parent_path() / name; }
+};
+
+// The fact: a run killed with SIGKILL at a random moment after a checkpoint, three times in a
+// row, each time resumed with --resume from the newest checkpoint of its folder (the killed run
+// may have written frames and begun a checkpoint after it), ends with bitwise the histories,
+// fragments, frames and summary physics of the uninterrupted run.
+TEST_F(Checkpoint, KilledThreeTimesAndResumedGivesTheUninterruptedRun) {
+  const fs::path& ref = reference();
+  const fs::path out = folder("killed"), log = folder("killed.txt");
+  // kills up to one checkpoint spacing (of the uninterrupted run's wall time) after a checkpoint
+  const Json ref_summary = Json::parse(read_file(ref / "summary.json"));
+  const double spacing = ref_summary["wall_time"].get<double>() /
+                         (ref_summary["checkpoint"]["written"].get<double>() + 1);
+  std::random_device device;
+  const unsigned seed = device();
+  std::mt19937 random(seed);
+  std::uniform_real_distribution<double> delay(0, spacing);
+  SCOPED_TRACE("seed " + std::to_string(seed));
+  int resumed_from = 0;
+  std::vector<long> killed_after; // the step of the newest checkpoint when each kill came
+  for (int round = 0; round < 3; ++round) {
+    std::vector<std::string> args{"run", scene().string(), "--quiet"};
+    if (round == 0)
+      args.insert(args.end(), {"--out", out.string()});
+    else
+      args.insert(args.end(), {"--resume", out.string()});
+    Child child(args, log);
+    ASSERT_TRUE(child.started());
+    while (newest_sequence(out) <= resumed_from) { // a checkpoint of this segment
+      ASSERT_FALSE(child.ended()) << "round " << round << " ended before a checkpoint:\n"
+                                  << read_file(log);
+      std::this_thread::sleep_for(2ms);
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay(random)));
+    child.signal(SIGKILL);
+    const int status = child.wait();
+    ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
+        << "round " << round << ": the run ended before it was killed:\n"
+        << read_file(log);
+    resumed_from = newest_sequence(out);
+    killed_after.push_back(read_checkpoint_header(checkpoint_file(out, resumed_from)).step);
+  }
+  std::printf("killed after the checkpoints of steps %ld, %ld, %ld (of %ld)\n", killed_after[0],
+              killed_after[1], killed_after[2],
+              Json::parse(read_file(ref / "summary.json"))["steps"].get<long>());
+  for (std::size_t i = 1; i < killed_after.size(); ++i)
+    EXPECT_GT(killed_after[i], killed_after[i - 1]);
+  const Ran last = run_fdemcl({"run", scene().string(), "--resume", out.string(), "--quiet"}, log);
+  ASSERT_EQ(last.code, 0) << last.output;
+  const auto differs = differences(ref, out);
+  EXPECT_TRUE(differs.empty()) << "differ from the uninterrupted run:\n" << joined(differs);
+  const Json summary = Json::parse(read_file(out / "summary.json"));
+  EXPECT_EQ(summary["status"], "completed");
+  EXPECT_EQ(summary["checkpoint"]["continued_at_step"], killed_after.back());
+}
+
+// The fact: SIGINT and SIGTERM stop a run at its next status read with a checkpoint, the outputs
+// so far and summary status "interrupted", exit code 1; --resume then finishes it bitwise as the
+// uninterrupted run.
+TEST_F(Checkpoint, InterruptWritesACheckpointAndTheResumeFinishesBitwise) {
+  const fs::path& ref = reference();
+  for (const int sig : {SIGINT, SIGTERM}) {
+    const std::string name = sig == SIGINT ? "sigint" : "sigterm";
+    SCOPED_TRACE(name);
+    const fs::path out = folder(name), log = folder(name + ".txt");
+    {
+      Child child({"run", scene().string(), "--out", out.string(), "--quiet"}, log);
+      ASSERT_TRUE(child.started());
+      while (newest_sequence(out) < 1) {
+        ASSERT_FALSE(child.ended()) << read_file(log);
+        std::this_thread::sleep_for(2ms);
+      }
+      child.signal(sig);
+      const int status = child.wait();
+      ASSERT_TRUE(WIFEXITED(status)) << read_file(log);
+      EXPECT_EQ(WEXITSTATUS(status), 1) << read_file(log);
+    }
+    const std::string output = read_file(log);
+    EXPECT_NE(output.find(sig == SIGINT ? "SIGINT" : "SIGTERM"), std::string::npos) << output;
+    EXPECT_NE(output.find("--resume " + out.string()), std::string::npos) << output;
+    const Json summary = Json::parse(read_file(out / "summary.json"));
+    EXPECT_EQ(summary["status"], "interrupted");
+    const fs::path last = summary["checkpoint"]["last"].get<std::string>();
+    EXPECT_EQ(last, checkpoint_file(out, newest_sequence(out)));
+    // the outputs so far: histories up to the checkpoint's time
+    const auto histories = testing::read_histories_csv(out / "histories.csv");
+    const CheckpointHeader header = read_checkpoint_header(last);
+    ASSERT_FALSE(histories.at("time").empty());
+    EXPECT_LE(histories.at("time").back(), header.time);
+    EXPECT_EQ(summary["steps"], header.step);
+    const Ran resumed = run_fdemcl({"run", scene().string(), "--resume", out.string(), "--quiet"},
+                                   folder(name + "2.txt"));
+    ASSERT_EQ(resumed.code, 0) << resumed.output;
+    const auto differs = differences(ref, out);
+    EXPECT_TRUE(differs.empty()) << "differ from the uninterrupted run:\n" << joined(differs);
+  }
+}
+
+// The fact: a continuation drops what the stopped run wrote after its checkpoint (frames, and
+// temporaries of writes it did not finish) and a fresh run drops every checkpoint of the
+// folder's previous run; after a run only the newest two checkpoints are left.
+TEST_F(Checkpoint, ContinuationDropsLaterFramesAndTheNewestTwoAreKept) {
+  const fs::path& ref = reference();
+  const int last = newest_sequence(ref);
+  ASSERT_GE(last, 5); // 9 written
+  const auto kept = list_checkpoints(ref);
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[0].first, last - 1);
+  const fs::path dir = folder("copy");
+  fs::remove_all(dir);
+  fs::copy(ref, dir, fs::copy_options::recursive);
+  const CheckpointHeader older = read_checkpoint_header(checkpoint_file(dir, last - 1));
+  ASSERT_GT(older.frames, 0);
+  // what a run killed later than the older checkpoint may leave: frames after it, the newer
+  // checkpoint, and a temporary of a write that never finished (pid 999999999: no process)
+  std::ofstream(dir / "frames" / "triangles_0099.vtu") << "stale";
+  std::ofstream(dir / ".histories.csv.tmp999999999") << "torn";
+  const fs::path log = folder("copy.txt");
+  {
+    // a refused continuation (another scene) touches nothing
+    const Ran r =
+        run_fdemcl({"run", scene().string(), "--restart", checkpoint_file(dir, last - 1).string(),
+                    "--out", dir.string(), "--set", "run.end_time=5e-3"},
+                   log);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(fs::exists(dir / "frames" / "triangles_0099.vtu"));
+    EXPECT_TRUE(fs::exists(checkpoint_file(dir, last)));
+    EXPECT_TRUE(fs::exists(dir / "summary.json"));
+  }
+  // before its first step the continuation removes the newer checkpoint (the last thing the
+  // folder's set-up removes), the frames after the older one and the temporary; it keeps the
+  // frames before
+  Child child({"run", scene().string(), "--restart", checkpoint_file(dir, last - 1).string(),
+               "--out", dir.string(), "--quiet"},
+              log);
+  ASSERT_TRUE(child.started());
+  while (fs::exists(checkpoint_file(dir, last)) && !child.ended())
+    std::this_thread::sleep_for(1ms);
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir / "frames" / "triangles_0099.vtu"));
+  EXPECT_TRUE(fs::exists(dir / fmt::format("frames/triangles_{:04d}.vtu", older.frames - 1)));
+  EXPECT_FALSE(fs::exists(dir / ".histories.csv.tmp999999999"));
+  ASSERT_TRUE(WIFEXITED(child.wait()));
+  const auto differs = differences(ref, dir);
+  EXPECT_TRUE(differs.empty()) << joined(differs);
+  EXPECT_EQ(list_checkpoints(dir).size(), 2u);
+  // a fresh run into the folder leaves none of the old run's checkpoints
+  const fs::path fresh_scene = testing::write_scene("fresh", small_scene());
+  const Ran fresh = run_fdemcl({"run", fresh_scene.string(), "--out", dir.string(), "--set",
+                                "output.checkpoint_interval=0", "--quiet"},
+                               log);
+  ASSERT_EQ(fresh.code, 0) << fresh.output;
+  EXPECT_TRUE(list_checkpoints(dir).empty());
+}
+
+class CheckpointRefusal : public ::testing::Test {
+protected:
+  void SetUp() override {
+    scene_ = testing::write_scene("scene", small_scene());
+    out_ = scene_.parent_path() / "out";
+    const Ran r = run_fdemcl({"run", scene_.string(), "--out", out_.string(), "--quiet"}, log());
+    ASSERT_EQ(r.code, 0) << r.output;
+    ASSERT_FALSE(list_checkpoints(out_).empty());
+    checkpoint_ = list_checkpoints(out_).back().second;
+  }
+  fs::path log() const { return scene_.parent_path() / "log.txt"; }
+  // A continuation into a folder of its own (the run's stays as it is).
+  Ran restart(std::vector<std::string> extra, const fs::path& from) {
+    std::vector<std::string> args{"run",       scene_.string(),
+                                  "--restart", from.string(),
+                                  "--out",     (scene_.parent_path() / "again").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_fdemcl(args, log());
+  }
+  void expect_refused(const Ran& r, const fs::path& file, const std::string& why) {
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find(file.string()), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(why), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(scene_.parent_path() / "again" / "summary.json"));
+  }
+  fs::path scene_, out_, checkpoint_;
+};
+
+// The fact: a checkpoint continues only the scene that wrote it; a changed setting is named with
+// both values.
+TEST_F(CheckpointRefusal, AnotherSceneIsRefusedNamingTheSetting) {
+  expect_refused(restart({"--set", "material.0.young=21e9"}, checkpoint_), checkpoint_,
+                 "material.0.young (20000000000 in the checkpoint, 21000000000 now)");
+  // where the outputs go and when checkpoints come are no part of the identity
+  const Ran ok = restart({"--set", "output.checkpoint_interval=0", "--quiet"}, checkpoint_);
+  EXPECT_EQ(ok.code, 0) << ok.output;
+}
+
+// The fact: a checkpoint written in double does not continue in float.
+TEST_F(CheckpointRefusal, AnotherPrecisionIsRefused) {
+  expect_refused(restart({"--precision", "float"}, checkpoint_), checkpoint_,
+                 "its precision is double, this run's is float");
+}
+
+// The fact: a checkpoint written by another version of fdemcl is refused (the header is read
+// and checked before any state).
+TEST_F(CheckpointRefusal, AnotherVersionIsRefused) {
+  CheckpointHeader header = read_checkpoint_header(checkpoint_);
+  header.identity.version = "0.0.9 (git 0123456789ab)";
+  header.sequence = 77;
+  const fs::path other = scene_.parent_path() / "other";
+  write_checkpoint(other, header, [](CheckpointIO&) {});
+  const fs::path file = checkpoint_file(other, 77);
+  expect_refused(restart({}, file), file, "written by fdemcl 0.0.9 (git 0123456789ab)");
+}
+
+// The fact: a --restart path that is no checkpoint, and --resume of a folder without any, are
+// bad input naming the path.
+TEST_F(CheckpointRefusal, BadPathsAreRefusedNamingThem) {
+  const fs::path missing = scene_.parent_path() / "no_such.h5";
+  expect_refused(restart({}, missing), missing, "no such checkpoint file");
+  expect_refused(restart({}, out_ / "histories.h5"), out_ / "histories.h5",
+                 "not an fdemcl checkpoint");
+  expect_refused(restart({}, out_ / "histories.csv"), out_ / "histories.csv", "not an HDF5 file");
+  const fs::path empty = scene_.parent_path() / "empty";
+  fs::create_directories(empty);
+  const Ran r = run_fdemcl({"run", scene_.string(), "--resume", empty.string()}, log());
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find(empty.string()), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("no checkpoint"), std::string::npos) << r.output;
+  const Ran both = run_fdemcl(
+      {"run", scene_.string(), "--resume", out_.string(), "--restart", checkpoint_.string()},
+      log());
+  EXPECT_EQ(both.code, 2) << both.output;
+}
+
+// The fact: the identity check names every difference at once, and a change of device only
+// warns (the run is correct, its round-off may differ).
+TEST(CheckpointIdentity, DifferencesAreNamedAndTheDeviceOnlyWarns) {
+  RunIdentity then;
+  then.version = "0.1.0 (git a)";
+  then.kernels = "k";
+  then.precision = "double";
+  then.settings = {{"run.end_time", "0.1"}, {"joint.0.kn", "5e8"}};
+  then.model = "m";
+  then.dt = 1e-6;
+  then.device = "cpu";
+  then.work_group = 64;
+  RunIdentity now = then;
+  EXPECT_TRUE(check_identity("c.h5", then, now).empty());
+  now.device = "gpu";
+  const auto warnings = check_identity("c.h5", then, now);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("written on cpu, continued on gpu"), std::string::npos);
+  now.precision = "float";
+  now.settings = {{"run.end_time", "0.2"}, {"joint.0.ks", "5e8"}};
+  try {
+    check_identity("c.h5", then, now);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("c.h5: cannot continue"), std::string::npos) << m;
+    EXPECT_NE(m.find("precision is double, this run's is float"), std::string::npos) << m;
+    EXPECT_NE(m.find("run.end_time (0.1 in the checkpoint, 0.2 now)"), std::string::npos) << m;
+    EXPECT_NE(m.find("joint.0.kn (5e8 in the checkpoint, not set now)"), std::string::npos) << m;
+    EXPECT_NE(m.find("joint.0.ks (not set in the checkpoint, 5e8 now)"), std::string::npos) << m;
+  }
+}
+
+} // namespace
+} // namespace fdemcl
