@@ -24,9 +24,9 @@ std::string format_duration(double s) {
 void Progress::update(double t, long step, double wall, int fractures, double max_speed,
                       bool final) {
   if (quiet_) return;
-  const double frac = std::min(1.0, t / end_time_);
-  const double rate = wall > 0 ? step / wall : 0;
-  const double eta = frac > 0 ? wall * (1 - frac) / frac : NAN;
+  const double frac = std::min(1.0, t / end_time_), done = frac - t0_ / end_time_;
+  const double rate = wall > 0 ? (step - step0_) / wall : 0;
+  const double eta = done > 0 ? wall * (1 - frac) / done : NAN;
   if (isatty(fileno(stderr))) {
     const int width = 30, filled = static_cast<int>(frac * width);
     std::fprintf(stderr, "\r[%s%s] t = %.4g / %.4g s  %.0f steps/s  ETA %s  fractures %d ",

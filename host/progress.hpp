@@ -7,12 +7,19 @@ namespace fdemcl {
 class Progress {
 public:
   Progress(double end_time, bool quiet) : end_time_(end_time), quiet_(quiet) {}
-  // At a status read: state at time t after `step` steps and `wall` seconds.
+  // A continued run starts at time t and step `step`: speed and time left count from there.
+  void start_at(double t, long step) {
+    t0_ = t;
+    step0_ = step;
+  }
+  // At a status read: state at time t after `step` steps and `wall` seconds (since the start).
   void update(double t, long step, double wall, int fractures, double max_speed, bool final);
 
 private:
   double end_time_;
   bool quiet_;
+  double t0_ = 0;
+  long step0_ = 0;
   int last_decile_ = -1;
 };
 

@@ -380,6 +380,7 @@ void Simulation<Real, Acc>::restore(const std::filesystem::path& file,
   wall_before_ = header.wall_seconds;
   sequence_ = header.sequence;
   restarted_from_ = file;
+  progress_.start_at(header.time, header.step);
   const double interval = scene_.output.checkpoint_interval;
   if (interval > 0) next_checkpoint_ = (std::floor(header.time / interval + 1e-9) + 1) * interval;
 }

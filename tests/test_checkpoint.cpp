@@ -549,5 +549,91 @@ TEST(CheckpointIdentity, DifferencesAreNamedAndTheDeviceOnlyWarns) {
   }
 }
 
+// The fact: the identity is the scene after --set, less where the outputs go, when checkpoints
+// come, and the device and precision (compared as what the run uses).
+TEST(CheckpointIdentity, SettingsAreTheSceneAfterOverridesLessOutputsAndCheckpoints) {
+  const fs::path file = testing::write_scene("scene", small_scene());
+  const Scene scene = load_scene(file, {"material.0.young=21e9", "output.dir=elsewhere",
+                                        "run.device=cpu", "output.checkpoint_every_s=60"});
+  const SceneValues values = identity_settings(scene);
+  const auto value = [&](const std::string& key) {
+    for (const auto& [k, v] : values)
+      if (k == key) return v;
+    return std::string("(absent)");
+  };
+  EXPECT_EQ(value("material.0.young"), "21000000000");
+  EXPECT_EQ(value("run.status_interval"), "10");
+  EXPECT_EQ(value("run.name"), "\"checkpoint_small\"");
+  for (const char* key : {"output.dir", "run.device", "run.precision", "output.checkpoint_every_s",
+                          "output.checkpoint_interval"})
+    EXPECT_EQ(value(key), "(absent)") << key;
+}
+
+// The fact: a checkpoint stores floats, doubles, integers, the status block and pairs exactly
+// (a float through its double and back is itself, -0 and denormals included) and reads back the
+// header it was written with.
+TEST(CheckpointIdentity, ValuesRoundTripExactly) {
+  const fs::path dir = testing::test_folder("roundtrip");
+  fs::remove_all(dir);
+  std::vector<float> floats{0.1f, -0.0f, 1e-42f, 3.4e38f};
+  std::vector<double> doubles{0.1, -0.0, 5e-324, 1.7976931348623157e308};
+  std::vector<std::array<int, 2>> pairs{{1, 2}, {-3, 2147483647}};
+  std::vector<StatusBlock> status(1);
+  status[0].inverted_triangle = FDEM_NONE;
+  status[0].fractures_total = 12;
+  long step = 123456789012L;
+  CheckpointHeader header;
+  header.identity.version = "v";
+  header.identity.settings = {{"a.b", "1"}, {"c", "\"x y\""}};
+  header.sequence = 3;
+  header.step = 42;
+  header.frames = 5;
+  const WrittenCheckpoint written = write_checkpoint(dir, header, [&](CheckpointIO& io) {
+    CheckpointIO g = io.group("g");
+    g.values("floats", floats);
+    g.values("doubles", doubles);
+    g.values("pairs", pairs);
+    g.values("status", status);
+    g.value("step", step);
+  });
+  EXPECT_EQ(written.file, checkpoint_file(dir, 3));
+  EXPECT_GT(written.bytes, 0u);
+  const CheckpointHeader read = read_checkpoint_header(written.file);
+  EXPECT_EQ(read.identity.version, "v");
+  EXPECT_EQ(read.identity.settings, header.identity.settings);
+  EXPECT_EQ(read.step, 42);
+  EXPECT_EQ(read.frames, 5);
+  const h5::File h5 = open_checkpoint(written.file);
+  CheckpointIO io = CheckpointIO::loading(h5);
+  CheckpointIO g = io.group("g");
+  std::vector<float> f2;
+  std::vector<double> d2;
+  std::vector<std::array<int, 2>> p2;
+  std::vector<StatusBlock> s2;
+  long step2 = 0;
+  g.values("floats", f2);
+  g.values("doubles", d2);
+  g.values("pairs", p2);
+  g.values("status", s2);
+  g.value("step", step2);
+  ASSERT_EQ(f2.size(), floats.size());
+  EXPECT_EQ(std::memcmp(f2.data(), floats.data(), sizeof(float) * floats.size()), 0);
+  ASSERT_EQ(d2.size(), doubles.size());
+  EXPECT_EQ(std::memcmp(d2.data(), doubles.data(), sizeof(double) * doubles.size()), 0);
+  EXPECT_EQ(p2, pairs);
+  ASSERT_EQ(s2.size(), 1u);
+  EXPECT_EQ(std::memcmp(&s2[0], &status[0], sizeof(StatusBlock)), 0);
+  EXPECT_EQ(step2, step);
+  // a dataset that is missing is bad input naming the file and the dataset
+  std::vector<double> none;
+  try {
+    g.values("missing", none);
+    ADD_FAILURE() << "read a missing dataset";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(written.file.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("/g/missing"), std::string::npos) << e.what();
+  }
+}
+
 } // namespace
 } // namespace fdemcl
