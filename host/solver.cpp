@@ -180,9 +180,10 @@ public:
     snapshots_.emplace(device, program_, scene, model_, dm_, opt(joints_), out_dir);
   }
 
-  // Continues from checkpoint `file` (header read and checked): its state replaces the initial
-  // one, and run() starts at its step.
-  void restore(const std::filesystem::path& file, const CheckpointHeader& header);
+  // Continues from checkpoint `file`, open as `h5` (header read and checked): its state replaces
+  // the initial one, and run() starts at its step.
+  void restore(const std::filesystem::path& file, const h5::File& h5,
+               const CheckpointHeader& header);
   RunResult run();
 
   static constexpr const char* checkpoint_phase = "checkpoint";
@@ -371,9 +372,8 @@ template <class Real, class Acc> void Simulation<Real, Acc>::state(CheckpointIO&
 }
 
 template <class Real, class Acc>
-void Simulation<Real, Acc>::restore(const std::filesystem::path& file,
+void Simulation<Real, Acc>::restore(const std::filesystem::path& file, const h5::File& h5,
                                     const CheckpointHeader& header) {
-  const h5::File h5 = open_checkpoint(file);
   CheckpointIO io = CheckpointIO::loading(h5);
   state(io);
   first_step_ = header.step;
@@ -587,17 +587,21 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
   RunIdentity identity = run_identity(scene, *setup, device);
   // A continuation is checked before the folder is touched: a refused one changes nothing.
   std::optional<CheckpointHeader> from;
+  std::optional<h5::File> from_file; // open before the folder is set up, which may remove it
   std::optional<FolderContinuation> continuation;
   if (!options.restart.empty()) {
     from = read_checkpoint_header(options.restart);
+    from_file.emplace(open_checkpoint(options.restart));
     for (const auto& warning : check_identity(options.restart, from->identity, identity))
       std::fprintf(stderr, "fdemcl: warning: %s\n", warning.c_str());
-    // a checkpoint of this folder's run: its frames and checkpoints up to it stay
+    // a checkpoint of this folder's run: its frames and checkpoints up to it stay (and the
+    // file itself, whatever it is named)
     std::error_code error;
-    const auto folder_of = options.restart.parent_path();
-    if (folder_of.filename() == "checkpoints" &&
+    const auto folder_of = std::filesystem::weakly_canonical(options.restart, error).parent_path();
+    if (!error && folder_of.filename() == "checkpoints" &&
         std::filesystem::equivalent(folder_of.parent_path(), out_dir, error))
-      continuation = FolderContinuation{from->frames, from->sequence};
+      continuation = FolderContinuation{
+          from->frames, std::max(from->sequence, checkpoint_sequence(options.restart))};
   }
   const OutputFolder folder(out_dir,
                             options.out_dir.empty() ? scene.file.string() + ": output.dir"
@@ -612,7 +616,7 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
     std::fprintf(stderr, "fdemcl: continuing from %s at step %ld (t = %.6g s)\n",
                  options.restart.c_str(), from->step, from->time);
   const auto run = [&](auto&& simulation) {
-    if (from) simulation.restore(options.restart, *from);
+    if (from) simulation.restore(options.restart, *from_file, *from);
     return simulation.run();
   };
   // energies accumulate in double wherever the device has it (STYLE 10)

@@ -248,7 +248,7 @@ std::vector<std::string> differences(const fs::path& a, const fs::path& b) {
   std::sort(files.begin(), files.end());
   files.erase(std::unique(files.begin(), files.end()), files.end());
   for (const auto& f : files)
-    if (!fs::exists(a / f) || !fs::exists(b / f) || read_file(a / f) != read_file(b / f))
+    if (fs::exists(a / f) != fs::exists(b / f) || read_file(a / f) != read_file(b / f))
       out.push_back(f);
   const Json sa = physics(Json::parse(read_file(a / "summary.json")));
   const Json sb = physics(Json::parse(read_file(b / "summary.json")));
@@ -438,6 +438,104 @@ TEST_F(Checkpoint, ContinuationDropsLaterFramesAndTheNewestTwoAreKept) {
                                log);
   ASSERT_EQ(fresh.code, 0) << fresh.output;
   EXPECT_TRUE(list_checkpoints(dir).empty());
+}
+
+// The fact: writing checkpoints changes no result: with output.checkpoint_every_s small enough
+// for a checkpoint at every status read, the outputs are bitwise those of a run without any, and
+// the newest two checkpoints are left.
+TEST(CheckpointClock, CheckpointsAtEveryStatusReadChangeNothing) {
+  const fs::path scene = testing::write_scene("scene", small_scene());
+  const fs::path dir = scene.parent_path();
+  const Ran none = run_fdemcl({"run", scene.string(), "--out", (dir / "none").string(), "--set",
+                               "output.checkpoint_interval=0", "--quiet"},
+                              dir / "none.txt");
+  ASSERT_EQ(none.code, 0) << none.output;
+  EXPECT_TRUE(list_checkpoints(dir / "none").empty());
+  const Ran every = run_fdemcl({"run", scene.string(), "--out", (dir / "every").string(), "--set",
+                                "output.checkpoint_interval=0", "--set",
+                                "output.checkpoint_every_s=1e-9", "--quiet"},
+                               dir / "every.txt");
+  ASSERT_EQ(every.code, 0) << every.output;
+  const Json summary = Json::parse(read_file(dir / "every" / "summary.json"));
+  const long steps = summary["steps"].get<long>();
+  // a status read every 10 steps (run.status_interval), all but the last one's
+  EXPECT_EQ(summary["checkpoint"]["written"].get<long>(), (steps - 1) / 10 + 1);
+  const auto kept = list_checkpoints(dir / "every");
+  ASSERT_EQ(kept.size(), 2u);
+  EXPECT_EQ(kept[1].first, summary["checkpoint"]["written"].get<long>());
+  const auto differs = differences(dir / "none", dir / "every");
+  EXPECT_TRUE(differs.empty()) << joined(differs);
+}
+
+// Damping, cohesive softening on every interior edge, an incoming wave through a viscous
+// boundary, a prescribed base velocity, a traction and ramped gravity: the state of the phases
+// the blast scene leaves out.
+std::string phases_scene() {
+  return R"([run]
+name = "checkpoint_phases"
+end_time = 1.5e-3
+precision = "double"
+status_interval = 20
+[mesh]
+file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/square.geo"
+size = 0.2
+[[material]]
+region = "rock"
+density = 2650.0
+young = 20.0e9
+poisson = 0.25
+damping = 0.05
+fracture = "cohesive"
+tensile_strength = 1.0e6
+cohesion = 2.0e6
+friction_angle = 30.0
+GI = 20.0
+GII = 100.0
+[[boundary]]
+curve = "bottom"
+type = "velocity"
+vy = { shape = "half_sine", frequency = 2000.0, amplitude = 2.0 }
+[[boundary]]
+curve = "left"
+type = "viscous"
+wave = { kind = "S", shape = "half_sine", frequency = 3000.0, amplitude = 0.5 }
+[[boundary]]
+curve = "top"
+type = "traction"
+tx = { shape = "ramp", value = 1.0e5, duration = 5.0e-4 }
+[gravity]
+g = [0.0, -9.81]
+ramp = 1.0e-3
+[[monitor]]
+name = "M"
+point = [0.5, 0.5]
+[output]
+history_interval = 2.0e-5
+frame_interval = 3.0e-4
+checkpoint_interval = 4.0e-4
+)";
+}
+
+// The fact: continued from its older kept checkpoint, a run with damping, cohesive joints,
+// dashpots with an incoming wave, prescribed velocities, tractions and gravity ends bitwise as
+// the uninterrupted run.
+TEST(CheckpointPhases, DampingCohesiveWavesAndLoadsContinueBitwise) {
+  const fs::path scene = testing::write_scene("scene", phases_scene());
+  const fs::path dir = scene.parent_path(), ref = dir / "reference", again = dir / "again";
+  const Ran r =
+      run_fdemcl({"run", scene.string(), "--out", ref.string(), "--quiet"}, dir / "reference.txt");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Json summary = Json::parse(read_file(ref / "summary.json"));
+  ASSERT_GT(summary["fractures"]["total"].get<long>(), 0) << "nothing broke: a weak test";
+  fs::copy(ref, again, fs::copy_options::recursive);
+  const auto kept = list_checkpoints(again);
+  ASSERT_EQ(kept.size(), 2u);
+  const Ran c = run_fdemcl({"run", scene.string(), "--restart", kept[0].second.string(), "--out",
+                            again.string(), "--quiet"},
+                           dir / "again.txt");
+  ASSERT_EQ(c.code, 0) << c.output;
+  const auto differs = differences(ref, again);
+  EXPECT_TRUE(differs.empty()) << joined(differs);
 }
 
 class CheckpointRefusal : public ::testing::Test {
