@@ -397,11 +397,11 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
   // The last pass (k = n_steps) also updates once more, for the kinetic energy at end_time
   // (SPEC 5 energy).
   long k = first_step_;
-  {
-    const InterruptGuard interrupts;
-    for (; k <= n_steps; ++k)
-      if (!step(k, k == n_steps) || k == n_steps) break;
-  }
+  // from here to the outputs written, a first SIGINT or SIGTERM stops the steps at the next
+  // status read; after the last step it is too late for that and the run completes
+  const InterruptGuard interrupts;
+  for (; k <= n_steps; ++k)
+    if (!step(k, k == n_steps) || k == n_steps) break;
   device_.finish();
   snapshots_->finish();
   result_.completed = result_.message.empty();
