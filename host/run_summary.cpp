@@ -85,7 +85,9 @@ Json write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
         {"peak_particle_velocity", r.peak_speeds[m]}};
   Json summary = {
       {"scene", scene.file.string()},
-      {"status", result.completed ? "completed" : "unstable"},
+      {"status", result.completed     ? "completed"
+                 : result.interrupted ? "interrupted"
+                                      : "unstable"},
       {"message", result.message},
       {"device", r.device},
       {"precision", r.precision},
@@ -113,6 +115,7 @@ Json write_run_outputs(const std::filesystem::path& dir, const RunReport& r) {
       {"fragments", fragments},
       {"joint_sets", joint_set_summary(joint_set_stats(scene, model))},
       {"insitu_blocks", insitu},
+      {"checkpoint", r.checkpoint},
       {"warnings", r.warnings}};
   write_summary(dir, summary);
   return summary;
