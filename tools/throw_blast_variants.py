@@ -7,6 +7,9 @@ Runs into results/throw_blast/ (beside the runs of tools/throw_blast_study.py, w
   penalty_E_gas, penalty_E_no_gas     --set contact.penalty=5e10 (= E of the granite)
   size_hole_004_gas, size_hole_004_no_gas   --set mesh.parameters.size_hole=0.04
   mesh_015_gas, mesh_011_gas          --set mesh.size=0.15 / 0.11 (the mesh study, with gas)
+  gas_in_hole                         --set borehole.0.gas_in_cracks=false (issue 13 item 5: the
+                                      gas's equation of state on the hole alone, a second
+                                      no-gas model beside the pulse)
 
 and rewrites the tables between `<!-- variants start -->` and `<!-- variants end -->` in
 cases/throw_blast/README.md: for each run its time step, wall time, fractures, crack length,
@@ -40,6 +43,7 @@ RUNS = {
     "size_hole_004_no_gas": ["--set", "mesh.parameters.size_hole=0.04"] + NO_GAS,
     "mesh_015_gas": ["--set", "mesh.size=0.15"],
     "mesh_011_gas": ["--set", "mesh.size=0.11"],
+    "gas_in_hole": ["--set", "borehole.0.gas_in_cracks=false"],
 }
 ROWS = [  # (label, run, reference run of the same scenario)
     ("the case, with gas", "gas", None),
@@ -48,6 +52,7 @@ ROWS = [  # (label, run, reference run of the same scenario)
     ("penalty 5e10 Pa (= E), without gas", "penalty_E_no_gas", "no_gas"),
     ("size_hole 0.04 m, with gas", "size_hole_004_gas", "gas"),
     ("size_hole 0.04 m, without gas", "size_hole_004_no_gas", "no_gas"),
+    ("gas in the hole alone (`gas_in_cracks = false`)", "gas_in_hole", "no_gas"),
 ]
 MESH = [("0.21 (the case)", "gas"), ("0.15", "mesh_015_gas"), ("0.11", "mesh_011_gas")]
 
@@ -96,6 +101,13 @@ def tables(res, meta):
             label, r["status"], thousands(r["triangles"]), num(r["dt"], "%.3g"), wall,
             thousands(r["fractures_total"]), num(r["crack_length"], "%.1f"),
             num(r["x50"], "%.3g"), " | ".join(checks(r))))
+    gas, pulse, hole = res.get("gas"), res.get("no_gas"), res.get("gas_in_hole")
+    if gas and pulse and hole:
+        lines.append("")
+        lines.append("Fracture ratio, with gas over without (the seed: 1.77): %.2f against the "
+                     "pulse on the wall, %.2f against the gas in the hole alone." % (
+                         gas["fractures_total"] / pulse["fractures_total"],
+                         gas["fractures_total"] / hole["fractures_total"]))
     lines.append("")
     lines.append("Mesh study (with gas; far size `mesh.size`, the wall at 0.08 m in all three):")
     lines.append("")
