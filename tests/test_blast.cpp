@@ -70,8 +70,6 @@ const SceneRun& cached_run(const std::string& name, const std::string& toml) {
   return it->second;
 }
 
-const std::string data = FDEMCL_SOURCE_DIR "/tests/data/";
-
 constexpr double p0 = 0.2e9, gamma_gas = 1.4, r0 = 0.05, vp = 200.0;
 
 struct Settings {
@@ -93,37 +91,9 @@ std::string number(double v) {
 // viscous far boundaries; the free face (curve "top") is free.
 std::string rock_and_boundaries(const Settings& s, const std::string& geo) {
   return "[run]\nname = \"blast\"\nend_time = " + number(s.end_time) + "\ndt = " + s.dt +
-         "\nprecision = \"double\"\nstatus_interval = " + std::to_string(s.status) +
-         "\n[mesh]\nfile = \"" + data + geo + R"("
-size = 0.15
-parameters = { size_hole = 0.08, R0 = 0.05, burden = 1.0 }
-[[material]]
-region = "rock"
-density = 2700.0
-young = 50.0e9
-poisson = 0.25
-fracture = "linear"
-kn = 6.0e9
-ks = 6.0e9
-tensile_strength = 5.0e6
-cohesion = 15.0e6
-friction_angle = 35.0
-residual_friction_angle = 30.0
-[contact]
-penalty = 1.0e8
-friction = 0.5
-[[boundary]]
-curve = "left"
-type = "viscous"
-[[boundary]]
-curve = "right"
-type = "viscous"
-[[boundary]]
-curve = "bottom"
-type = "viscous"
-[output]
-history_interval = )" +
-         number(s.history) + "\nframe_interval = 0.0\n";
+         "\nprecision = \"double\"\nstatus_interval = " + std::to_string(s.status) + "\n" +
+         fdemcl::testing::small_blast_rock(geo) +
+         "[output]\nhistory_interval = " + number(s.history) + "\nframe_interval = 0.0\n";
 }
 
 std::string borehole(const Settings& s, const std::string& curve, double x, double t_d,

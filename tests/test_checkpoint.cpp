@@ -41,35 +41,8 @@ name = "checkpoint_blast"
 end_time = 4.0e-3
 precision = "double"
 status_interval = 50
-[mesh]
-file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/blast_small.geo"
-size = 0.15
-parameters = { size_hole = 0.08, R0 = 0.05, burden = 1.0 }
-[[material]]
-region = "rock"
-density = 2700.0
-young = 50.0e9
-poisson = 0.25
-fracture = "linear"
-kn = 6.0e9
-ks = 6.0e9
-tensile_strength = 5.0e6
-cohesion = 15.0e6
-friction_angle = 35.0
-residual_friction_angle = 30.0
-[contact]
-penalty = 1.0e8
-friction = 0.5
-[[boundary]]
-curve = "left"
-type = "viscous"
-[[boundary]]
-curve = "right"
-type = "viscous"
-[[boundary]]
-curve = "bottom"
-type = "viscous"
-[initial_stress]
+)" + testing::small_blast_rock("blast_small.geo") +
+         R"([initial_stress]
 type = "geostatic"
 surface_y = 1.0
 k0 = 0.5

@@ -70,6 +70,41 @@ inline RunResult run_quietly(const Scene& scene, const std::filesystem::path& ou
   return run_scene(scene, options);
 }
 
+// The small blast scenes' rock on the mesh `geo` (a .geo of tests/data with parameters size_hole,
+// R0 and burden): the throw_blast granite with a linear joint on every interior edge, a soft
+// contact and viscous boundaries on "left", "right" and "bottom" (the free face "top" is free).
+// The [mesh], [[material]], [contact] and [[boundary]] tables.
+inline std::string small_blast_rock(const std::string& geo) {
+  return "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/" + geo + R"("
+size = 0.15
+parameters = { size_hole = 0.08, R0 = 0.05, burden = 1.0 }
+[[material]]
+region = "rock"
+density = 2700.0
+young = 50.0e9
+poisson = 0.25
+fracture = "linear"
+kn = 6.0e9
+ks = 6.0e9
+tensile_strength = 5.0e6
+cohesion = 15.0e6
+friction_angle = 35.0
+residual_friction_angle = 30.0
+[contact]
+penalty = 1.0e8
+friction = 0.5
+[[boundary]]
+curve = "left"
+type = "viscous"
+[[boundary]]
+curve = "right"
+type = "viscous"
+[[boundary]]
+curve = "bottom"
+type = "viscous"
+)";
+}
+
 // A structured mesh of nx x ny squares of side h, each cut into two counter-clockwise
 // triangles; region_of(column) gives each column's region. Curves "bottom", "right", "top",
 // "left" and "row<j>" (the horizontal grid line j).
