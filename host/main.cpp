@@ -123,6 +123,8 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
                                            : "detonation gas in the hole alone (enters no crack)");
   std::printf("  stable dt: %.6g s (Gershgorin bound %.6g s x safety %g), set by %s\n", step.dt,
               step.dt_critical, scene.run.dt_safety, step.limit.c_str());
+  for (const auto& warning : setup->warnings)
+    std::printf("  WARNING: %s (run needs --force-dt)\n", warning.c_str());
   if (scene.run.dt)
     std::printf("  user dt: %.6g s%s\n", *scene.run.dt,
                 *scene.run.dt > step.dt_critical ? " (ABOVE the stable step: needs --force-dt)"
@@ -188,7 +190,8 @@ int main(int argc, char** argv) {
   run->add_option("--precision", precision, "float | double")
       ->check(CLI::IsMember({"float", "double"}));
   run->add_option("--set", overrides, "override a scene key: dotted.key=value (repeatable)");
-  run->add_flag("--force-dt", force_dt, "accept a dt above the stable step");
+  run->add_flag("--force-dt", force_dt,
+                "accept a dt above the stable step, and load pulses of fewer than 4 steps");
   run->add_flag("--quiet", quiet, "no progress output");
   run->add_flag("--separate-kernels", separate_kernels,
                 "separate triangle and node kernels even on a fully discrete mesh (to compare)");

@@ -457,6 +457,7 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
       {"last", result_.checkpoint.empty() ? Json(nullptr) : Json(result_.checkpoint.string())},
       {"continued_from", restarted_from_.empty() ? Json(nullptr) : Json(restarted_from_.string())},
       {"continued_at_step", static_cast<std::int64_t>(first_step_)}};
+  report.warnings.insert(report.warnings.end(), setup_.warnings.begin(), setup_.warnings.end());
   if (diagnostics_->overlap_above_half())
     report.warnings.push_back(fmt::format(
         "a triangle was overlapped by another over {:.0f}% of its area at t = {:.6g} s (rock "
@@ -522,7 +523,36 @@ namespace {
 
 // A half-sine load shorter than a step is sampled once at most, or not at all: the run would
 // leave out the load it was set up for.
-void check_loads_resolved(const Scene& scene, double dt) {
+// A pulse resolved by fewer than this many steps is distorted by the step (issue 14).
+constexpr double fewest_steps_per_pulse = 4;
+
+// Load pulses the step resolves: shorter than dt is an error (the run would miss it), shorter
+// than fewest_steps_per_pulse dt an error unless `force_dt`, and then a warning (returned).
+std::vector<std::string> check_loads_resolved(const Scene& scene, double dt, bool force_dt) {
+  std::vector<std::string> warnings;
+  const auto check = [&](const std::string& key, const char* what, double lasts) {
+    if (lasts < dt)
+      input_error(scene.file, key,
+                  fmt::format("the {} lasts {:.6g} s, less than the time step {:.6g} s: the run "
+                              "would miss it; a longer pulse or a smaller run.dt",
+                              what, lasts, dt));
+    if (lasts >= fewest_steps_per_pulse * dt) return;
+    const std::string text = fmt::format(
+        "{}: the {} lasts {:.6g} s, {:.2g} time steps of {:.6g} s (fewer than {:.0f}): the step "
+        "distorts it",
+        key, what, lasts, lasts / dt, dt, fewest_steps_per_pulse);
+    if (!force_dt)
+      input_error(scene.file, key,
+                  text.substr(key.size() + 2) +
+                      "; a longer pulse or a smaller run.dt (--force-dt runs it anyway)");
+    warnings.push_back(text);
+  };
+  for (std::size_t i = 0; i < scene.boreholes.size(); ++i) {
+    const Borehole& b = scene.boreholes[i];
+    if (b.rise_time > 0)
+      check(fmt::format("borehole.{}.rise_time", i), "pressure rise", b.rise_time);
+    if (!b.gas) check(fmt::format("borehole.{}.decay_time", i), "pulse's decay", b.decay_time);
+  }
   for (std::size_t i = 0; i < scene.boundaries.size(); ++i) {
     const Boundary& b = scene.boundaries[i];
     const History* wave = b.wave ? &b.wave->velocity : nullptr;
@@ -535,14 +565,10 @@ void check_loads_resolved(const Scene& scene, double dt) {
         {"wave", wave}};
     for (const auto& [key, h] : loads) {
       if (!h || h->shape != History::Shape::half_sine) continue;
-      const double lasts = 0.5 / h->frequency;
-      if (lasts < dt)
-        input_error(scene.file, fmt::format("boundary.{}.{}", i, key),
-                    fmt::format("the half sine lasts {:.6g} s, less than the time step {:.6g} s: "
-                                "the run would miss it; a lower frequency or a smaller run.dt",
-                                lasts, dt));
+      check(fmt::format("boundary.{}.{}", i, key), "half sine", 0.5 / h->frequency);
     }
   }
+  return warnings;
 }
 
 } // namespace
@@ -562,7 +588,7 @@ std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fu
       stable_step(model, scene.run.dt_safety, scene.run.dt, force_dt, scene.file, contact);
   // A step count beyond this cannot finish (a year at 3e4 steps a second), and far beyond it
   // the count would overflow: such an end_time or dt is a mistake.
-  check_loads_resolved(scene, setup->step.dt);
+  setup->warnings = check_loads_resolved(scene, setup->step.dt, force_dt);
   constexpr double most_steps = 1e12;
   const double steps = scene.run.end_time / setup->step.dt;
   if (!(steps <= most_steps))

@@ -42,6 +42,7 @@ struct RunSetup {
   ContactParameters contact;
   std::optional<BroadPhase> broad;
   StableStep step;
+  std::vector<std::string> warnings; // for summary.json (and `info`): e.g. a pulse of few steps
 };
 std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fuse = true);
 

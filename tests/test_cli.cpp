@@ -45,7 +45,7 @@ poisson = 0.25
 [[boundary]]
 curve = "left"
 type = "viscous"
-wave = { kind = "P", shape = "half_sine", frequency = 2000.0, amplitude = 1.0 }
+wave = { kind = "P", shape = "half_sine", frequency = 1000.0, amplitude = 1.0 }
 
 [[boundary]]
 curve = "right"
@@ -197,7 +197,8 @@ TEST_F(CliTest, PoissonRatioOutOfRange) {
   }
 }
 
-// dt = 2e-4 s is above the stable step (1.26e-4 s) and still resolves the 0.25 ms pulse.
+// dt = 2e-4 s is above the stable step (1.26e-4 s); forced, it runs the 0.5 ms pulse in 2.5 steps
+// (a warning).
 TEST_F(CliTest, DtAboveStableStep) {
   const auto file = scene(edit(valid_scene, "end_time = 1e-3\n", "end_time = 1e-3\ndt = 2e-4\n"));
   expect_bad_input(fdemcl({"run", file.string(), "--out", (dir / "out").string()}), file, "run.dt",
@@ -424,11 +425,31 @@ TEST_F(CliTest, MeshBeyondMemoryIsRefused) {
 }
 
 // A load pulse shorter than the time step would be missed (a soft rock's dt of 0.2 s against a
-// 0.25 ms half sine): refused, naming the load.
+// 0.5 ms half sine): refused, naming the load, even with --force-dt.
 TEST_F(CliTest, LoadPulseShorterThanTheStep) {
   const auto file = scene(edit(valid_scene, "young = 20.008e9", "young = 1e3"));
   expect_bad_input(fdemcl({"run", file.string()}), file, "boundary.0.wave",
                    "less than the time step");
+  expect_bad_input(fdemcl({"run", file.string(), "--force-dt"}), file, "boundary.0.wave",
+                   "less than the time step");
+}
+
+// A pulse of fewer than 4 steps is distorted by the step (issue 14): the 0.25 ms half sine in
+// 2.5 steps of 1.0e-4 s is refused naming the load, `info` warns, and with --force-dt the run
+// goes on and summary.json's warnings say so.
+TEST_F(CliTest, LoadPulseOfFewStepsNeedsForceDt) {
+  const auto file = scene(edit(valid_scene, "frequency = 1000.0", "frequency = 2000.0"));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "boundary.0.wave", "fewer than 4");
+  const Result info = fdemcl({"info", file.string()});
+  EXPECT_EQ(info.code, 0) << info.output;
+  EXPECT_NE(info.output.find("WARNING: boundary.0.wave: the half sine lasts"), std::string::npos)
+      << info.output;
+  const fs::path out = dir / "out";
+  const Result forced =
+      fdemcl({"run", file.string(), "--force-dt", "--quiet", "--out", out.string()});
+  ASSERT_EQ(forced.code, 0) << forced.output;
+  const std::string summary = read_file(out / "summary.json");
+  EXPECT_NE(summary.find("boundary.0.wave: the half sine lasts"), std::string::npos) << summary;
 }
 
 // A mesh file name too long for the file system is bad input naming mesh.file (it was exit 1
