@@ -537,15 +537,14 @@ std::vector<std::string> check_loads_resolved(const Scene& scene, double dt, boo
                               "would miss it; a longer pulse or a smaller run.dt",
                               what, lasts, dt));
     if (lasts >= fewest_steps_per_pulse * dt) return;
-    const std::string text = fmt::format(
-        "{}: the {} lasts {:.6g} s, {:.2g} time steps of {:.6g} s (fewer than {:.0f}): the step "
-        "distorts it",
-        key, what, lasts, lasts / dt, dt, fewest_steps_per_pulse);
+    const std::string text =
+        fmt::format("the {} lasts {:.6g} s, {:.2g} time steps of {:.6g} s (fewer than {:.0f}): "
+                    "the step distorts it",
+                    what, lasts, lasts / dt, dt, fewest_steps_per_pulse);
     if (!force_dt)
       input_error(scene.file, key,
-                  text.substr(key.size() + 2) +
-                      "; a longer pulse or a smaller run.dt (--force-dt runs it anyway)");
-    warnings.push_back(text);
+                  text + "; a longer pulse or a smaller run.dt (--force-dt runs it anyway)");
+    warnings.push_back(key + ": " + text);
   };
   for (std::size_t i = 0; i < scene.boreholes.size(); ++i) {
     const Borehole& b = scene.boreholes[i];

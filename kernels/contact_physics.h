@@ -67,6 +67,16 @@ FDEM_FN EdgeContact contact_none(Vec2 p0, Vec2 normal) {
   return r;
 }
 
+/* Twice the area of the counter-clockwise target (t0, t1, t2), or 0 when it has no potential:
+ * its doubled area at most CONTACT_DEGENERATE of its longest edge squared. */
+FDEM_FN REAL contact_target_area2(Vec2 t0, Vec2 t1, Vec2 t2) {
+  const Vec2 e01 = contact_sub(t1, t0), e12 = contact_sub(t2, t1), e20 = contact_sub(t0, t2);
+  const REAL area2 = contact_cross(e01, contact_sub(t2, t0));
+  const REAL lmax2 =
+      fmax(contact_dot(e01, e01), fmax(contact_dot(e12, e12), contact_dot(e20, e20)));
+  return area2 > CONTACT_DEGENERATE * lmax2 ? area2 : 0;
+}
+
 /* phi = 3 min(l0, l1, l2) at s along an edge whose area coordinates are a[i] at s = 0 and c[i]
  * at s = 1, floored at 0 (it is >= 0 inside the target but for rounding). */
 FDEM_FN REAL contact_phi(const REAL a[3], const REAL c[3], REAL s) {
@@ -87,11 +97,8 @@ FDEM_FN EdgeContact edge_contact(Vec2 p0, Vec2 p1, Vec2 t0, Vec2 t1, Vec2 t2, RE
   const REAL len = sqrt(len2);
   const Vec2 n = contact_vec2(d.y / len, -d.x / len);
 
-  const Vec2 e01 = contact_sub(t1, t0), e12 = contact_sub(t2, t1), e20 = contact_sub(t0, t2);
-  const REAL area2 = contact_cross(e01, contact_sub(t2, t0));
-  const REAL lmax2 =
-      fmax(contact_dot(e01, e01), fmax(contact_dot(e12, e12), contact_dot(e20, e20)));
-  if (!(area2 > CONTACT_DEGENERATE * lmax2)) return contact_none(p0, n);
+  const REAL area2 = contact_target_area2(t0, t1, t2);
+  if (!(area2 > 0)) return contact_none(p0, n);
   const REAL inv2a = 1 / area2;
 
   /* area coordinates of the edge's ends: l_i(s) = a[i] (1 - s) + c[i] s */

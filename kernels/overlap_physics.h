@@ -61,12 +61,8 @@ FDEM_FN REAL triangle_overlap_area(const Vec2 a[3], const Vec2 b[3]) {
  * contactor is clipped to each sub-triangle and the linear 3 l_i integrated on the pieces. 0 for
  * a degenerate or clockwise target, as triangle_contact. */
 FDEM_FN REAL triangle_contact_potential(const Vec2 c[3], const Vec2 t[3]) {
-  const Vec2 e01 = contact_sub(t[1], t[0]), e12 = contact_sub(t[2], t[1]),
-             e20 = contact_sub(t[0], t[2]);
-  const REAL area2 = doubled_area(t[0], t[1], t[2]);
-  const REAL lmax2 =
-      fmax(contact_dot(e01, e01), fmax(contact_dot(e12, e12), contact_dot(e20, e20)));
-  if (!(area2 > CONTACT_DEGENERATE * lmax2)) return 0;
+  const REAL area2 = contact_target_area2(t[0], t[1], t[2]);
+  if (!(area2 > 0)) return 0;
   const Vec2 g = contact_scale(contact_add(contact_add(t[0], t[1]), t[2]), (REAL)1 / 3);
   REAL total = 0;
   for (int i = 0; i < 3; ++i) {
