@@ -7,6 +7,7 @@
 #include "model.hpp"
 #include "scene.hpp"
 #include "temp_folder.hpp"
+#include "test_support.hpp"
 #include "topology.hpp"
 
 #include "../kernels/fdem_shared.h"
@@ -19,6 +20,7 @@
 #include <map>
 
 using namespace fdemcl;
+using fdemcl::testing::persistent_joint_set;
 
 namespace {
 
@@ -36,17 +38,6 @@ Scene square_scene(double size = 0.05) {
   m.poisson = 0.25;
   s.materials.push_back(m);
   return s;
-}
-
-JointSet persistent(double angle, double spacing, std::array<double, 2> origin) {
-  JointSet j;
-  j.region = "rock";
-  j.angle = angle;
-  j.spacing = spacing;
-  j.origin = origin;
-  j.params.kn = 1.0e10;
-  j.params.ks = 5.0e9;
-  return j;
 }
 
 // The in-situ blocks: fragments with every joint broken.
@@ -73,7 +64,8 @@ std::vector<double> sorted_areas(const std::vector<Fragment>& f) {
 // (1/s)^2 = 16 blocks of s^2 each (the lines on the square's own edges are no joints).
 TEST(JointSetMesh, OrthogonalPersistentSetsCutSixteenEqualBlocks) {
   Scene s = square_scene();
-  s.joint_sets = {persistent(0.0, 0.25, {0.0, 0.0}), persistent(90.0, 0.25, {0.0, 0.0})};
+  s.joint_sets = {persistent_joint_set(0.0, 0.25, {0.0, 0.0}),
+                  persistent_joint_set(90.0, 0.25, {0.0, 0.0})};
   const Mesh mesh = load_mesh(s);
   ASSERT_TRUE(mesh.curves.count(joint_set_curve(0)));
   ASSERT_TRUE(mesh.curves.count(joint_set_curve(1)));
@@ -103,7 +95,8 @@ TEST(JointSetMesh, OrthogonalPersistentSetsCutSixteenEqualBlocks) {
 // 0.1, 0.3, 0.3 and 0.3, so areas w_i w_j.
 TEST(JointSetMesh, UnevenPersistentGridHasTheBlocksOfItsLines) {
   Scene s = square_scene();
-  s.joint_sets = {persistent(0.0, 0.3, {0.1, 0.1}), persistent(90.0, 0.3, {0.1, 0.1})};
+  s.joint_sets = {persistent_joint_set(0.0, 0.3, {0.1, 0.1}),
+                  persistent_joint_set(90.0, 0.3, {0.1, 0.1})};
   const Topology topo = split_mesh(s, load_mesh(s));
   const auto got = sorted_areas(blocks(topo));
   const double w[] = {0.1, 0.3, 0.3, 0.3};
@@ -122,7 +115,7 @@ TEST(JointSetMesh, UnevenPersistentGridHasTheBlocksOfItsLines) {
 // and corner triangles: areas 1/8, 3/8, 3/8, 1/8.
 TEST(JointSetMesh, ObliqueSetCutsBandsOfTheirArea) {
   Scene s = square_scene();
-  s.joint_sets = {persistent(45.0, std::sqrt(2.0) / 4.0, {0.5, 0.5})};
+  s.joint_sets = {persistent_joint_set(45.0, std::sqrt(2.0) / 4.0, {0.5, 0.5})};
   const auto got = sorted_areas(blocks(split_mesh(s, load_mesh(s))));
   // lines x - y = 0 and x - y = +-0.5 (x - y = +-1 only touch the corners)
   const std::vector<double> expected = {0.375, 0.375, 0.125, 0.125};
@@ -137,7 +130,7 @@ TEST(JointSetMesh, ObliqueSetCutsBandsOfTheirArea) {
 // so it is joined to it). Blocks: 0.25 and 0.25 below, 0.1 and 0.4 above.
 TEST(JointSetMesh, ExplicitSegmentsAreClippedSplitAndJoined) {
   Scene s = square_scene();
-  JointSet j = persistent(0.0, 1.0, {0.0, 0.0});
+  JointSet j = persistent_joint_set(0.0, 1.0, {0.0, 0.0});
   j.generated = false;
   j.origin.reset();
   j.segments = {{{-1.0, 0.5}, {2.0, 0.5}}, {{0.5, -1.0}, {0.5, 0.53}}, {{0.2, 0.5005}, {0.2, 2.0}}};
@@ -168,7 +161,7 @@ TEST(JointSetMesh, ExplicitSegmentsAreClippedSplitAndJoined) {
 // with the set's kn and ks and its failed state.
 TEST(JointSetMesh, SetLawAndStateReachTheModel) {
   Scene s = square_scene(0.1);
-  JointSet j = persistent(0.0, 0.5, {0.0, 0.25});
+  JointSet j = persistent_joint_set(0.0, 0.5, {0.0, 0.25});
   j.params.kn = 3.0e9;
   j.params.ks = 2.0e9;
   j.params.max_closure = 1.0e-4;
@@ -195,7 +188,7 @@ TEST(JointSetMesh, SetLawAndStateReachTheModel) {
 // twice gives the same nodes and triangles, bit for bit.
 TEST(JointSetMesh, SameSeedSameMesh) {
   Scene s = square_scene();
-  JointSet j = persistent(25.0, 0.15, {0.0, 0.0});
+  JointSet j = persistent_joint_set(25.0, 0.15, {0.0, 0.0});
   j.origin.reset();
   j.angle_distribution = Scatter::fisher;
   j.angle_scatter = 10.0;
@@ -219,7 +212,7 @@ TEST(JointSetMesh, SameSeedSameMesh) {
 // Bad regions are input errors naming the set's key.
 TEST(JointSetMesh, RegionThatIsNoSurfaceIsAnInputError) {
   Scene s = square_scene();
-  JointSet j = persistent(0.0, 0.25, {0.0, 0.0});
+  JointSet j = persistent_joint_set(0.0, 0.25, {0.0, 0.0});
   j.region = "granite";
   s.joint_sets = {j};
   try {
@@ -241,7 +234,8 @@ TEST(JointSetMesh, OpenCascadeRegionWithAHoleIsCutIntoItsBlocks) {
   Scene s = square_scene(0.3);
   s.mesh.file = data_dir + "blast_small.geo";
   s.mesh.size.reset();
-  s.joint_sets = {persistent(0.0, 1.0, {0.0, 0.0}), persistent(90.0, 1.0, {0.0, 0.0})};
+  s.joint_sets = {persistent_joint_set(0.0, 1.0, {0.0, 0.0}),
+                  persistent_joint_set(90.0, 1.0, {0.0, 0.0})};
   const Mesh mesh = load_mesh(s);
   const Topology topo = split_mesh(s, mesh);
   const auto got = sorted_areas(blocks(topo));
@@ -297,7 +291,7 @@ TEST(JointSetMesh, SetAcrossTwoSurfacesAndAJointCurve) {
   joint.params.kn = 1.0e10;
   joint.params.ks = 5.0e9;
   s.joints = {joint};
-  s.joint_sets = {persistent(0.0, 0.5, {0.0, 0.5})};
+  s.joint_sets = {persistent_joint_set(0.0, 0.5, {0.0, 0.5})};
   const Mesh mesh = load_mesh(s);
   double length = 0.0;
   for (const auto& e : mesh.curves.at("joint"))
@@ -329,10 +323,10 @@ TEST(JointSetMesh, UnusableSetsAreInputErrors) {
     return std::string("no InputError");
   };
   Scene s = square_scene();
-  s.joint_sets = {persistent(0.0, 1e-9, {0.0, 0.0})};
+  s.joint_sets = {persistent_joint_set(0.0, 1e-9, {0.0, 0.0})};
   EXPECT_NE(error_of(s).find("joint_set.0.spacing: more than 1000000 joints"), std::string::npos)
       << error_of(s);
-  JointSet outside = persistent(0.0, 1.0, {0.0, 0.0});
+  JointSet outside = persistent_joint_set(0.0, 1.0, {0.0, 0.0});
   outside.generated = false;
   outside.segments = {{{2.0, 2.0}, {3.0, 3.0}}};
   s.joint_sets = {outside};

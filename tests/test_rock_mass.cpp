@@ -8,6 +8,7 @@
 #include "model.hpp"
 #include "rock_mass.hpp"
 #include "scene.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,6 +16,7 @@
 #include <numbers>
 
 using namespace fdemcl;
+using fdemcl::testing::persistent_joint_set;
 
 namespace {
 
@@ -40,24 +42,14 @@ Scene square_scene(FractureModel fracture = FractureModel::none) {
   return s;
 }
 
-JointSet persistent(double angle, double spacing, std::array<double, 2> origin) {
-  JointSet j;
-  j.region = "rock";
-  j.angle = angle;
-  j.spacing = spacing;
-  j.origin = origin;
-  j.params.kn = 1.0e10;
-  j.params.ks = 5.0e9;
-  return j;
-}
-
 } // namespace
 
 // Lines y = 0.25, 0.5, 0.75 and x = 0.25, 0.5, 0.75: three joints of length 1 per set, P21 = 3
 // m/m^2, spacing 0.25 on every scanline (two spacings each), orientations 0 and 90 degrees.
 TEST(RockMass, PersistentSetsHaveTheirJointsP21OrientationAndSpacing) {
   Scene s = square_scene();
-  s.joint_sets = {persistent(0.0, 0.25, {0.0, 0.0}), persistent(90.0, 0.25, {0.0, 0.0})};
+  s.joint_sets = {persistent_joint_set(0.0, 0.25, {0.0, 0.0}),
+                  persistent_joint_set(90.0, 0.25, {0.0, 0.0})};
   const Model model = build_model(s);
   const auto stats = joint_set_stats(s, model);
   ASSERT_EQ(stats.size(), 2u);
@@ -81,7 +73,7 @@ TEST(RockMass, PersistentSetsHaveTheirJointsP21OrientationAndSpacing) {
 // the normal is 0.2 whatever the clipping, and the mean orientation is the set's angle.
 TEST(RockMass, ObliqueSetSpacingIsMeasuredAlongItsNormal) {
   Scene s = square_scene();
-  s.joint_sets = {persistent(30.0, 0.2, {0.5, 0.5})};
+  s.joint_sets = {persistent_joint_set(30.0, 0.2, {0.5, 0.5})};
   const Model model = build_model(s);
   const JointSetStats st = joint_set_stats(s, model).at(0);
   EXPECT_NEAR(st.orientation, 30.0, 1e-9);
@@ -95,7 +87,8 @@ TEST(RockMass, ObliqueSetSpacingIsMeasuredAlongItsNormal) {
 TEST(RockMass, OrthogonalSetsEncloseTheirInSituBlocks) {
   for (const FractureModel fracture : {FractureModel::none, FractureModel::cohesive}) {
     Scene s = square_scene(fracture);
-    s.joint_sets = {persistent(0.0, 0.25, {0.0, 0.0}), persistent(90.0, 0.25, {0.0, 0.0})};
+    s.joint_sets = {persistent_joint_set(0.0, 0.25, {0.0, 0.0}),
+                    persistent_joint_set(90.0, 0.25, {0.0, 0.0})};
     const Model model = build_model(s);
     const auto blocks = insitu_blocks(model);
     ASSERT_EQ(blocks.size(), 16u) << int(fracture);
@@ -111,7 +104,7 @@ TEST(RockMass, OrthogonalSetsEncloseTheirInSituBlocks) {
 // block, and the set still has its joints and P21.
 TEST(RockMass, NonPersistentJointsEncloseNoBlock) {
   Scene s = square_scene();
-  JointSet j = persistent(0.0, 0.25, {0.0, 0.0});
+  JointSet j = persistent_joint_set(0.0, 0.25, {0.0, 0.0});
   j.trace_length = 0.2;
   j.persistence = 0.5;
   j.seed = 3;

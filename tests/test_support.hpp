@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -68,6 +69,19 @@ inline RunResult run_quietly(const Scene& scene, const std::filesystem::path& ou
   options.out_dir = out;
   options.quiet = true;
   return run_scene(scene, options);
+}
+
+// A persistent [[joint_set]] over the region "rock": joints at `angle` degrees, `spacing` apart,
+// one through `origin`, with the linear law kn = 1e10 Pa/m, ks = 5e9 Pa/m.
+inline JointSet persistent_joint_set(double angle, double spacing, std::array<double, 2> origin) {
+  JointSet j;
+  j.region = "rock";
+  j.angle = angle;
+  j.spacing = spacing;
+  j.origin = origin;
+  j.params.kn = 1.0e10;
+  j.params.ks = 5.0e9;
+  return j;
 }
 
 // The small blast scenes' rock on the mesh `geo` (a .geo of tests/data with parameters size_hole,
