@@ -410,13 +410,16 @@ private:
     gmsh::vectorpair objects, curves, out;
     gmsh::model::getEntities(objects, 2);
     gmsh::model::getEntities(curves, 1);
+    for (const auto& [dim, c] : curves)
+      curve(c); // read now: the fragment replaces them
     objects.insert(objects.end(), curves.begin(), curves.end());
     std::vector<gmsh::vectorpair> map;
     gmsh::model::occ::fragment(objects, tools, out, map);
     std::map<std::pair<int, int>, std::vector<int>> became; // old entity -> its pieces
     for (std::size_t i = 0; i < objects.size(); ++i)
-      for (const auto& [dim, tag] : map[i])
-        became[objects[i]].push_back(tag);
+      if (objects[i].first == 2)
+        for (const auto& [dim, tag] : map[i])
+          became[objects[i]].push_back(tag);
     std::vector<std::vector<int>> set_lines(scene_.joint_sets.size());
     std::set<int> seen;
     for (std::size_t i = 0; i < tools.size(); ++i)
@@ -433,6 +436,24 @@ private:
           set_lines[tool_set[i]].push_back(tag);
       }
     gmsh::model::occ::synchronize();
+    // The old curves' pieces are found by position, not from the fragment's map: gmsh 4.8's map
+    // names a curve that no joint reaches (a borehole wall) by its old tag, though OpenCASCADE
+    // gave it a new one, and its physical curve and size fields would name a curve that is gone.
+    gmsh::vectorpair now;
+    gmsh::model::getEntities(now, 1);
+    for (const auto& [dim, n] : now) {
+      if (seen.count(n)) continue; // a joint
+      std::vector<double> lo, hi, xyz;
+      gmsh::model::getParametrizationBounds(1, n, lo, hi);
+      gmsh::model::getValue(1, n, {0.5 * (lo[0] + hi[0])}, xyz);
+      for (const auto& [dim_c, c] : curves) {
+        const Curve& old = curve(c);
+        if (std::any_of(old.pieces.begin(), old.pieces.end(), [&](const Segment& piece) {
+              return distance_to({xyz[0], xyz[1]}, piece) <= old.sagitta + eps_;
+            }))
+          became[{1, c}].push_back(n);
+      }
+    }
     const auto renamed = [&](int dim, int e) {
       const auto it = became.find({dim, e});
       return it == became.end() ? std::vector<int>{e} : it->second;

@@ -71,10 +71,11 @@ void print_rock_mass(const Scene& scene, const Model& model) {
               b.count, b.x50, b.x80, b.largest, 100 * b.oversize_fraction, b.oversize);
 }
 
-int info(const std::string& scene_file, const std::vector<std::string>& overrides) {
+int info(const std::string& scene_file, const std::vector<std::string>& overrides,
+         const std::vector<std::string>& removals) {
   print_devices();
   if (scene_file.empty()) return 0;
-  const Scene scene = load_scene(scene_file, overrides);
+  const Scene scene = load_scene(scene_file, overrides, removals);
   const auto setup = prepare_run(scene, true);
   const Model& model = setup->model;
   const StableStep& step = setup->step;
@@ -180,7 +181,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string scene_file, out_dir, device, precision, restart, resume;
-  std::vector<std::string> overrides;
+  std::vector<std::string> overrides, removals;
   bool quiet = false, force_dt = false, separate_kernels = false;
 
   auto* run = app.add_subcommand("run", "run a scene");
@@ -190,6 +191,8 @@ int main(int argc, char** argv) {
   run->add_option("--precision", precision, "float | double")
       ->check(CLI::IsMember({"float", "double"}));
   run->add_option("--set", overrides, "override a scene key: dotted.key=value (repeatable)");
+  run->add_option("--unset", removals,
+                  "remove a scene key or array item, after the --set: joint_set.1 (repeatable)");
   run->add_flag("--force-dt", force_dt,
                 "accept a dt above the stable step, and load pulses of fewer than 4 steps");
   run->add_flag("--quiet", quiet, "no progress output");
@@ -202,6 +205,8 @@ int main(int argc, char** argv) {
   auto* inf = app.add_subcommand("info", "list devices; for a scene: mesh, features, stable dt");
   inf->add_option("scene", scene_file, "scene file (.toml)");
   inf->add_option("--set", overrides, "override a scene key: dotted.key=value (repeatable)");
+  inf->add_option("--unset", removals,
+                  "remove a scene key or array item, after the --set: joint_set.1 (repeatable)");
 
   std::string run_dir;
   std::optional<double> oversize;
@@ -236,7 +241,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*inf) return info(scene_file, overrides);
+    if (*inf) return info(scene_file, overrides, removals);
     if (*frag) return fragments(run_dir, oversize);
     if (*bench) return bench_command(bench_options);
     if (!device.empty()) overrides.push_back("run.device=\"" + device + "\"");
@@ -257,7 +262,7 @@ int main(int argc, char** argv) {
       options.restart = newest_checkpoint(resume);
     }
     if (!restart.empty()) options.restart = restart;
-    const Scene scene = load_scene(scene_file, overrides);
+    const Scene scene = load_scene(scene_file, overrides, removals);
     options.quiet = quiet;
     options.force_dt = force_dt;
     options.separate_kernels = separate_kernels;

@@ -721,7 +721,8 @@ Scene build_scene(const fs::path& file, const toml::table& root) {
 
 } // namespace
 
-Scene load_scene(const fs::path& file, const std::vector<std::string>& overrides) {
+Scene load_scene(const fs::path& file, const std::vector<std::string>& overrides,
+                 const std::vector<std::string>& removals) {
   const auto unreadable = [&] {
     return InputError(fmt::format("{}: cannot read the scene file", file.string()));
   };
@@ -742,6 +743,8 @@ Scene load_scene(const fs::path& file, const std::vector<std::string>& overrides
   }
   for (const std::string& o : overrides)
     apply_override(root, o);
+  for (const std::string& key : removals)
+    remove_key(root, key);
   Scene scene = build_scene(file, root);
   flatten(root, "", scene.settings);
   std::sort(scene.settings.begin(), scene.settings.end());

@@ -207,9 +207,11 @@ struct Scene {
 };
 
 // Reads and validates a scene. `overrides` are "dotted.key=value" strings from --set, applied
-// to the TOML tree before validation (array items by index: "joint.0.kn=5e8"). Throws
-// InputError naming the file and the key.
-Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {});
+// to the TOML tree before validation (array items by index: "joint.0.kn=5e8"); `removals` are
+// dotted keys from --unset, removed after them ("joint_set.1": the scene without that set).
+// Throws InputError naming the file and the key.
+Scene load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides = {},
+                 const std::vector<std::string>& removals = {});
 
 // Every key load_scene accepts, as a dotted path without array indexes ("run.end_time",
 // "material.young", "borehole.explosive.density", "mesh.parameters"), from the same lists the

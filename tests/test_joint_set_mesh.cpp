@@ -279,6 +279,42 @@ TEST(JointSetMesh, OpenCascadeRegionWithAHoleIsCutIntoItsBlocks) {
   EXPECT_GT(near, 120);
 }
 
+// The same rock with sets that miss the hole (lines at x = +-0.5 and y = -0.5, 0.5): gmsh 4.8's
+// fragment map names the untouched wall by its old tag, though OpenCASCADE gave it a new one;
+// the wall is found by position, so it is still the physical curve "hole", a ring of as many
+// edges as without the sets, and still grades the mesh (issue 13: cases/jointed_blast's borehole
+// was lost so).
+TEST(JointSetMesh, OpenCascadeWallNoJointReachesKeepsItsCurveAndGrading) {
+  Scene s = square_scene(0.3);
+  s.mesh.file = data_dir + "blast_small.geo";
+  s.mesh.size.reset();
+  s.joint_sets = {persistent_joint_set(0.0, 1.0, {0.0, 0.5}),
+                  persistent_joint_set(90.0, 1.0, {0.5, 0.0})};
+  const Mesh mesh = load_mesh(s);
+  ASSERT_TRUE(mesh.curves.count("hole"));
+  std::map<int, int> ends;
+  for (const auto& e : mesh.curves.at("hole"))
+    for (int n : e) {
+      ++ends[n];
+      EXPECT_NEAR(std::hypot(mesh.nodes[n][0], mesh.nodes[n][1]), 0.05, 1e-9);
+    }
+  for (const auto& [n, count] : ends)
+    EXPECT_EQ(count, 2); // a closed ring
+  Scene plain = s;
+  plain.joint_sets.clear();
+  EXPECT_EQ(mesh.curves.at("hole").size(), load_mesh(plain).curves.at("hole").size());
+  int near = 0; // 152 triangles within 0.5 m of the hole without joints (the test above)
+  for (const auto& t : mesh.triangles) {
+    double x = 0, y = 0;
+    for (int n : t) {
+      x += mesh.nodes[n][0] / 3;
+      y += mesh.nodes[n][1] / 3;
+    }
+    near += std::hypot(x, y) < 0.5;
+  }
+  EXPECT_GT(near, 120);
+}
+
 // A region of two surfaces sharing a line that is itself a [[joint]] (topo_joint_square.geo,
 // x = 0.5): a persistent set along y = 0.5 ends on that line from both sides, so it is split
 // and both surfaces rebuilt; the [[joint]] curve keeps all its length and the four quadrants

@@ -634,6 +634,51 @@ TEST_F(SceneTest, MalformedOverrides) {
   }
 }
 
+// --unset removes a key (back to its default) or an array item (the later ones move up), after
+// the --set edits: the same scene without a material, a section or a joint set.
+TEST_F(SceneTest, UnsetRemovesAKeyOrAnArrayItem) {
+  const fs::path file = write(minimal + R"(
+[[material]]
+region = "other"
+density = 1000
+young = 1e9
+poisson = 0.3
+[gravity]
+g = [0.0, -9.81]
+)");
+  const Scene s = load_scene(file, {"material.1.density=3000"}, {"material.0", "gravity"});
+  ASSERT_EQ(s.materials.size(), 1u);
+  EXPECT_EQ(s.materials[0].region, "other");
+  EXPECT_DOUBLE_EQ(s.materials[0].density, 3000.0);
+  EXPECT_FALSE(s.gravity);
+  const Scene d = load_scene(file, {"run.status_interval=7"}, {"run.status_interval"});
+  EXPECT_EQ(d.run.status_interval, Scene{}.run.status_interval); // the --set, then the --unset
+}
+
+// A key that is not there names "--unset" and says what is missing.
+TEST_F(SceneTest, MalformedUnsets) {
+  const fs::path file = write(minimal);
+  struct Case {
+    std::string key, expect;
+  };
+  for (const Case& c : {
+           Case{"material.3", "--unset: material.3: index 3 is past the end of material (1 item)"},
+           Case{"run.nokey", "--unset: run.nokey: the scene has no \"nokey\" to remove"},
+           Case{"nosection.key", "--unset: nosection.key: the scene has no \"nosection\""},
+           Case{"run.name.first", "--unset: run.name.first: run.name is a string"},
+           Case{"material.first", "--unset: material.first: material is an array"},
+           Case{"", "--unset: : expected a non-empty KEY"},
+       }) {
+    std::string msg;
+    try {
+      load_scene(file, {}, {c.key});
+    } catch (const InputError& e) {
+      msg = e.what();
+    }
+    EXPECT_NE(msg.find(c.expect), std::string::npos) << c.key << " -> " << msg;
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Malformed scenes: each is an InputError "FILE: KEY: WHAT".
 
