@@ -5,15 +5,22 @@
 #include <fmt/format.h>
 #include <gmsh.h>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <chrono>
+#include <climits>
 #include <cmath>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <mutex>
 #include <new>
 #include <system_error>
+#include <thread>
 #include <unordered_map>
 
 namespace fdemcl {
@@ -93,11 +100,27 @@ struct MeshingErrorsReported {
   std::terminate_handler previous;
 };
 
-// A geometry gmsh cannot mesh in memory would mesh for hours and then abort: refused before
-// meshing, from the geometry's bounding box (an upper bound of its area, hence the margin of
-// the limit) and the largest element size.
+// A run holds some 16 KiB per triangle on the host (measured on cases/jointed_blast, a joint on
+// every edge: 14 KB a triangle between 10,800 and 19,900 triangles), so this machine's memory
+// bounds the mesh it can run.
+constexpr double bytes_per_triangle = 16384.0;
+
+double physical_memory() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 0.0;
+}
+
+std::string limit_text(const Scene& scene) {
+  if (scene.mesh.max_triangles) return fmt::format("mesh.max_triangles = {}", max_triangles(scene));
+  return fmt::format("mesh.max_triangles = {} (the default: this machine's {:.3g} GiB at 16 KiB a "
+                     "triangle)",
+                     max_triangles(scene), physical_memory() / (1024.0 * 1024.0 * 1024.0));
+}
+
+// A geometry too large for the limit would mesh for hours and then abort: refused before
+// meshing, from the geometry's bounding box (an upper bound of its area) and mesh.size (the
+// largest element: a size field may refine, which the count after meshing catches).
 void check_mesh_size(const Scene& scene) {
-  constexpr double most_triangles = 1e9; // some 1 KB each on the host: beyond any machine
   double x0, y0, z0, x1, y1, z1;
   gmsh::model::getBoundingBox(-1, -1, x0, y0, z0, x1, y1, z1);
   const double area = (x1 - x0) * (y1 - y0);
@@ -108,13 +131,53 @@ void check_mesh_size(const Scene& scene) {
                     x1 - x0, y1 - y0));
   if (!scene.mesh.size) return;
   const double h = *scene.mesh.size, triangles = area / (0.25 * std::sqrt(3.0) * h * h);
-  if (triangles > most_triangles)
+  if (triangles > static_cast<double>(max_triangles(scene)))
     input_error(scene.file, "mesh.size",
                 fmt::format("{:.3g} m would mesh the {:.3g} m x {:.3g} m geometry into up to "
-                            "about {:.2g} triangles, more than fdemcl can hold ({:.0e}): use a "
-                            "larger mesh.size",
-                            h, x1 - x0, y1 - y0, triangles, most_triangles));
+                            "about {:.2g} triangles, more than {}: use a larger mesh.size, or "
+                            "raise mesh.max_triangles",
+                            h, x1 - x0, y1 - y0, triangles, limit_text(scene)));
 }
+
+// gmsh says nothing while it meshes, for minutes on a large mesh: after a few seconds a line
+// every few seconds says it is still at it, and how long it took at the end.
+class MeshingProgress {
+public:
+  MeshingProgress(std::string file, bool quiet) : file_(std::move(file)) {
+    if (!quiet) watcher_ = std::thread([this] { watch(); });
+  }
+  ~MeshingProgress() {
+    {
+      const std::lock_guard lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_one();
+    if (watcher_.joinable()) watcher_.join();
+    if (reported_) std::fprintf(stderr, "fdemcl: meshed %s in %.0f s\n", file_.c_str(), seconds());
+  }
+  MeshingProgress(const MeshingProgress&) = delete;
+  MeshingProgress& operator=(const MeshingProgress&) = delete;
+
+private:
+  void watch() {
+    std::unique_lock lock(mutex_);
+    for (auto wait = std::chrono::seconds(3); !wake_.wait_for(lock, wait, [this] { return done_; });
+         wait = std::chrono::seconds(10)) {
+      std::fprintf(stderr, "fdemcl: meshing %s: %.0f s so far\n", file_.c_str(), seconds());
+      reported_ = true;
+    }
+  }
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+  std::string file_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false, reported_ = false;
+  std::thread watcher_;
+};
 
 // Geometry points and nodes of curves outside every physical surface carry no mass: drop them
 // and renumber, keeping the order of the rest.
@@ -245,7 +308,13 @@ Mesh read_current_model(const Scene& scene) {
 
 } // namespace
 
-Mesh load_mesh(const Scene& scene) {
+long max_triangles(const Scene& scene) {
+  if (scene.mesh.max_triangles) return *scene.mesh.max_triangles;
+  const double memory = physical_memory();
+  return memory > 0.0 ? static_cast<long>(std::min(memory / bytes_per_triangle, 1e9)) : INT_MAX;
+}
+
+Mesh load_mesh(const Scene& scene, bool quiet) {
   const auto& file = scene.mesh.file;
   std::error_code error; // a name too long for the file system is bad input too
   if (!std::filesystem::is_regular_file(file, error))
@@ -275,9 +344,16 @@ Mesh load_mesh(const Scene& scene) {
       check_mesh_size(scene);
       const MeshingErrorsReported guard(
           fmt::format("{}: mesh.file: gmsh cannot mesh {}", scene.file.string(), file.string()));
+      const MeshingProgress progress(file.filename().string(), quiet);
       gmsh::model::mesh::generate(2);
     }
-    return read_current_model(scene);
+    Mesh mesh = read_current_model(scene);
+    if (static_cast<double>(mesh.triangles.size()) > static_cast<double>(max_triangles(scene)))
+      input_error(scene.file, "mesh.max_triangles",
+                  fmt::format("{} has {} triangles, more than {}: use a coarser mesh (mesh.size, "
+                              "the .geo's size fields), or raise mesh.max_triangles",
+                              file.filename().string(), mesh.triangles.size(), limit_text(scene)));
+    return mesh;
   } catch (const std::string& e) { // gmsh 4.8 throws std::string
     input_error(scene.file, "mesh.file", fmt::format("gmsh cannot read {}: {}", file.string(), e));
   } catch (const InputError&) {

@@ -24,7 +24,12 @@ struct Mesh {
 // Meshes the scene's .geo (setting `size` and the scene's parameters as gmsh numbers first) or
 // reads its .msh, then orders triangles and nodes for locality (along a Z-order curve; nodes
 // in no triangle dropped). Throws InputError naming the scene file and mesh.file when the file is
-// missing or unreadable, or yields no triangles in named physical surfaces.
-Mesh load_mesh(const Scene& scene);
+// missing or unreadable, or yields no triangles in named physical surfaces, and naming
+// mesh.size or mesh.max_triangles when the mesh would have, or has, more triangles than
+// max_triangles(scene). Unless `quiet`, a line on stderr every few seconds while gmsh meshes.
+Mesh load_mesh(const Scene& scene, bool quiet = false);
+
+// mesh.max_triangles, or by default the triangles this machine's memory holds.
+long max_triangles(const Scene& scene);
 
 } // namespace fdemcl

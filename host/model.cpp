@@ -336,8 +336,8 @@ Model build_model(const Scene& scene, const Topology& topology) {
   return model;
 }
 
-Model build_model(const Scene& scene) {
-  return build_model(scene, split_mesh(scene, load_mesh(scene)));
+Model build_model(const Scene& scene, bool quiet) {
+  return build_model(scene, split_mesh(scene, load_mesh(scene, quiet)));
 }
 
 } // namespace fdemcl

@@ -154,7 +154,7 @@ std::vector<std::string> fracture_region_notes(const Scene& scene, const Model& 
 // without a material and monitors outside the mesh are InputErrors naming the scene key.
 Model build_model(const Scene& scene, const Topology& topology);
 
-// Meshes, splits and builds in one go: scene -> mesh -> topology -> model.
-Model build_model(const Scene& scene);
+// Meshes, splits and builds in one go: scene -> mesh -> topology -> model (quiet: load_mesh's).
+Model build_model(const Scene& scene, bool quiet = false);
 
 } // namespace fdemcl

@@ -212,6 +212,7 @@ MeshSettings read_mesh(const Reader& r, const fs::path& scene_dir) {
     for (auto&& [k, v] : *r.find("parameters")->as_table())
       m.parameters[std::string(k.str())] = number_at(r.file(), p->key(k.str()), v, any_number);
   }
+  if (r.find("max_triangles")) m.max_triangles = r.integer_or("max_triangles", 0, 1);
   return m;
 }
 

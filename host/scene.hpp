@@ -38,6 +38,7 @@ struct MeshSettings {
   std::filesystem::path file; // absolute (resolved against the scene's folder)
   std::optional<double> size;
   std::map<std::string, double> parameters;
+  std::optional<int> max_triangles; // none: what this machine's memory holds (mesh.cpp)
 };
 
 // Joint constitutive parameters (SPEC 3.1 linear, 3.2 cohesive). Angles in degrees as given.

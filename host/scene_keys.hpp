@@ -17,7 +17,7 @@ inline const Keys root_keys = {
     "gravity",  "output"};
 inline const Keys run_keys = {"name",      "end_time", "dt", "dt_safety", "status_interval",
                               "precision", "device"};
-inline const Keys mesh_keys = {"file", "size", "parameters"};
+inline const Keys mesh_keys = {"file", "size", "parameters", "max_triangles"};
 // The joint law's parameters, shared by [[material]] (fracture regions) and [[joint]].
 inline const Keys joint_law_keys = {"kn",
                                     "ks",

@@ -572,9 +572,9 @@ std::vector<std::string> check_loads_resolved(const Scene& scene, double dt, boo
 
 } // namespace
 
-std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fuse) {
+std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fuse, bool quiet) {
   auto setup = std::make_unique<RunSetup>();
-  setup->model = build_model(scene);
+  setup->model = build_model(scene, quiet);
   const Model& model = setup->model;
   setup->plan = plan_features(scene, model, fuse);
   setup->contact = contact_parameters(scene, model);
@@ -599,7 +599,7 @@ std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fu
 }
 
 RunResult run_scene(const Scene& scene, const RunOptions& options) {
-  const auto setup = prepare_run(scene, options.force_dt, !options.separate_kernels);
+  const auto setup = prepare_run(scene, options.force_dt, !options.separate_kernels, options.quiet);
   const Model& model = setup->model;
   const StableStep& step = setup->step;
   const DeviceInfo info = select_device(scene.run.device, scene.file.string() + ": run.device");

@@ -44,7 +44,8 @@ struct RunSetup {
   StableStep step;
   std::vector<std::string> warnings; // for summary.json (and `info`): e.g. a pulse of few steps
 };
-std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fuse = true);
+std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fuse = true,
+                                      bool quiet = false);
 
 struct RunOptions {
   std::filesystem::path out_dir; // empty: the scene's output.dir

@@ -419,9 +419,31 @@ Physical Surface("rock") = {1};
 // on std::bad_alloc), as is a geometry of infinite extent.
 TEST_F(CliTest, MeshBeyondMemoryIsRefused) {
   const auto tiny = scene(edit(valid_scene, "size = 1.0", "size = 1e-4"), "tiny.toml");
-  expect_bad_input(fdemcl({"info", tiny.string()}), tiny, "mesh.size", "more than fdemcl can hold");
+  expect_bad_input(fdemcl({"info", tiny.string()}), tiny, "mesh.size",
+                   "more than mesh.max_triangles = ");
+  expect_bad_input(fdemcl({"info", tiny.string()}), tiny, "mesh.size",
+                   "(the default: this machine's");
   const auto wide = scene(edit(valid_scene, "W = 1.0", "W = 1e308"), "wide.toml");
   expect_bad_input(fdemcl({"info", wide.string()}), wide, "mesh.parameters", "not a finite");
+}
+
+// mesh.max_triangles bounds the mesh: the 20 m2 bar at size 1 m is estimated at 46 triangles
+// from its area before meshing, and has 40; a limit below the estimate is refused before gmsh
+// meshes, naming mesh.size, and without mesh.size (no estimate) the count after meshing is
+// refused, naming the limit; 50 runs.
+TEST_F(CliTest, MeshAboveMaxTrianglesIsRefused) {
+  const auto estimated = scene(
+      edit(valid_scene, "size = 1.0\n", "size = 1.0\nmax_triangles = 30\n"), "estimated.toml");
+  expect_bad_input(fdemcl({"info", estimated.string()}), estimated, "mesh.size",
+                   "up to about 46 triangles, more than mesh.max_triangles = 30");
+  const auto counted =
+      scene(edit(valid_scene, "size = 1.0\n", "max_triangles = 10\n"), "counted.toml");
+  expect_bad_input(fdemcl({"info", counted.string()}), counted, "mesh.max_triangles",
+                   "more than mesh.max_triangles = 10");
+  const auto fits =
+      scene(edit(valid_scene, "size = 1.0\n", "size = 1.0\nmax_triangles = 50\n"), "fits.toml");
+  const Result r = fdemcl({"info", fits.string()});
+  EXPECT_EQ(r.code, 0) << r.output;
 }
 
 // A load pulse shorter than the time step would be missed (a soft rock's dt of 0.2 s against a
