@@ -130,21 +130,24 @@ std::vector<Segment> lay_out_joint_set(const JointSet& set, const std::array<dou
   const auto spacing = [&] {
     return rng.draw(set.spacing_distribution, set.spacing, set.spacing_spread);
   };
-  // Line positions along n, relative to the box's centre.
+  // Line positions along n, relative to the box's centre. Every pass keeps a line or steps
+  // towards the box, and both are counted: a spacing too small to move d (1e-320) would keep
+  // lines without end, a tiny one (1e-9 in a box of metres) billions before the traces are.
   std::vector<double> lines;
   if (set.origin) {
     const double d0 = dot(*set.origin - c, n);
-    std::size_t steps = 0;
+    std::size_t outside = 0; // passes before the line reaches the box
+    const auto keep = [&](double d, bool inside) {
+      if (inside)
+        lines.push_back(d);
+      else
+        ++outside;
+      if (lines.size() > max_traces || outside > max_traces) too_many();
+    };
     for (double d = d0; d <= dmax; d += spacing())
-      if (d >= dmin)
-        lines.push_back(d);
-      else if (++steps > max_traces)
-        too_many();
+      keep(d, d >= dmin);
     for (double d = d0 - spacing(); d >= dmin; d -= spacing())
-      if (d <= dmax)
-        lines.push_back(d);
-      else if (++steps > max_traces)
-        too_many();
+      keep(d, d <= dmax);
   } else {
     for (double d = dmin + rng.uniform() * spacing(); d <= dmax; d += spacing()) {
       lines.push_back(d);

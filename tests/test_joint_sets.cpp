@@ -12,6 +12,7 @@
 #include <functional>
 #include <numbers>
 #include <numeric>
+#include <stdexcept>
 
 using namespace fdemcl;
 
@@ -152,6 +153,20 @@ TEST(JointSets, FixedSpacingFromOriginIsExact) {
   ASSERT_EQ(y.size(), 4u); // 0.1, 0.4, 0.7, 1.0
   for (std::size_t i = 0; i < y.size(); ++i)
     EXPECT_NEAR(y[i], 0.1 + 0.3 * i, 1e-12);
+}
+
+// A spacing too small to lay out, from an origin inside the box, is refused once max_traces
+// lines are kept. The lines in the box were not counted, only the traces after them: 1e-9 kept
+// 1e9 lines (8 GB) in a 1 m box before that count, and 1e-320, which does not move the line's
+// position at all, kept lines without end until memory ran out (found fuzzing scenes).
+TEST(JointSets, TinySpacingFromOriginIsRefused) {
+  for (double spacing : {1e-9, 1e-320}) {
+    JointSet j = generated_set();
+    j.spacing = spacing;
+    j.origin = {{0.0, 0.5}};
+    EXPECT_THROW(lay_out_joint_set(j, {0.0, 0.0, 1.0, 1.0}, 1000), std::invalid_argument)
+        << "spacing " << spacing;
+  }
 }
 
 // Trace lengths along the lines follow their distribution, and a fraction `persistence` of
