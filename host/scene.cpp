@@ -189,6 +189,12 @@ RunSettings read_run(const Reader& r) {
   s.dt = r.number_or_auto("dt", positive);
   s.dt_safety = r.number_or("dt_safety", s.dt_safety, Range{0.0, 1.0, false, true});
   s.status_interval = r.integer_or("status_interval", s.status_interval, 1);
+  // the device keeps the history samples of one interval (diagnostics.cpp): bounded so the
+  // buffer fits any device (2147483647 overflowed its size to 1.7e7 TiB)
+  constexpr int most_status_steps = 1'000'000;
+  if (s.status_interval > most_status_steps)
+    r.fail("status_interval", fmt::format("expected an integer in [1, {}], got {}",
+                                          most_status_steps, s.status_interval));
   s.precision = r.choice<Precision>(
       "precision", {{"float", Precision::single}, {"double", Precision::double_}}, s.precision);
   // A device index may be written as a number (device = 1); it is kept as its text.

@@ -427,6 +427,15 @@ TEST_F(CliTest, MeshBeyondMemoryIsRefused) {
   expect_bad_input(fdemcl({"info", wide.string()}), wide, "mesh.parameters", "not a finite");
 }
 
+// A status interval so long that the device's buffer of its samples overflowed (exit 1, "a
+// buffer of 17592185126912 MiB") is bad input, as info already said nothing of it.
+TEST_F(CliTest, StatusIntervalBeyondTheBufferIsRefused) {
+  const auto file = scene(
+      edit(valid_scene, "end_time = 1e-3\n", "end_time = 1e-3\nstatus_interval = 2147483647\n"));
+  expect_bad_input(fdemcl({"run", file.string(), "--out", (dir / "out").string()}), file,
+                   "run.status_interval", "expected an integer in [1, 1000000]");
+}
+
 // mesh.max_triangles bounds the mesh: the 20 m2 bar at size 1 m is estimated at 46 triangles
 // from its area before meshing, and has 40; a limit below the estimate is refused before gmsh
 // meshes, naming mesh.size, and without mesh.size (no estimate) the count after meshing is
