@@ -49,6 +49,20 @@ std::vector<std::string> split_key(const fs::path& option, const std::string& ke
   return parts;
 }
 
+// Item `part` of array `a` (whose dotted path is `walked`), or an error naming the option.
+std::size_t item_index(const fs::path& option, const std::string& key, const std::string& walked,
+                       const toml::array& a, const std::string& part) {
+  const auto index = parse_index(part);
+  if (!index)
+    input_error(option, key,
+                fmt::format("{} is an array: expected an item index, got \"{}\"", walked, part));
+  if (*index >= a.size())
+    input_error(option, key,
+                fmt::format("index {} is past the end of {} ({} item{})", *index, walked, a.size(),
+                            a.size() == 1 ? "" : "s"));
+  return *index;
+}
+
 // The table or array that holds the key's last component, walked from the root. With `create`
 // (--set) missing tables on the way are made; without (--unset) a missing one is an error.
 // `walked` is set to the parent's dotted path, for messages.
@@ -65,16 +79,7 @@ toml::node* parent_of(toml::table& root, const fs::path& option, const std::stri
       }
       cur = t->get(part);
     } else if (auto a = cur->as_array()) {
-      auto index = parse_index(part);
-      if (!index)
-        input_error(
-            option, key,
-            fmt::format("{} is an array: expected an item index, got \"{}\"", walked, part));
-      if (*index >= a->size())
-        input_error(option, key,
-                    fmt::format("index {} is past the end of {} ({} item{})", *index, walked,
-                                a->size(), a->size() == 1 ? "" : "s"));
-      cur = a->get(*index);
+      cur = a->get(item_index(option, key, walked, *a, part));
     } else {
       input_error(option, key,
                   fmt::format("{} is {}, so it has no key \"{}\"", walked, describe(*cur), part));
@@ -122,15 +127,8 @@ void apply_override(toml::table& root, const std::string& text) {
     return;
   }
   auto& a = *parent->as_array();
-  auto index = parse_index(last);
-  if (!index)
-    input_error(set, key,
-                fmt::format("{} is an array: expected an item index, got \"{}\"", walked, last));
-  if (*index >= a.size())
-    input_error(set, key,
-                fmt::format("index {} is past the end of {} ({} item{})", *index, walked, a.size(),
-                            a.size() == 1 ? "" : "s"));
-  a.replace(a.cbegin() + static_cast<std::ptrdiff_t>(*index), std::move(new_value));
+  const auto index = static_cast<std::ptrdiff_t>(item_index(set, key, walked, a, last));
+  a.replace(a.cbegin() + index, std::move(new_value));
 }
 
 void remove_key(toml::table& root, const std::string& text) {
@@ -147,15 +145,8 @@ void remove_key(toml::table& root, const std::string& text) {
     return;
   }
   auto& a = *parent->as_array();
-  auto index = parse_index(last);
-  if (!index)
-    input_error(unset, key,
-                fmt::format("{} is an array: expected an item index, got \"{}\"", walked, last));
-  if (*index >= a.size())
-    input_error(unset, key,
-                fmt::format("index {} is past the end of {} ({} item{})", *index, walked, a.size(),
-                            a.size() == 1 ? "" : "s"));
-  a.erase(a.cbegin() + static_cast<std::ptrdiff_t>(*index));
+  const auto index = static_cast<std::ptrdiff_t>(item_index(unset, key, walked, a, last));
+  a.erase(a.cbegin() + index);
 }
 
 } // namespace fdemcl

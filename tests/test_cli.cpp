@@ -3,6 +3,7 @@
 // every bad-input message names the scene file, the dotted key and what was expected
 // (DESIGN.md "Scene file").
 #include "temp_folder.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -25,40 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A 20 m x 1 m bar of size-1 structured triangles: nx = 21, ny = 2 nodes along the sides, so
-// 42 nodes and 2 * 20 * 1 = 40 triangles; a run to 1 ms is a handful of steps.
-const std::string valid_scene = R"([run]
-name = "cli"
-end_time = 1e-3
-
-[mesh]
-file = "bar.geo"
-size = 1.0
-parameters = { L = 20.0, W = 1.0 }
-
-[[material]]
-region = "rock"
-density = 2650.0
-young = 20.008e9
-poisson = 0.25
-
-[[boundary]]
-curve = "left"
-type = "viscous"
-wave = { kind = "P", shape = "half_sine", frequency = 1000.0, amplitude = 1.0 }
-
-[[boundary]]
-curve = "right"
-type = "viscous"
-
-[[monitor]]
-name = "A"
-point = [10.0, 0.5]
-
-[output]
-history_interval = 1.0e-5
-frame_interval = 0.0
-)";
+// A 20 m x 1 m bar of 40 triangles, 10 steps to 1 ms (test_support.hpp small_bar_scene).
+const std::string valid_scene = fdemcl::testing::small_bar_scene("cli");
 
 constexpr int nodes = 42, triangles = 40;
 

@@ -67,40 +67,9 @@ constexpr auto time_limit = std::chrono::seconds(30);
 // taking the memory of everything else the machine runs.
 constexpr rlim_t memory_limit = rlim_t(4) << 30;
 
-// The CLI tests' bar (tests/test_cli.cpp): 20 m x 1 m, 40 triangles, a P wave in through a
-// viscous end, 10 steps to 1 ms. bar.geo is copied beside the scenes.
-const std::string bar_scene = R"([run]
-name = "fuzz_bar"
-end_time = 1e-3
-
-[mesh]
-file = "bar.geo"
-size = 1.0
-parameters = { L = 20.0, W = 1.0 }
-
-[[material]]
-region = "rock"
-density = 2650.0
-young = 20.008e9
-poisson = 0.25
-
-[[boundary]]
-curve = "left"
-type = "viscous"
-wave = { kind = "P", shape = "half_sine", frequency = 1000.0, amplitude = 1.0 }
-
-[[boundary]]
-curve = "right"
-type = "viscous"
-
-[[monitor]]
-name = "A"
-point = [10.0, 0.5]
-
-[output]
-history_interval = 1.0e-5
-frame_interval = 0.0
-)";
+// The CLI tests' bar (test_support.hpp small_bar_scene): 40 triangles, 10 steps to 1 ms.
+// bar.geo is copied beside the scenes.
+const std::string bar_scene = fdemcl::testing::small_bar_scene("fuzz_bar");
 
 // tests/data/topo_joint_square.geo: a 1 m square cut by the vertical joint curve "joint", a
 // cohesive fracture region, and on its sides each kind of boundary, history and initial state,

@@ -50,6 +50,21 @@ std::vector<Fragment> blocks(const Topology& topo) {
                         std::vector<bool>(nodes.size(), false));
 }
 
+// Triangles whose centroid lies within 0.5 m of the origin (blast_small.geo's hole): 152 with
+// the .geo's size field grading the mesh from the wall, 44 where the field lost the wall.
+int triangles_near_the_hole(const Mesh& mesh) {
+  int near = 0;
+  for (const auto& t : mesh.triangles) {
+    double x = 0, y = 0;
+    for (int n : t) {
+      x += mesh.nodes[n][0] / 3;
+      y += mesh.nodes[n][1] / 3;
+    }
+    near += std::hypot(x, y) < 0.5;
+  }
+  return near;
+}
+
 std::vector<double> sorted_areas(const std::vector<Fragment>& f) {
   std::vector<double> a;
   for (const auto& x : f)
@@ -267,16 +282,7 @@ TEST(JointSetMesh, OpenCascadeRegionWithAHoleIsCutIntoItsBlocks) {
     EXPECT_EQ(count, 2);
   // and the .geo's size field still grades the mesh from the split wall: without the joints
   // 152 triangles lie within 0.5 m of the hole, 44 where the field lost the wall's curve
-  int near = 0;
-  for (const auto& t : mesh.triangles) {
-    double x = 0, y = 0;
-    for (int n : t) {
-      x += mesh.nodes[n][0] / 3;
-      y += mesh.nodes[n][1] / 3;
-    }
-    near += std::hypot(x, y) < 0.5;
-  }
-  EXPECT_GT(near, 120);
+  EXPECT_GT(triangles_near_the_hole(mesh), 120);
 }
 
 // The same rock with sets that miss the hole (lines at x = +-0.5 and y = -0.5, 0.5): gmsh 4.8's
@@ -303,16 +309,7 @@ TEST(JointSetMesh, OpenCascadeWallNoJointReachesKeepsItsCurveAndGrading) {
   Scene plain = s;
   plain.joint_sets.clear();
   EXPECT_EQ(mesh.curves.at("hole").size(), load_mesh(plain).curves.at("hole").size());
-  int near = 0; // 152 triangles within 0.5 m of the hole without joints (the test above)
-  for (const auto& t : mesh.triangles) {
-    double x = 0, y = 0;
-    for (int n : t) {
-      x += mesh.nodes[n][0] / 3;
-      y += mesh.nodes[n][1] / 3;
-    }
-    near += std::hypot(x, y) < 0.5;
-  }
-  EXPECT_GT(near, 120);
+  EXPECT_GT(triangles_near_the_hole(mesh), 120); // as in the test above
 }
 
 // A region of two surfaces sharing a line that is itself a [[joint]] (topo_joint_square.geo,

@@ -71,6 +71,42 @@ inline RunResult run_quietly(const Scene& scene, const std::filesystem::path& ou
   return run_scene(scene, options);
 }
 
+// The CLI tests' bar: 20 m x 1 m of size-1 structured triangles (bar.geo, copied beside the
+// scene: 42 nodes, 40 triangles), a 1 kHz P-wave half sine in through a viscous end, 10 steps
+// to 1 ms.
+inline std::string small_bar_scene(const std::string& name) {
+  return "[run]\nname = \"" + name + "\"\n" + R"(end_time = 1e-3
+
+[mesh]
+file = "bar.geo"
+size = 1.0
+parameters = { L = 20.0, W = 1.0 }
+
+[[material]]
+region = "rock"
+density = 2650.0
+young = 20.008e9
+poisson = 0.25
+
+[[boundary]]
+curve = "left"
+type = "viscous"
+wave = { kind = "P", shape = "half_sine", frequency = 1000.0, amplitude = 1.0 }
+
+[[boundary]]
+curve = "right"
+type = "viscous"
+
+[[monitor]]
+name = "A"
+point = [10.0, 0.5]
+
+[output]
+history_interval = 1.0e-5
+frame_interval = 0.0
+)";
+}
+
 // A persistent [[joint_set]] over the region "rock": joints at `angle` degrees, `spacing` apart,
 // one through `origin`, with the linear law kn = 1e10 Pa/m, ks = 5e9 Pa/m.
 inline JointSet persistent_joint_set(double angle, double spacing, std::array<double, 2> origin) {
