@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -358,6 +359,18 @@ Device::Device(const DeviceInfo& info) : info_(info) {
                                    "> 0, rounded down to a power of two), got \"{}\"",
                                    text));
   }
+  // The other variables act later, when the kernels are built: checked here, before the run
+  // touches its output folder.
+  if (const char* dir = std::getenv("FDEMCL_KERNEL_DIR");
+      dir && !std::filesystem::is_directory(dir))
+    throw InputError(fmt::format("FDEMCL_KERNEL_DIR: expected a folder of kernel sources "
+                                 "(kernels/), got \"{}\", which is no folder",
+                                 dir));
+  if (const char* env = std::getenv("FDEMCL_BUILD_LOG");
+      env && std::string_view(env) != "0" && std::string_view(env) != "1")
+    throw InputError(fmt::format("FDEMCL_BUILD_LOG: expected 1 (print the kernels' build logs) or "
+                                 "0, got \"{}\"",
+                                 env));
   local_size_ = std::min(local_size_, info.max_work_group);
   // the reductions halve the work-group: keep it a power of two
   std::size_t power = 1;

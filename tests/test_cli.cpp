@@ -366,6 +366,26 @@ TEST_F(CliTest, BadWorkGroupVariable) {
       << r.output;
 }
 
+// The other variables are checked before the run starts, as bad input naming the variable: a
+// kernel folder that is not there used to fail at the kernel build (exit 1), a build-log switch
+// other than 1 was ignored.
+TEST_F(CliTest, BadKernelVariables) {
+  const auto file = scene(valid_scene);
+  struct Case {
+    const char *name, *value, *expect;
+  };
+  for (const Case& c : {Case{"FDEMCL_KERNEL_DIR", "/no/such/folder",
+                             "FDEMCL_KERNEL_DIR: expected a folder of kernel sources"},
+                        Case{"FDEMCL_BUILD_LOG", "yes", "FDEMCL_BUILD_LOG: expected 1"}}) {
+    ::setenv(c.name, c.value, 1);
+    const Result r = fdemcl({"run", file.string(), "--out", (dir / "out").string()});
+    ::unsetenv(c.name);
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir / "out")) << c.name << ": the run wrote its folder";
+  }
+}
+
 // gmsh's errors while it meshes are thrown where no caller can catch them (they used to abort
 // the process, exit 134): reported as bad input naming mesh.file and gmsh's reason.
 TEST_F(CliTest, GmshMeshingErrorIsBadInput) {
