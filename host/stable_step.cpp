@@ -185,6 +185,13 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
                               *user_dt, s.dt_critical, s.limit));
     s.dt = *user_dt;
   }
+  // A subnormal step (a user's 1e-320) loses digits in every t += dt and v += a dt: refused,
+  // however few steps end_time makes of it.
+  if (!std::isnormal(s.dt))
+    input_error(scene_file, "run.dt",
+                fmt::format("dt = {:.6g} s is below the smallest normal number ({:.3g}): the "
+                            "step would lose precision in every update; use a larger dt",
+                            s.dt, std::numeric_limits<double>::min()));
   return s;
 }
 

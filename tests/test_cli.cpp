@@ -334,6 +334,15 @@ TEST_F(CliTest, StepCountBeyondReach) {
   expect_bad_input(fdemcl({"run", file.string()}), file, "run.end_time", "steps, more than");
 }
 
+// A subnormal dt is refused naming run.dt even when end_time makes few steps of it (1e-318 s
+// at 1e-320 s is 100 steps, each losing digits).
+TEST_F(CliTest, SubnormalDtIsRefused) {
+  const auto file =
+      scene(edit(valid_scene, "end_time = 1e-3\n", "end_time = 1e-318\ndt = 1e-320\n"));
+  expect_bad_input(fdemcl({"run", file.string()}), file, "run.dt",
+                   "below the smallest normal number");
+}
+
 // --out naming a file, not a folder: bad input (exit 2), and the file is left as it was.
 TEST_F(CliTest, OutputFolderThatIsAFile) {
   const auto file = scene(valid_scene);
