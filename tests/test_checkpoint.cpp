@@ -30,6 +30,7 @@ namespace fdemcl {
 namespace {
 
 namespace fs = std::filesystem;
+using fdemcl::testing::read_file;
 using namespace std::chrono_literals;
 
 // tests/data/blast_small.geo (3 m x 3 m, one hole with gas 1 m below the free face, every
@@ -92,13 +93,6 @@ history_interval = 1.0e-4
 frame_interval = 0.0
 checkpoint_interval = 2.0e-4
 )";
-}
-
-std::string read_file(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
 }
 
 void ensure_pocl_cache() {

@@ -25,6 +25,8 @@
 namespace {
 
 namespace fs = std::filesystem;
+using fdemcl::testing::read_file;
+using fdemcl::testing::write_file;
 
 // A 20 m x 1 m bar of 40 triangles, 10 steps to 1 ms (test_support.hpp small_bar_scene).
 const std::string valid_scene = fdemcl::testing::small_bar_scene("cli");
@@ -41,19 +43,6 @@ std::string quote(const std::string& s) {
   for (char c : s)
     q += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return q + "'";
-}
-
-std::string read_file(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write_file(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  out << text;
-  ASSERT_TRUE(out.good()) << "cannot write " << file;
 }
 
 // `text` with `from` replaced by `to`; `from` must occur (else the test would check nothing).

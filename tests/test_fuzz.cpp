@@ -44,6 +44,8 @@
 namespace {
 
 namespace fs = std::filesystem;
+using fdemcl::testing::read_file;
+using fdemcl::testing::write_file;
 using Clock = std::chrono::steady_clock;
 
 // The fixed seed: the same mutants on every run, so a failure found once is found again.
@@ -551,19 +553,6 @@ struct Outcome {
   double seconds = 0, cpu_seconds = 0; // wall and CPU time
   std::string out, err;
 };
-
-std::string read_file(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
-void write_file(const fs::path& file, const std::string& text) {
-  std::ofstream out(file, std::ios::binary);
-  out << text;
-  ASSERT_TRUE(out.good()) << "cannot write " << file;
-}
 
 double cpu_seconds(const rusage& u) {
   return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +

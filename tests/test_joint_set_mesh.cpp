@@ -50,6 +50,20 @@ std::vector<Fragment> blocks(const Topology& topo) {
                         std::vector<bool>(nodes.size(), false));
 }
 
+// Checks that the physical curve "hole" is a closed ring of edges on blast_small.geo's wall (radius
+// 0.05 about the origin: every node on the circle, in two edges); returns its node count.
+std::size_t expect_closed_ring_on_the_hole(const Mesh& mesh) {
+  std::map<int, int> ends;
+  for (const auto& e : mesh.curves.at("hole"))
+    for (int n : e) {
+      ++ends[n];
+      EXPECT_NEAR(std::hypot(mesh.nodes[n][0], mesh.nodes[n][1]), 0.05, 1e-9);
+    }
+  for (const auto& [n, count] : ends)
+    EXPECT_EQ(count, 2) << "node " << n;
+  return ends.size();
+}
+
 // Triangles whose centroid lies within 0.5 m of the origin (blast_small.geo's hole): 152 with
 // the .geo's size field grading the mesh from the wall, 44 where the field lost the wall.
 int triangles_near_the_hole(const Mesh& mesh) {
@@ -271,15 +285,7 @@ TEST(JointSetMesh, OpenCascadeRegionWithAHoleIsCutIntoItsBlocks) {
   for (std::size_t i = 0; i < got.size(); ++i)
     EXPECT_NEAR(got[i], expected[i], 0.01 * expected[i]) << "block " << i;
   // the hole's wall is still the physical curve "hole", a closed ring on the circle
-  std::map<int, int> ends;
-  for (const auto& e : mesh.curves.at("hole"))
-    for (int n : e) {
-      ++ends[n];
-      EXPECT_NEAR(std::hypot(mesh.nodes[n][0], mesh.nodes[n][1]), 0.05, 1e-9);
-    }
-  EXPECT_GE(ends.size(), 8u); // split where the four joints end on it
-  for (const auto& [n, count] : ends)
-    EXPECT_EQ(count, 2);
+  EXPECT_GE(expect_closed_ring_on_the_hole(mesh), 8u); // split where the four joints end on it
   // and the .geo's size field still grades the mesh from the split wall: without the joints
   // 152 triangles lie within 0.5 m of the hole, 44 where the field lost the wall's curve
   EXPECT_GT(triangles_near_the_hole(mesh), 120);
@@ -298,14 +304,7 @@ TEST(JointSetMesh, OpenCascadeWallNoJointReachesKeepsItsCurveAndGrading) {
                   persistent_joint_set(90.0, 1.0, {0.5, 0.0})};
   const Mesh mesh = load_mesh(s);
   ASSERT_TRUE(mesh.curves.count("hole"));
-  std::map<int, int> ends;
-  for (const auto& e : mesh.curves.at("hole"))
-    for (int n : e) {
-      ++ends[n];
-      EXPECT_NEAR(std::hypot(mesh.nodes[n][0], mesh.nodes[n][1]), 0.05, 1e-9);
-    }
-  for (const auto& [n, count] : ends)
-    EXPECT_EQ(count, 2); // a closed ring
+  expect_closed_ring_on_the_hole(mesh);
   Scene plain = s;
   plain.joint_sets.clear();
   EXPECT_EQ(mesh.curves.at("hole").size(), load_mesh(plain).curves.at("hole").size());

@@ -54,6 +54,21 @@ inline std::filesystem::path test_folder(const std::string& name) {
   return std::filesystem::temp_directory_path() / ("fdemcl_" + id + "_" + name);
 }
 
+// The whole of `file` (empty when it cannot be read).
+inline std::string read_file(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// Writes `text` to `file`, failing the test when it cannot.
+inline void write_file(const std::filesystem::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary);
+  out << text;
+  ASSERT_TRUE(out.good()) << "cannot write " << file;
+}
+
 // Writes `toml` as scene.toml in a fresh test_folder(name).
 inline std::filesystem::path write_scene(const std::string& name, const std::string& toml) {
   const auto dir = test_folder(name);
