@@ -23,7 +23,7 @@ add_library(fdemcl_core STATIC
   fragments.cpp rock_mass.cpp chamber.cpp blast.cpp frame_writer.cpp contact.cpp
   solver.cpp phase.cpp device_model.cpp element_update.cpp joint_phase.cpp contact_phase.cpp
   gas_phase.cpp boundary_loads.cpp overlap_check.cpp diagnostics.cpp snapshots.cpp progress.cpp run_summary.cpp
-  atomic_file.cpp output_folder.cpp checkpoint.cpp hdf5_file.cpp json.cpp histories.cpp vtk_frames.cpp state_file.cpp output.cpp
+  atomic_file.cpp output_folder.cpp output_estimate.cpp checkpoint.cpp hdf5_file.cpp json.cpp histories.cpp vtk_frames.cpp state_file.cpp output.cpp
   bench.cpp bench_scenes.cpp bench_traffic.cpp
   ${embedded} ${build_info})
 add_dependencies(fdemcl_core fdemcl_build_info)

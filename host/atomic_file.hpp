@@ -3,6 +3,7 @@
 // a run killed half way) only ever sees a complete old file or a complete new one.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -11,8 +12,8 @@
 namespace fdemcl {
 
 // Writes `file` by calling `write(tmp)` on a temporary path beside it, then renames tmp to file.
-// Creates missing parent folders. On an exception the temporary is removed and `file` keeps its
-// previous content.
+// Creates missing parent folders. An empty temporary is an error: every output has content. On an
+// exception the temporary is removed and `file` keeps its previous content.
 void write_atomically(const std::filesystem::path& file,
                       const std::function<void(const std::filesystem::path& tmp)>& write);
 
@@ -27,12 +28,14 @@ public:
 
   void write(std::string_view text);
 
-  // Close explicitly: a full disk often only shows when the last buffer is flushed.
+  // Close explicitly: a full disk often only shows when the last buffer is flushed. Checks that
+  // the file on disk has every byte written.
   void close();
 
 private:
-  std::filesystem::path file_;
+  std::filesystem::path tmp_, file_;
   std::ofstream out_;
+  std::uintmax_t bytes_ = 0;
 };
 
 } // namespace fdemcl

@@ -2,6 +2,7 @@
 
 #include "atomic_file.hpp"
 #include "build_info.hpp"
+#include "output_folder.hpp"
 
 #include <fmt/format.h>
 
@@ -249,9 +250,12 @@ std::vector<std::string> check_identity(const fs::path& file, const RunIdentity&
 
 fs::path newest_checkpoint(const fs::path& dir) {
   std::error_code error;
-  if (!fs::is_directory(dir, error))
+  const fs::path staged = staging_folder(dir);
+  if (!fs::is_directory(dir, error) && !fs::is_directory(staged, error))
     throw InputError(fmt::format("--resume: \"{}\" is not an output folder", dir.string()));
-  const auto all = list_checkpoints(dir);
+  // a run that did not complete left its checkpoints in its working folder
+  auto all = list_checkpoints(staged);
+  if (all.empty()) all = list_checkpoints(dir);
   if (all.empty())
     throw InputError(fmt::format("--resume: \"{}\" has no checkpoint to continue from "
                                  "(checkpoints/checkpoint_NNNN.h5: set output.checkpoint_interval "

@@ -209,7 +209,8 @@ CheckpointHeader read_checkpoint_header(const std::filesystem::path& file);
 // work-group size.
 std::vector<std::string> check_identity(const std::filesystem::path& file,
                                         const RunIdentity& checkpoint, const RunIdentity& now);
-// The newest checkpoint of output folder `dir` (`--resume DIR`); bad input when it has none.
+// The newest checkpoint of output folder `dir` (`--resume DIR`): of its working folder
+// DIR.partial when the last run into it did not complete, else its own; bad input when none.
 std::filesystem::path newest_checkpoint(const std::filesystem::path& dir);
 
 // Opens a checkpoint for loading (read_checkpoint_header checked it).

@@ -65,9 +65,9 @@ herr_t Handle::close() {
   return close_(std::exchange(id_, H5I_INVALID_HID));
 }
 
-File::File(Handle file, Handle link_create, fs::path shown_as)
-    : file_(std::move(file)), link_create_(std::move(link_create)), shown_as_(std::move(shown_as)) {
-}
+File::File(Handle file, Handle link_create, fs::path path, fs::path shown_as)
+    : file_(std::move(file)), link_create_(std::move(link_create)), path_(std::move(path)),
+      shown_as_(std::move(shown_as)) {}
 
 File File::create(const fs::path& path, const fs::path& shown_as) {
   quiet_errors(shown_as);
@@ -77,7 +77,7 @@ File File::create(const fs::path& path, const fs::path& shown_as) {
       checked(H5Pcreate(H5P_LINK_CREATE), H5Pclose, shown_as, "H5Pcreate(H5P_LINK_CREATE)");
   check_status(H5Pset_create_intermediate_group(lcpl.get(), 1), shown_as,
                "H5Pset_create_intermediate_group");
-  return File(std::move(file), std::move(lcpl), shown_as);
+  return File(std::move(file), std::move(lcpl), path, shown_as);
 }
 
 File File::open(const fs::path& path) {
@@ -85,12 +85,18 @@ File File::open(const fs::path& path) {
   if (H5Fis_hdf5(path.c_str()) <= 0) fail(path, "not an HDF5 file");
   Handle file =
       checked(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, path, "H5Fopen");
-  return File(std::move(file), Handle(), path);
+  return File(std::move(file), Handle(), path, path);
 }
 
 void File::close() {
+  const bool written = link_create_.get() >= 0;
   link_create_.close(); // a property list, not a file object, but closed first all the same
   check_status(file_.close(), shown_as_, "H5Fclose");
+  // Read back what was written: H5Fopen compares the file's size with the end of data its
+  // superblock records, so a file a full disk cut short is found here, before it is renamed.
+  if (written)
+    checked(H5Fopen(path_.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, shown_as_,
+            "H5Fopen of the file just written (truncated: is the disk full?)");
 }
 
 template <typename T>

@@ -99,14 +99,15 @@ public:
   // A string scalar attribute on the root (as write_attribute writes it).
   std::string read_string_attribute(const std::string& key) const;
 
-  // Closes the file and reports a failed final flush, which the destructor cannot. Every object
-  // the calls above open is closed before they return, so this really closes the file.
+  // Closes the file and reports a failed final flush, which the destructor cannot; a file opened
+  // for writing is then opened again to check that it reads back. Every object the calls above
+  // open is closed before they return, so this really closes the file.
   void close();
 
   const std::filesystem::path& shown_as() const { return shown_as_; }
 
 private:
-  File(Handle file, Handle link_create, std::filesystem::path shown_as);
+  File(Handle file, Handle link_create, std::filesystem::path path, std::filesystem::path shown_as);
 
   template <typename T>
   void write_array(const std::string& name, std::vector<hsize_t> dims, const T* data);
@@ -116,7 +117,7 @@ private:
 
   Handle file_;
   Handle link_create_; // creates intermediate groups ("monitor/A/vx")
-  std::filesystem::path shown_as_;
+  std::filesystem::path path_, shown_as_;
 };
 
 // Throws std::runtime_error("FILE: what").

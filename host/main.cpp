@@ -9,6 +9,7 @@
 #include "mesh.hpp"
 #include "model.hpp"
 #include "output.hpp"
+#include "output_estimate.hpp"
 #include "rock_mass.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
@@ -149,6 +150,9 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
               build_options(plan, scene.run.precision, device.fp64).c_str());
   std::printf("  device memory: about %.1f MiB\n",
               static_cast<double>(model_bytes(model, scene.run.precision)) / (1 << 20));
+  const OutputEstimate outputs = estimate_outputs(scene, model, step.dt);
+  std::printf("  outputs: about %s (%s)\n", describe_bytes(double(outputs.bytes)).c_str(),
+              outputs.parts.c_str());
   return 0;
 }
 
@@ -267,14 +271,18 @@ int main(int argc, char** argv) {
     options.force_dt = force_dt;
     options.separate_kernels = separate_kernels;
     const RunResult r = run_scene(scene, options);
+    // a run that does not complete leaves its outputs in the working folder, and the output
+    // folder as the last completed run left it
+    const auto so_far = [&] {
+      return fmt::format("  results so far are in {} ({} keeps the last completed run's)",
+                         r.out_dir.string(), r.target_dir.string());
+    };
     if (r.interrupted) {
-      std::fprintf(stderr, "fdemcl: run %s\n  results so far are in %s\n", r.message.c_str(),
-                   r.out_dir.c_str());
+      std::fprintf(stderr, "fdemcl: run %s\n%s\n", r.message.c_str(), so_far().c_str());
       return 1;
     }
     if (!r.completed) {
-      std::fprintf(stderr, "fdemcl: run stopped: %s\n  results so far are in %s\n",
-                   r.message.c_str(), r.out_dir.c_str());
+      std::fprintf(stderr, "fdemcl: run stopped: %s\n%s\n", r.message.c_str(), so_far().c_str());
       return 1;
     }
     if (!quiet)

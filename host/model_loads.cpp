@@ -146,6 +146,47 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
 // work a loose wall triangle takes does not shrink with the mesh.
 constexpr double cavity_reach = 2.0;
 
+namespace {
+
+// A borehole's center and radius describe its meshed hole: the gas's initial volume, the
+// explosive's pressure and the front's start come from them, and a radius or center that is not
+// the mesh's would give another blast without a word. The wall is a polygon about the circle:
+// its nodes about equally far from the center, the radius between its edges' midpoints (a
+// polygon inside the circle) and its nodes (one outside), within a tolerance for a hole not
+// quite round.
+void check_hole_circle(const Scene& scene, const Model& model, std::size_t i,
+                       const HoleWall& wall) {
+  const auto& bh = scene.boreholes[i];
+  if (wall.edges.empty()) return;
+  constexpr double tolerance = 0.05; // of the radius
+  const auto distance = [&](std::array<double, 2> x) {
+    return std::hypot(x[0] - bh.center[0], x[1] - bh.center[1]);
+  };
+  double nearest_node = std::numeric_limits<double>::infinity(), farthest_node = 0;
+  double nearest_midpoint = std::numeric_limits<double>::infinity();
+  for (const auto& e : wall.edges) {
+    const auto &a = model.X[e[0]], &b = model.X[e[1]];
+    for (const double d : {distance(a), distance(b)}) {
+      nearest_node = std::min(nearest_node, d);
+      farthest_node = std::max(farthest_node, d);
+    }
+    nearest_midpoint =
+        std::min(nearest_midpoint, distance({0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])}));
+  }
+  if (farthest_node - nearest_node > 2 * tolerance * bh.radius)
+    input_error(scene.file, fmt::format("borehole.{}.center", i),
+                fmt::format("the wall of curve \"{}\" lies {:.6g} to {:.6g} m from ({:.6g}, "
+                            "{:.6g}), not on a circle about it: the center of the meshed hole",
+                            bh.curve, nearest_node, farthest_node, bh.center[0], bh.center[1]));
+  if (bh.radius < (1 - tolerance) * nearest_midpoint || bh.radius > (1 + tolerance) * farthest_node)
+    input_error(scene.file, fmt::format("borehole.{}.radius", i),
+                fmt::format("{:.6g} m, but the wall of curve \"{}\" lies {:.6g} to {:.6g} m from "
+                            "the center: the radius of the meshed hole",
+                            bh.radius, bh.curve, nearest_midpoint, farthest_node));
+}
+
+} // namespace
+
 void add_boreholes(const Scene& scene, const Mesh& mesh, Model& model) {
   for (std::size_t i = 0; i < scene.boreholes.size(); ++i) {
     const auto& bh = scene.boreholes[i];
@@ -162,6 +203,7 @@ void add_boreholes(const Scene& scene, const Mesh& mesh, Model& model) {
       wall.edges.push_back(
           {model.adjacency.from(h), model.adjacency.to(h), MeshAdjacency::triangle(h)});
     }
+    check_hole_circle(scene, model, i, wall);
     wall.peak_pressure =
         bh.peak_pressure ? *bh.peak_pressure : explosive_pressure(*bh.explosive, bh.radius);
     if (!bh.gas) {

@@ -9,6 +9,7 @@
 #include "element_update.hpp"
 #include "gas_phase.hpp"
 #include "joint_phase.hpp"
+#include "output_estimate.hpp"
 #include "output_folder.hpp"
 #include "overlap_check.hpp"
 #include "phase.hpp"
@@ -151,15 +152,15 @@ template <class Real, class Acc> class Simulation {
 public:
   using Real2 = std::array<Real, 2>;
 
-  Simulation(const Scene& scene, const RunSetup& setup, Device& device,
-             const std::filesystem::path& out_dir, bool quiet, RunIdentity identity)
+  Simulation(const Scene& scene, const RunSetup& setup, Device& device, const OutputFolder& folder,
+             bool quiet, RunIdentity identity)
       : identity_(std::move(identity)), scene_(scene), model_(setup.model), plan_(setup.plan),
         dt_(setup.step.dt), status_every_(scene.run.status_interval), setup_(setup),
         device_(device),
         program_(build_program(
             device, plan_, std::is_same_v<Real, double> ? Precision::double_ : Precision::single)),
         timer_(device), dm_(device, model_, plan_), elements_(program_, model_, plan_, dm_, dt_),
-        progress_(scene.run.end_time, quiet), out_dir_(out_dir) {
+        progress_(scene.run.end_time, quiet), folder_(folder), out_dir_(folder.work()) {
     const int ring_rows = status_every_ + 2; // samples between status reads, + the status row
     if (plan_.joints) joints_.emplace(device, program_, model_, plan_, dm_, dt_, ring_rows);
     if (plan_.contact) {
@@ -177,7 +178,7 @@ public:
                          SampledPhases<Real, Acc>{opt(joints_), opt(contact_), opt(gas_),
                                                   opt(loads_), opt(overlap_)},
                          dt_);
-    snapshots_.emplace(device, program_, scene, model_, dm_, opt(joints_), out_dir);
+    snapshots_.emplace(device, program_, scene, model_, dm_, opt(joints_), out_dir_);
   }
 
   // Continues from checkpoint `file`, open as `h5` (header read and checked): its state replaces
@@ -225,7 +226,8 @@ private:
   std::optional<Diagnostics<Real, Acc>> diagnostics_;
   std::optional<Snapshots<Real, Acc>> snapshots_;
   Progress progress_;
-  std::filesystem::path out_dir_;
+  const OutputFolder& folder_;
+  const std::filesystem::path out_dir_; // where the run writes: the folder's working folder
   Clock::time_point start_ = Clock::now();
   long last_status_step_ = 0;
   double last_status_time_ = 0;
@@ -298,7 +300,7 @@ bool Simulation<Real, Acc>::read_status(long k, double t, bool last) {
       "interrupted by {} at step {} (t = {:.6g} s): the state is in {}; continue with fdemcl run "
       "{} --resume {}",
       InterruptGuard::name(signal), k + 1, (k + 1) * dt_, result_.checkpoint.string(),
-      scene_.file.string(), out_dir_.string());
+      scene_.file.string(), folder_.target().string());
   return false;
 }
 
@@ -388,6 +390,7 @@ void Simulation<Real, Acc>::restore(const std::filesystem::path& file, const h5:
 template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
   const long n_steps = std::max(1L, static_cast<long>(std::ceil(scene_.run.end_time / dt_ - 1e-9)));
   result_.out_dir = out_dir_;
+  result_.target_dir = folder_.target();
   if (first_step_ > n_steps)
     throw InputError(fmt::format("{}: the checkpoint is at step {}, beyond this run's last step {}",
                                  restarted_from_.string(), first_step_, n_steps));
@@ -447,6 +450,11 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
                                    broad_seconds)
                : Json{{"active", false}};
   report.overlap = diagnostics_->overlap_summary();
+  // paths as they will be: a completed run's outputs move from the working folder into place
+  const auto path_or_null = [&](const std::filesystem::path& p) {
+    if (p.empty()) return Json(nullptr);
+    return Json((result_.completed ? folder_.committed(p) : p).string());
+  };
   report.checkpoint = {
       {"interval", scene_.output.checkpoint_interval},
       {"every_s", scene_.output.checkpoint_every_s},
@@ -454,8 +462,8 @@ template <class Real, class Acc> RunResult Simulation<Real, Acc>::run() {
       {"seconds", checkpoint_seconds_},
       {"seconds_per_checkpoint", checkpoints_ > 0 ? checkpoint_seconds_ / checkpoints_ : 0.0},
       {"bytes", static_cast<std::int64_t>(checkpoint_bytes_)},
-      {"last", result_.checkpoint.empty() ? Json(nullptr) : Json(result_.checkpoint.string())},
-      {"continued_from", restarted_from_.empty() ? Json(nullptr) : Json(restarted_from_.string())},
+      {"last", path_or_null(result_.checkpoint)},
+      {"continued_from", path_or_null(restarted_from_)},
       {"continued_at_step", static_cast<std::int64_t>(first_step_)}};
   report.warnings.insert(report.warnings.end(), setup_.warnings.begin(), setup_.warnings.end());
   if (diagnostics_->overlap_above_half())
@@ -613,25 +621,20 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
   // A continuation is checked before the folder is touched: a refused one changes nothing.
   std::optional<CheckpointHeader> from;
   std::optional<h5::File> from_file; // open before the folder is set up, which may remove it
-  std::optional<FolderContinuation> continuation;
+  std::optional<ContinuedFrom> continued;
   if (!options.restart.empty()) {
     from = read_checkpoint_header(options.restart);
     from_file.emplace(open_checkpoint(options.restart));
     for (const auto& warning : check_identity(options.restart, from->identity, identity))
       std::fprintf(stderr, "fdemcl: warning: %s\n", warning.c_str());
-    // a checkpoint of this folder's run: its frames and checkpoints up to it stay (and the
-    // file itself, whatever it is named)
-    std::error_code error;
-    const auto folder_of = std::filesystem::weakly_canonical(options.restart, error).parent_path();
-    if (!error && folder_of.filename() == "checkpoints" &&
-        std::filesystem::equivalent(folder_of.parent_path(), out_dir, error))
-      continuation = FolderContinuation{
-          from->frames, std::max(from->sequence, checkpoint_sequence(options.restart))};
+    continued = ContinuedFrom{options.restart, from->frames,
+                              std::max(from->sequence, checkpoint_sequence(options.restart))};
   }
-  const OutputFolder folder(out_dir,
-                            options.out_dir.empty() ? scene.file.string() + ": output.dir"
-                                                    : std::string("--out"),
-                            continuation);
+  const std::string out_what =
+      options.out_dir.empty() ? scene.file.string() + ": output.dir" : std::string("--out");
+  const OutputEstimate outputs = estimate_outputs(scene, model, step.dt);
+  require_space(out_dir, out_what, outputs.bytes, outputs.parts);
+  OutputFolder folder(out_dir, out_what, continued);
   if (!options.quiet)
     std::fprintf(stderr, "fdemcl: %s on %s, %s, %zu nodes, %zu triangles, dt = %.4g s (%s)\n",
                  scene.run.name.c_str(), info.describe().c_str(),
@@ -642,17 +645,23 @@ RunResult run_scene(const Scene& scene, const RunOptions& options) {
                  options.restart.c_str(), from->step, from->time);
   const auto run = [&](auto&& simulation) {
     if (from) simulation.restore(options.restart, *from_file, *from);
-    return simulation.run();
+    RunResult r = simulation.run();
+    if (r.completed) { // only a completed run's outputs replace what the folder held
+      folder.commit();
+      r.out_dir = folder.target();
+      r.checkpoint = folder.committed(r.checkpoint);
+    }
+    return r;
   };
   // energies accumulate in double wherever the device has it (STYLE 10)
   if (scene.run.precision == Precision::double_)
-    return run(Simulation<double, double>(scene, *setup, device, out_dir, options.quiet,
+    return run(Simulation<double, double>(scene, *setup, device, folder, options.quiet,
                                           std::move(identity)));
   if (info.fp64)
-    return run(Simulation<float, double>(scene, *setup, device, out_dir, options.quiet,
+    return run(Simulation<float, double>(scene, *setup, device, folder, options.quiet,
                                          std::move(identity)));
   return run(
-      Simulation<float, float>(scene, *setup, device, out_dir, options.quiet, std::move(identity)));
+      Simulation<float, float>(scene, *setup, device, folder, options.quiet, std::move(identity)));
 }
 
 } // namespace fdemcl

@@ -53,8 +53,8 @@ struct RunOptions {
   bool force_dt = false;
   bool separate_kernels = false; // no fused triangle + node update (plan_features)
   // A checkpoint to continue from (`--restart FILE`, or the newest of `--resume DIR`): the run
-  // goes on from its state. When it lies in out_dir/checkpoints, the folder's frames and
-  // checkpoints up to it are kept.
+  // goes on from its state. When it is one of the output folder's (or of its working folder's),
+  // the frames and checkpoints up to it are kept (OutputFolder).
   std::filesystem::path restart;
 };
 
@@ -69,7 +69,9 @@ struct RunResult {
   // wall time of each full status interval (status_interval steps from one status read to the
   // next): a benchmark takes their median, which a busy shared machine's bursts barely move
   std::vector<double> interval_seconds;
-  std::filesystem::path out_dir;
+  std::filesystem::path out_dir;    // where the outputs are: the output folder once completed,
+                                    // else its working folder (output_folder.hpp)
+  std::filesystem::path target_dir; // the output folder
   Json summary; // what summary.json holds, for callers that want figures without reading it
 };
 

@@ -20,7 +20,10 @@
 #include <vtkUnstructuredGrid.h>
 #include <vtkXMLUnstructuredGridWriter.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <iterator>
 #include <stdexcept>
 #include <string_view>
@@ -193,6 +196,35 @@ void check_index(int index) {
   if (index < 0) throw std::invalid_argument(fmt::format("frame index {}: expected >= 0", index));
 }
 
+// VTK's writers keep errno as their error code for a failed system call (vtkErrorCode, below its
+// FirstVTKErrorCode = 20000), their own codes above.
+std::string writer_error(unsigned long code) {
+  if (code > 0 && code < 20000) return std::strerror(static_cast<int>(code));
+  return fmt::format("VTK error code {}", code);
+}
+
+// Reads back the head and tail of a written .vtu: the writer can report success for a file a
+// full disk cut short, which then lacks its closing tag.
+void check_vtu(const fs::path& tmp, const fs::path& file) {
+  std::ifstream in(tmp, std::ios::binary);
+  std::string head(256, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(std::size_t(in.gcount()));
+  in.clear();
+  const std::string closing = "</VTKFile>";
+  std::string tail(64, '\0');
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  in.seekg(std::max<std::streamoff>(0, size - std::streamoff(tail.size())));
+  in.read(tail.data(), std::streamsize(tail.size()));
+  tail.resize(std::size_t(in.gcount()));
+  if (head.find("<VTKFile type=\"UnstructuredGrid\"") == std::string::npos ||
+      tail.find(closing) == std::string::npos)
+    throw std::runtime_error(fmt::format("{}: the written file reads back incomplete ({} bytes, "
+                                         "no VTKFile header or closing tag): is the disk full?",
+                                         file.string(), size));
+}
+
 void write_vtu(const fs::path& file, vtkUnstructuredGrid* grid) {
   write_atomically(file, [&](const fs::path& tmp) {
     vtkNew<vtkXMLUnstructuredGridWriter> writer;
@@ -203,10 +235,12 @@ void write_vtu(const fs::path& file, vtkUnstructuredGrid* grid) {
     writer->EncodeAppendedDataOff();
     writer->SetCompressorTypeToZLib();
     writer->SetHeaderTypeToUInt64(); // arrays over 4 GiB on big meshes
-    if (writer->Write() != 1)
-      throw std::runtime_error(fmt::format("{}: vtkXMLUnstructuredGridWriter failed (error {})",
-                                           file.string(),
-                                           static_cast<unsigned long>(writer->GetErrorCode())));
+    // the failure is reported here, with the file's name, rather than by VTK's own output
+    vtkObject::GlobalWarningDisplayOff();
+    if (writer->Write() != 1 || writer->GetErrorCode() != 0)
+      throw std::runtime_error(fmt::format("{}: vtkXMLUnstructuredGridWriter failed: {}",
+                                           file.string(), writer_error(writer->GetErrorCode())));
+    check_vtu(tmp, file);
   });
 }
 

@@ -50,13 +50,14 @@ SceneRun run_scene_text(const std::string& name, const std::string& toml,
   options.quiet = true;
   options.separate_kernels = separate_kernels;
   const RunResult r = run_scene(scene, options);
-  SceneRun run{fdemcl::testing::read_histories_csv(out / "histories.csv"),
+  // r.out_dir: `out`, or its working folder for a run that did not complete
+  SceneRun run{fdemcl::testing::read_histories_csv(r.out_dir / "histories.csv"),
                r.completed,
                r.message,
                0,
                scene,
                r.summary};
-  std::ifstream in(out / "histories.csv");
+  std::ifstream in(r.out_dir / "histories.csv");
   for (std::string line; std::getline(in, line) && line.rfind('#', 0) == 0;)
     if (line.rfind("# dt: ", 0) == 0) run.dt = std::strtod(line.c_str() + 6, nullptr);
   return run;

@@ -6,7 +6,9 @@
 // checkpoint of another scene, precision or version, or a path that is none, is refused with
 // exit 2 and says why, and leaves the folder as it was.
 #include "checkpoint.hpp"
+#include "child_process.hpp"
 #include "json.hpp"
+#include "output_folder.hpp"
 #include "test_support.hpp"
 
 #include <fmt/format.h>
@@ -24,13 +26,14 @@
 #include <thread>
 #include <vector>
 
-extern char** environ;
-
 namespace fdemcl {
 namespace {
 
 namespace fs = std::filesystem;
+using fdemcl::testing::Child;
+using fdemcl::testing::Ran;
 using fdemcl::testing::read_file;
+using fdemcl::testing::run_fdemcl;
 using namespace std::chrono_literals;
 
 // tests/data/blast_small.geo (3 m x 3 m, one hole with gas 1 m below the free face, every
@@ -95,79 +98,14 @@ checkpoint_interval = 2.0e-4
 )";
 }
 
-void ensure_pocl_cache() {
-  if (std::getenv("POCL_CACHE_DIR")) return;
-  const auto cache = fs::temp_directory_path() / "fdemcl_test_checkpoint_pocl_cache";
-  fs::create_directories(cache);
-  ::setenv("POCL_CACHE_DIR", cache.c_str(), 1);
-}
-
-// The fdemcl binary as a child process, its output into `log`.
-class Child {
-public:
-  Child(const std::vector<std::string>& args, const fs::path& log) {
-    ensure_pocl_cache();
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-    posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    std::vector<std::string> all{FDEMCL_BINARY};
-    all.insert(all.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (auto& a : all)
-      argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid_, FDEMCL_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
-    posix_spawn_file_actions_destroy(&actions);
-  }
-  ~Child() {
-    if (pid_ > 0 && !status_) {
-      ::kill(pid_, SIGKILL);
-      wait();
-    }
-  }
-  Child(const Child&) = delete;
-  Child& operator=(const Child&) = delete;
-
-  bool started() const { return pid_ > 0; }
-  // Whether it has ended (without waiting).
-  bool ended() {
-    if (status_) return true;
-    int s = 0;
-    if (::waitpid(pid_, &s, WNOHANG) == pid_) status_ = s;
-    return status_.has_value();
-  }
-  int wait() {
-    if (!status_) {
-      int s = 0;
-      ::waitpid(pid_, &s, 0);
-      status_ = s;
-    }
-    return *status_;
-  }
-  void signal(int sig) { ::kill(pid_, sig); }
-
-private:
-  pid_t pid_ = -1;
-  std::optional<int> status_;
-};
-
-// Runs fdemcl to its end: the exit code (-signal when killed) and its output.
-struct Ran {
-  int code = -1;
-  std::string output;
-};
-Ran run_fdemcl(const std::vector<std::string>& args, const fs::path& log) {
-  fs::remove(log);
-  Child child(args, log);
-  if (!child.started()) return {};
-  const int status = child.wait();
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status), read_file(log)};
-}
-
 int newest_sequence(const fs::path& out) {
   const auto all = list_checkpoints(out);
   return all.empty() ? 0 : all.back().first;
+}
+
+// The working folder of a run into `out`, where a run that has not completed keeps its outputs.
+fs::path working(const fs::path& out) {
+  return staging_folder(out);
 }
 
 // summary.json without what measures the run rather than its physics (as
@@ -280,7 +218,7 @@ TEST_F(Checkpoint, KilledThreeTimesAndResumedGivesTheUninterruptedRun) {
       args.insert(args.end(), {"--resume", out.string()});
     Child child(args, log);
     ASSERT_TRUE(child.started());
-    while (newest_sequence(out) <= resumed_from) { // a checkpoint of this segment
+    while (newest_sequence(working(out)) <= resumed_from) { // a checkpoint of this segment
       ASSERT_FALSE(child.ended()) << "round " << round << " ended before a checkpoint:\n"
                                   << read_file(log);
       std::this_thread::sleep_for(2ms);
@@ -291,8 +229,10 @@ TEST_F(Checkpoint, KilledThreeTimesAndResumedGivesTheUninterruptedRun) {
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
         << "round " << round << ": the run ended before it was killed:\n"
         << read_file(log);
-    resumed_from = newest_sequence(out);
-    killed_after.push_back(read_checkpoint_header(checkpoint_file(out, resumed_from)).step);
+    resumed_from = newest_sequence(working(out));
+    killed_after.push_back(
+        read_checkpoint_header(checkpoint_file(working(out), resumed_from)).step);
+    EXPECT_FALSE(fs::exists(out)) << "a killed run's outputs stay in its working folder";
   }
   std::printf("killed after the checkpoints of steps %ld, %ld, %ld (of %ld)\n", killed_after[0],
               killed_after[1], killed_after[2],
@@ -303,6 +243,7 @@ TEST_F(Checkpoint, KilledThreeTimesAndResumedGivesTheUninterruptedRun) {
   ASSERT_EQ(last.code, 0) << last.output;
   const auto differs = differences(ref, out);
   EXPECT_TRUE(differs.empty()) << "differ from the uninterrupted run:\n" << joined(differs);
+  EXPECT_FALSE(fs::exists(working(out))) << "the completed run's outputs moved into place";
   const Json summary = Json::parse(read_file(out / "summary.json"));
   EXPECT_EQ(summary["status"], "completed");
   EXPECT_EQ(summary["checkpoint"]["continued_at_step"], killed_after.back());
@@ -320,7 +261,7 @@ TEST_F(Checkpoint, InterruptWritesACheckpointAndTheResumeFinishesBitwise) {
     {
       Child child({"run", scene().string(), "--out", out.string(), "--quiet"}, log);
       ASSERT_TRUE(child.started());
-      while (newest_sequence(out) < 1) {
+      while (newest_sequence(working(out)) < 1) {
         ASSERT_FALSE(child.ended()) << read_file(log);
         std::this_thread::sleep_for(2ms);
       }
@@ -332,12 +273,14 @@ TEST_F(Checkpoint, InterruptWritesACheckpointAndTheResumeFinishesBitwise) {
     const std::string output = read_file(log);
     EXPECT_NE(output.find(sig == SIGINT ? "SIGINT" : "SIGTERM"), std::string::npos) << output;
     EXPECT_NE(output.find("--resume " + out.string()), std::string::npos) << output;
-    const Json summary = Json::parse(read_file(out / "summary.json"));
+    // the outputs so far are in the run's working folder
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+    const Json summary = Json::parse(read_file(working(out) / "summary.json"));
     EXPECT_EQ(summary["status"], "interrupted");
     const fs::path last = summary["checkpoint"]["last"].get<std::string>();
-    EXPECT_EQ(last, checkpoint_file(out, newest_sequence(out)));
+    EXPECT_EQ(last, checkpoint_file(working(out), newest_sequence(working(out))));
     // the outputs so far: histories up to the checkpoint's time
-    const auto histories = testing::read_histories_csv(out / "histories.csv");
+    const auto histories = testing::read_histories_csv(working(out) / "histories.csv");
     const CheckpointHeader header = read_checkpoint_header(last);
     ASSERT_FALSE(histories.at("time").empty());
     EXPECT_LE(histories.at("time").back(), header.time);
@@ -350,9 +293,11 @@ TEST_F(Checkpoint, InterruptWritesACheckpointAndTheResumeFinishesBitwise) {
   }
 }
 
-// The fact: a continuation drops what the stopped run wrote after its checkpoint (frames, and
-// temporaries of writes it did not finish) and a fresh run drops every checkpoint of the
-// folder's previous run; after a run only the newest two checkpoints are left.
+// The fact: a continuation drops what the stopped run wrote after its checkpoint (frames, a newer
+// checkpoint, and temporaries of writes it did not finish) and keeps what came before; a
+// continuation of a completed run's checkpoint leaves that folder as it is until it completes;
+// a fresh run drops every checkpoint of the folder's previous run; after a run only the newest
+// two checkpoints are left.
 TEST_F(Checkpoint, ContinuationDropsLaterFramesAndTheNewestTwoAreKept) {
   const fs::path& ref = reference();
   const int last = newest_sequence(ref);
@@ -360,44 +305,54 @@ TEST_F(Checkpoint, ContinuationDropsLaterFramesAndTheNewestTwoAreKept) {
   const auto kept = list_checkpoints(ref);
   ASSERT_EQ(kept.size(), 2u);
   EXPECT_EQ(kept[0].first, last - 1);
-  const fs::path dir = folder("copy");
+  // the working folder of a run that stopped after the newest checkpoint: the reference's
+  // outputs, and what a run killed later than the older checkpoint may leave (frames after it,
+  // the newer checkpoint, a temporary of a write that never finished: pid 999999999 is none)
+  const fs::path dir = folder("copy"), work = working(dir);
   fs::remove_all(dir);
-  fs::copy(ref, dir, fs::copy_options::recursive);
-  const CheckpointHeader older = read_checkpoint_header(checkpoint_file(dir, last - 1));
+  fs::remove_all(work);
+  fs::copy(ref, work, fs::copy_options::recursive);
+  const CheckpointHeader older = read_checkpoint_header(checkpoint_file(work, last - 1));
   ASSERT_GT(older.frames, 0);
-  // what a run killed later than the older checkpoint may leave: frames after it, the newer
-  // checkpoint, and a temporary of a write that never finished (pid 999999999: no process)
-  std::ofstream(dir / "frames" / "triangles_0099.vtu") << "stale";
-  std::ofstream(dir / ".histories.csv.tmp999999999") << "torn";
+  std::ofstream(work / "frames" / "triangles_0099.vtu") << "stale";
+  std::ofstream(work / ".histories.csv.tmp999999999") << "torn";
   const fs::path log = folder("copy.txt");
   {
     // a refused continuation (another scene) touches nothing
     const Ran r =
-        run_fdemcl({"run", scene().string(), "--restart", checkpoint_file(dir, last - 1).string(),
+        run_fdemcl({"run", scene().string(), "--restart", checkpoint_file(work, last - 1).string(),
                     "--out", dir.string(), "--set", "run.end_time=5e-3"},
                    log);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_TRUE(fs::exists(dir / "frames" / "triangles_0099.vtu"));
-    EXPECT_TRUE(fs::exists(checkpoint_file(dir, last)));
-    EXPECT_TRUE(fs::exists(dir / "summary.json"));
+    EXPECT_TRUE(fs::exists(work / "frames" / "triangles_0099.vtu"));
+    EXPECT_TRUE(fs::exists(checkpoint_file(work, last)));
+    EXPECT_TRUE(fs::exists(work / "summary.json"));
   }
   // before its first step the continuation removes the newer checkpoint (the last thing the
   // folder's set-up removes), the frames after the older one and the temporary; it keeps the
   // frames before
-  Child child({"run", scene().string(), "--restart", checkpoint_file(dir, last - 1).string(),
+  Child child({"run", scene().string(), "--restart", checkpoint_file(work, last - 1).string(),
                "--out", dir.string(), "--quiet"},
               log);
   ASSERT_TRUE(child.started());
-  while (fs::exists(checkpoint_file(dir, last)) && !child.ended())
+  while (fs::exists(checkpoint_file(work, last)) && !child.ended())
     std::this_thread::sleep_for(1ms);
-  EXPECT_FALSE(fs::exists(dir / "summary.json"));
-  EXPECT_FALSE(fs::exists(dir / "frames" / "triangles_0099.vtu"));
-  EXPECT_TRUE(fs::exists(dir / fmt::format("frames/triangles_{:04d}.vtu", older.frames - 1)));
-  EXPECT_FALSE(fs::exists(dir / ".histories.csv.tmp999999999"));
+  EXPECT_FALSE(fs::exists(work / "summary.json"));
+  EXPECT_FALSE(fs::exists(work / "frames" / "triangles_0099.vtu"));
+  EXPECT_TRUE(fs::exists(work / fmt::format("frames/triangles_{:04d}.vtu", older.frames - 1)));
+  EXPECT_FALSE(fs::exists(work / ".histories.csv.tmp999999999"));
   ASSERT_TRUE(WIFEXITED(child.wait()));
-  const auto differs = differences(ref, dir);
-  EXPECT_TRUE(differs.empty()) << joined(differs);
+  EXPECT_TRUE(differences(ref, dir).empty()) << joined(differences(ref, dir));
+  EXPECT_FALSE(fs::exists(work));
   EXPECT_EQ(list_checkpoints(dir).size(), 2u);
+  // a continuation of the completed run's older checkpoint gets the same outputs again, its
+  // frames and checkpoints before it taken from the completed folder
+  const Ran again =
+      run_fdemcl({"run", scene().string(), "--restart", checkpoint_file(dir, last - 1).string(),
+                  "--out", dir.string(), "--quiet"},
+                 log);
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_TRUE(differences(ref, dir).empty()) << joined(differences(ref, dir));
   // a fresh run into the folder leaves none of the old run's checkpoints
   const fs::path fresh_scene = testing::write_scene("fresh", small_scene());
   const Ran fresh = run_fdemcl({"run", fresh_scene.string(), "--out", dir.string(), "--set",

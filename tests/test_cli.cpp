@@ -470,14 +470,6 @@ TEST_F(CliTest, LoadPulseOfFewStepsNeedsForceDt) {
   EXPECT_NE(summary.find("boundary.0.wave: the half sine lasts"), std::string::npos) << summary;
 }
 
-// A mesh file name too long for the file system is bad input naming mesh.file (it was exit 1
-// with a bare filesystem error).
-TEST_F(CliTest, MeshFileNameTooLong) {
-  const auto file = scene(
-      edit(valid_scene, "file = \"bar.geo\"", "file = \"" + std::string(5000, 'a') + ".geo\""));
-  expect_bad_input(fdemcl({"run", file.string()}), file, "mesh.file", "cannot read");
-}
-
 // Two runs into one folder at once would mix their outputs: the second is refused while the
 // first holds the folder (here the test holds its lock), and runs once it is released.
 TEST_F(CliTest, OutputFolderInUseByAnotherRun) {
@@ -506,6 +498,95 @@ TEST_F(CliTest, RerunLeavesOnlyItsOwnOutputs) {
   EXPECT_FALSE(fs::exists(dir / "out" / "frames.pvd"));
   EXPECT_TRUE(!fs::exists(dir / "out" / "frames") || fs::is_empty(dir / "out" / "frames"));
   EXPECT_TRUE(fs::exists(dir / "out" / "summary.json"));
+}
+
+// Issue 14's reproducers of aborts, wrong successes and bare messages, on the cases they were
+// found with: each now ends with exit 2 and a message that names the scene, what is wrong and
+// what to change, and leaves the earlier results in the output folder byte for byte. (The
+// output-folder reproducers are in test_output_folder.cpp, the restart ones in
+// test_checkpoint.cpp.)
+TEST_F(CliTest, Issue14ReproducersEndWithAMessageAndLeaveEarlierResults) {
+  const fs::path out = dir / "out";
+  ASSERT_EQ(fdemcl({"run", scene(valid_scene).string(), "--out", out.string(), "--quiet"}).code, 0);
+  const auto before = fdemcl::testing::folder_contents(out);
+  const fs::path cases = fs::path(FDEMCL_SOURCE_DIR) / "cases";
+  const std::string throw_blast = (cases / "throw_blast/scene.toml").string();
+  const std::string bar_wave = (cases / "bar_wave/scene.toml").string();
+  write_file(dir / "taken", "keep me");
+  // in a scene file: as a --set it would pass the system's limit on one argument (128 KiB)
+  const std::string long_name = scene(edit(valid_scene, "file = \"bar.geo\"",
+                                           "file = \"" + std::string(200000, 'a') + ".geo\""),
+                                      "long_name.toml")
+                                    .string();
+  struct Case {
+    std::string what;
+    std::vector<std::string> args; // after "run"
+    std::string expect;            // in the message, beside the scene's name
+    const char* environment = nullptr;
+  };
+  const std::vector<Case> all{
+      {"gmsh error (was: abort, exit 134)",
+       {throw_blast, "--set", "mesh.parameters.size_hole=-1"},
+       "mesh.file: gmsh cannot mesh"},
+      {"gmsh error at a subnormal size (was: abort)",
+       {throw_blast, "--set", "mesh.parameters.size_hole=1e-320"},
+       "mesh.file: gmsh cannot mesh"},
+      {"infinite geometry (was: std::bad_alloc, abort)",
+       {bar_wave, "--set", "mesh.parameters.W=1e308"},
+       "mesh.parameters"},
+      {"mesh beyond memory (was: std::bad_alloc, abort)",
+       {bar_wave, "--set", "mesh.size=1e-6"},
+       "mesh.size: 1e-06 m would mesh"},
+      {"mesh for minutes (was: no word)", {bar_wave, "--set", "mesh.size=1e-4"}, "mesh.size:"},
+      {"step count overflow (was: one step, \"completed\")",
+       {bar_wave, "--set", "run.end_time=1e15"},
+       "run.end_time: end_time / dt"},
+      {"dt = 0 (was: NaN energy balance, exit 0)",
+       {bar_wave, "--set", "material.0.young=1e308"},
+       "run.dt"},
+      {"pulse shorter than dt (was: skipped silently)",
+       {bar_wave, "--set", "material.0.young=1e3"},
+       "boundary.0.wave: the half sine lasts"},
+      {"FDEMCL_WORK_GROUP=abc (was: \"error: stoul\", exit 1)",
+       {bar_wave},
+       "FDEMCL_WORK_GROUP: expected a work-group size",
+       "abc"},
+      {"200,000-character mesh.file (was: exit 1 without the key)", {long_name}, "mesh.file"},
+      {"duplicate boundaries (was: stacked silently)",
+       {bar_wave, "--set", "boundary.1.curve=\"left\""},
+       "already has a condition of this type"},
+  };
+  for (const Case& c : all) {
+    SCOPED_TRACE(c.what);
+    std::vector<std::string> args{"run"};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    args.insert(args.end(), {"--out", out.string(), "--quiet"});
+    if (c.environment) ::setenv("FDEMCL_WORK_GROUP", c.environment, 1);
+    const Result r = fdemcl(args);
+    if (c.environment) ::unsetenv("FDEMCL_WORK_GROUP");
+    EXPECT_EQ(r.code, 2) << r.output.substr(0, 2000);
+    if (!c.environment) {
+      EXPECT_NE(r.output.find(c.args[0]), std::string::npos) << r.output.substr(0, 2000);
+    }
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << r.output.substr(0, 2000);
+    EXPECT_EQ(fdemcl::testing::folder_contents(out), before);
+    EXPECT_FALSE(fs::exists(dir / "out.partial")) << "a refused run left a working folder";
+  }
+  // --out naming a regular file (was: exit 1)
+  const Result file_out = fdemcl({"run", bar_wave, "--out", (dir / "taken").string()});
+  EXPECT_EQ(file_out.code, 2) << file_out.output;
+  EXPECT_EQ(read_file(dir / "taken"), "keep me");
+}
+
+// A borehole's center and radius must describe its meshed hole (they set the gas's volume, the
+// explosive's pressure and where the front starts): throw_blast's hole is R0 = 0.05 m about the
+// origin, and a radius of 0.2 m or a center 3 m away is refused naming the key.
+TEST_F(CliTest, BoreholeThatIsNotTheMeshedHoleIsRefused) {
+  const std::string throw_blast = fs::path(FDEMCL_SOURCE_DIR) / "cases/throw_blast/scene.toml";
+  const Result radius = fdemcl({"info", throw_blast, "--set", "borehole.0.radius=0.2"});
+  expect_bad_input(radius, throw_blast, "borehole.0.radius", "to 0.05 m from the center");
+  const Result center = fdemcl({"info", throw_blast, "--set", "borehole.0.center=[3.0, 0.0]"});
+  expect_bad_input(center, throw_blast, "borehole.0.center", "not on a circle about it");
 }
 
 } // namespace

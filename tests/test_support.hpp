@@ -62,6 +62,16 @@ inline std::string read_file(const std::filesystem::path& file) {
   return text.str();
 }
 
+// Every file under `dir`, by its path relative to `dir`, with its bytes: what a test compares to
+// show that a folder was left untouched.
+inline std::map<std::string, std::string> folder_contents(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file())
+      files[std::filesystem::relative(e.path(), dir).string()] = read_file(e.path());
+  return files;
+}
+
 // Writes `text` to `file`, failing the test when it cannot.
 inline void write_file(const std::filesystem::path& file, const std::string& text) {
   std::ofstream out(file, std::ios::binary);

@@ -43,6 +43,12 @@ def checkpoints(out):
     return sorted(found)
 
 
+def partial(out):
+    """The working folder of a run into `out`, where a run that has not completed keeps its
+    outputs and checkpoints."""
+    return out.with_name(out.name + ".partial")
+
+
 def newest(out):
     c = checkpoints(out)
     return c[-1][0] if c else 0
@@ -121,18 +127,18 @@ def main():
         segment_log = work / f"segment_{k}.txt"
         with open(segment_log, "w") as f:
             p = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT)
-        while newest(killed) <= resumed_from:
+        while newest(partial(killed)) <= resumed_from:
             if p.poll() is not None:
                 sys.exit(f"kill {k}: the run ended before a new checkpoint ({p.returncode})")
             time.sleep(0.01)
-        seen = newest(killed)
+        seen = newest(partial(killed))
         delay = rng.uniform(0, 1.5 * spacing)
         time.sleep(delay)
         if p.poll() is not None:
             sys.exit(f"kill {k}: the run ended before the kill ({p.returncode})")
         p.send_signal(signal.SIGKILL)
         p.wait()
-        resumed_from = newest(killed)
+        resumed_from = newest(partial(killed))
         kills.append({"after_checkpoint": seen, "delay_s": delay, "resumes_from": resumed_from})
         if k > 0:
             kills[k - 1]["resume_step"], kills[k - 1]["resume_time"] = continued_at(
