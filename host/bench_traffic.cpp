@@ -7,8 +7,8 @@ namespace fdemcl {
 
 // Global memory traffic of the step kernels, counted from their arguments (kernels/*.cl) for
 // the feature plans of the bench's scenes: no damping (tri_eta, tri_damping_work and the
-// velocity terms are compiled out), no initial stress (tri_sigma0), no prescribed velocity, no
-// loaded boundary edges, no gas. Conventions:
+// velocity terms are compiled out), no initial stress (tri_sigma0, tri_initial_stress_work), no
+// prescribed velocity, no loaded boundary edges, no gas. Conventions:
 // - every access to an element's own data counts once; data gathered through node indices
 //   counts once per access (3 u per triangle), as if nothing stayed in cache between elements:
 //   the traffic of a cache-less machine, which real caches can only lower;

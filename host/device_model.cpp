@@ -61,6 +61,7 @@ DeviceModel<Real, Acc>::DeviceModel(Device& device, const Model& m, const Featur
     sigma0.push_back({Real(s[0]), Real(s[1]), Real(s[2]), Real(0)});
   tri_sigma0 = {device, sigma0};
   tri_damping_work = {device, plan.damping ? nt : 0};
+  tri_initial_stress_work = {device, plan.initial_stress ? nt : 0};
 
   u = {device, nn};
   v = {device, to_real<Real>(m.initial_velocity)};

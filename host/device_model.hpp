@@ -27,7 +27,8 @@ template <class Real, class Acc> struct DeviceModel {
   DeviceArray<Real2> tri_lame;
   DeviceArray<Real> tri_eta;
   DeviceArray<Real4> tri_sigma0;
-  DeviceArray<Acc> tri_damping_work; // empty without damping
+  DeviceArray<Acc> tri_damping_work;        // empty without damping
+  DeviceArray<Acc> tri_initial_stress_work; // work of sigma0, J A0 sigma0:D dt; empty without it
 
   // nodes (SPEC 5): displacement u_k, velocity v_{k-1/2} and its copy at the last sample, 1/m,
   // fixed components, prescribed velocity histories, work of the supports' reactions
@@ -53,14 +54,15 @@ template <class Real, class Acc> struct DeviceModel {
   void set_triangle_state_args(Kernel& kernel) const;
 
   // Saves or restores what changes as the run goes: the nodes' state and work, the triangles'
-  // damping work, the slots (the loads' work is trapezoidal with last step's forces) and the
-  // status block (fracture counts).
+  // damping work and initial stress work, the slots (the loads' work is trapezoidal with last
+  // step's forces) and the status block (fracture counts).
   void checkpoint(CheckpointIO& io) {
     io.array("u", u);
     io.array("v", v);
     io.array("v_prev", v_prev);
     io.array("reaction_work", reaction_work);
     io.array("damping_work", tri_damping_work);
+    io.array("initial_stress_work", tri_initial_stress_work);
     io.array("slot_force", slot_force);
     io.array("status", status);
   }

@@ -9,9 +9,11 @@ namespace fdemcl {
 
 template <class Real, class Acc>
 Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Scene& scene,
-                                    const Model& m, DeviceModel<Real, Acc>& dm,
-                                    SampledPhases<Real, Acc> phases, double dt)
-    : device_(device), scene_(scene), model_(m), dm_(dm), phases_(phases), dt_(dt) {
+                                    const Model& m, const FeaturePlan& plan,
+                                    DeviceModel<Real, Acc>& dm, SampledPhases<Real, Acc> phases,
+                                    double dt)
+    : device_(device), scene_(scene), model_(m), dm_(dm), phases_(phases), dt_(dt),
+      initial_stress_(plan.initial_stress) {
   const std::size_t wg = device.work_group_size();
   node_groups_ = (m.n_nodes() + wg - 1) / wg;
   tri_groups_ = (m.n_triangles() + wg - 1) / wg;
@@ -53,13 +55,14 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
       .set("partial", node_ring_)
       .set("status", dm.status);
   reduce_triangles_ = Kernel(program, "reduce_triangles");
+  dm.set_triangle_state_args(reduce_triangles_);
+  // the fused update adds the initial stress's work of step k after the sample of step k
   reduce_triangles_.set("n_triangles", static_cast<int>(m.n_triangles()))
-      .set("tri_nodes", dm.tri_nodes)
-      .set("tri_f0inv", dm.tri_f0inv)
       .set("tri_area", dm.tri_area)
-      .set("tri_lame", dm.tri_lame)
       .set("tri_damping_work", dm.tri_damping_work)
-      .set("u", dm.u)
+      .set("tri_initial_stress_work", dm.tri_initial_stress_work)
+      .set("dt", Real(dt))
+      .set("step_work_pending", int(plan.discrete))
       .set("scratch", Kernel::Local{TRIANGLE_SUMS * wg * sizeof(Acc)})
       .set("row", 0)
       .set("partial", triangle_ring_);
@@ -97,6 +100,9 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
     histories_.add("overlap/area_fraction");
     histories_.add("overlap/largest_fraction");
   }
+  // the initial stress's share of energy/elastic: W0 at t = 0 plus its work since (only with
+  // [initial_stress], so the histories of other scenes keep their columns)
+  if (initial_stress_) col_initial_stress_ = histories_.add("energy/initial_stress");
   peak_speed_.assign(m.monitors.size(), 0.0);
 }
 
@@ -177,7 +183,7 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
       const double vy = mon[(r * nm + m) * MONITOR_VALUES + MONITOR_VY];
       peak_speed_[m] = std::max(peak_speed_[m], std::hypot(vx, vy));
     }
-    double kinetic = 0, gravity_work = 0, elastic = 0, damping = 0;
+    double kinetic = 0, gravity_work = 0, elastic = 0, damping = 0, initial_stress = 0;
     double speed2 = 0, momentum[3] = {0, 0, 0}, reaction_work = 0;
     for (std::size_t g = 0; g < node_groups_; ++g) {
       const Acc* q = &nodes[(r * node_groups_ + g) * NODE_SUMS];
@@ -195,6 +201,14 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
     for (std::size_t g = 0; g < tri_groups_; ++g) {
       elastic += double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_ELASTIC]);
       damping += double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_DAMPING]);
+      initial_stress +=
+          double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_INITIAL_STRESS]);
+    }
+    // the stored energy of the total stress sigma0 + the SVK stress: W0 + the initial stress's
+    // work + the SVK energy (physics.md 2.4); W0 enters energy_in0_ with the first sample
+    if (initial_stress_) {
+      elastic += initial_stress;
+      s[col_initial_stress_].second.push_back(initial_stress);
     }
     double external = edges[r].work;
     const double radiated = edges[r].radiated;

@@ -29,7 +29,8 @@ public:
   using Real2 = std::array<Real, 2>;
 
   Diagnostics(Device& device, cl_program program, const Scene& scene, const Model& model,
-              DeviceModel<Real, Acc>& dm, SampledPhases<Real, Acc> phases, double dt);
+              const FeaturePlan& plan, DeviceModel<Real, Acc>& dm, SampledPhases<Real, Acc> phases,
+              double dt);
 
   // Whether state k at time t is sampled (every history_interval, and the last step).
   bool sample_due(double t, bool last);
@@ -87,8 +88,12 @@ private:
   double next_sample_ = 0;
   std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
   std::size_t col_contact_ = 0, col_borehole_ = 0, col_momentum_ = 0, col_overlap_ = 0;
+  std::size_t col_initial_stress_ = 0;
+  bool initial_stress_ = false; // energy/initial_stress sampled, and part of energy/elastic
   double largest_overlap_ = 0, largest_overlap_time_ = 0, overlap_area_ = 0, overlap_area_time_ = 0;
-  double energy_in0_ = 0; // kinetic energy at t = 0 (initial velocities)
+  // kinetic and elastic energy at t = 0: initial velocities and the initial stress's stored
+  // energy W0 (physics.md 2.4, 5.3)
+  double energy_in0_ = 0;
   int fractures_ = 0, status_fractures_ = 0;
   double max_speed_ = 0;
   double last_mechanical_ = 0, last_input_ = 0;

@@ -11,6 +11,7 @@ void set_triangle_args(Kernel& k, const Model& m, DeviceModel<Real, Acc>& dm, do
   k.set("n_triangles", static_cast<int>(m.n_triangles()))
       .set("tri_area", dm.tri_area)
       .set("tri_damping_work", dm.tri_damping_work)
+      .set("tri_initial_stress_work", dm.tri_initial_stress_work)
       .set("status", dm.status)
       .set("dt", Real(dt));
 }

@@ -79,6 +79,7 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
                                : "one continuous body: it cannot overlap itself without inverting");
   // With damping the triangle kernel also adds the step's dissipated work, which a history
   // sample of step k reads before the node update: fused into the update it would lag a step.
+  // (The initial stress's work would lag the same way; reduce_triangles adds the missing step.)
   const bool discrete = model.every_node_in_one_triangle();
   p.discrete = discrete && fuse && !p.damping;
   note("fused update", p.discrete,
@@ -173,7 +174,7 @@ public:
       overlap_.emplace(device, program_, model_, dm_, setup.contact.buffer, dt_, ring_rows);
       rebuild_overlap_pairs();
     }
-    diagnostics_.emplace(device, program_, scene, model_, dm_,
+    diagnostics_.emplace(device, program_, scene, model_, plan_, dm_,
                          SampledPhases<Real, Acc>{opt(joints_), opt(contact_), opt(gas_),
                                                   opt(loads_), opt(overlap_)},
                          dt_);

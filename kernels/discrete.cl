@@ -4,7 +4,9 @@
  * compute_triangle_forces + integrate_nodes, which would write the corner forces out and
  * gather them back. Runs after the other force kernels (joints, contact, gas, boundary loads)
  * of the step, as integrate_nodes does. Not with damping: the step's dissipated work must be in
- * the history sample of the step, taken before the node update (plan_features).
+ * the history sample of the step, taken before the node update (plan_features). The initial
+ * stress's work of the step, which this kernel adds after that sample, reduce_triangles adds to
+ * the sample itself (step_work_pending).
  *
  * corner_offset / corner_index: per corner 3t + c, the other slots of its node (joints,
  * boundary edges, gas faces) in the node's fixed order. The triangle's own slot comes first in
@@ -15,7 +17,8 @@
 __kernel void update_discrete_triangles(
     const int n_triangles, __global const int4* tri_nodes, __global const REAL4* tri_f0inv,
     __global const REAL* tri_area, __global const REAL2* tri_lame, __global const REAL* tri_eta,
-    __global const REAL4* tri_sigma0, __global ACC* tri_damping_work, __global StatusBlock* status,
+    __global const REAL4* tri_sigma0, __global ACC* tri_damping_work,
+    __global ACC* tri_initial_stress_work, __global StatusBlock* status,
     __global const fdem_int* corner_offset, __global const fdem_int* corner_index,
     __global const REAL2* slot_force, __global const REAL* inv_mass,
     __global const fdem_int* node_fix, const REAL2 gravity, const REAL dt, const REAL t_next,
@@ -29,7 +32,7 @@ __kernel void update_discrete_triangles(
   /* every force from u_k before any of the triangle's nodes moves */
   REAL f[6];
   triangle_corner_forces(t, tri_nodes, tri_f0inv, tri_area, tri_lame, tri_eta, tri_sigma0, u, v, dt,
-                         tri_damping_work, status, f);
+                         tri_damping_work, tri_initial_stress_work, status, f);
   const int4 n = tri_nodes[t];
   const int node[3] = {n.x, n.y, n.z};
   for (int c = 0; c < 3; ++c) {

@@ -153,7 +153,7 @@ typedef struct {
 
 /* Values per work-group in the reductions' rows: reduce_nodes (kinetic energy, gravity work,
  * largest speed squared, momentum x and y, sum of |m v|, work of the supports' reactions) and
- * reduce_triangles (elastic energy, damping work). */
+ * reduce_triangles (elastic energy, damping work, the initial stress's stored energy). */
 #define NODE_SUMS 7
 #define NODE_SUM_KINETIC 0
 #define NODE_SUM_GRAVITY_WORK 1
@@ -162,9 +162,10 @@ typedef struct {
 #define NODE_SUM_MOMENTUM_Y 4
 #define NODE_SUM_MOMENTUM_ABS 5
 #define NODE_SUM_REACTION_WORK 6
-#define TRIANGLE_SUMS 2
+#define TRIANGLE_SUMS 3
 #define TRIANGLE_SUM_ELASTIC 0
 #define TRIANGLE_SUM_DAMPING 1
+#define TRIANGLE_SUM_INITIAL_STRESS 2
 
 /* Values sampled at a monitor: ux, uy, vx, vy, sxx, syy, sxy. */
 #define MONITOR_VALUES 7

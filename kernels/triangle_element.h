@@ -51,15 +51,39 @@ FDEM_FN TriangleState triangle_state(int t, __global const int4* tri_nodes,
   return st;
 }
 
+/* Rate of deformation D of triangle t from v_{k-1/2} and F^-1 of u_k (SPEC 2). */
+FDEM_FN Mat2 triangle_rate_of_deformation(int t, __global const int4* tri_nodes,
+                                          __global const REAL4* tri_f0inv, __global const REAL2* v,
+                                          const Mat2 finv) {
+  const int4 n = tri_nodes[t];
+  const REAL4 g = tri_f0inv[t];
+  const REAL2 v0 = v[n.x];
+  const REAL2 dv1 = v[n.y] - v0;
+  const REAL2 dv2 = v[n.z] - v0;
+  return rate_of_deformation(dv1.x, dv1.y, dv2.x, dv2.y, mat2(g.x, g.y, g.z, g.w), finv);
+}
+
+#if WITH_INITIAL_STRESS
+/* Work of the initial stress over the step that ends at u_k, dt J A0 sigma0:D with D from
+ * v_{k-1/2} (physics.md 2.4): the initial stress's share of P is J sigma0 F^-T, whose power
+ * P:dF/dt is J sigma0:L = J sigma0:D, as for the damping stress. */
+FDEM_FN ACC initial_stress_step_work(const REAL4 s0, const Mat2 d, const REAL j, const REAL area,
+                                     const REAL dt) {
+  return (ACC)(dt * j * area * (s0.x * d.xx + s0.y * d.yy + 2 * s0.z * d.xy));
+}
+#endif
+
 /* Corner forces of triangle t from u_k (f: x, y of corners 0, 1, 2); flags an inverted
- * triangle, and with damping adds the step's dissipated work (v_{k-1/2}). */
+ * triangle, and adds the step's work (v_{k-1/2}) of the damping stress (dissipated) and of the
+ * initial stress (the change of its stored energy). */
 FDEM_FN void triangle_corner_forces(int t, __global const int4* tri_nodes,
                                     __global const REAL4* tri_f0inv, __global const REAL* tri_area,
                                     __global const REAL2* tri_lame, __global const REAL* tri_eta,
                                     __global const REAL4* tri_sigma0, __global const REAL2* u,
                                     __global const REAL2* v, const REAL dt,
-                                    __global ACC* tri_damping_work, __global StatusBlock* status,
-                                    REAL f[6]) {
+                                    __global ACC* tri_damping_work,
+                                    __global ACC* tri_initial_stress_work,
+                                    __global StatusBlock* status, REAL f[6]) {
   const TriangleState st =
       triangle_state(t, tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v);
   if (!(st.j > 0)) atomic_min(&status->inverted_triangle, t);
@@ -70,15 +94,16 @@ FDEM_FN void triangle_corner_forces(int t, __global const int4* tri_nodes,
   const Mat2 p = mat2_mul(st.f, st.s); /* no extra Cauchy stress: P = F S, and no F^-1 */
 #endif
   corner_forces(p, mat2(g.x, g.y, g.z, g.w), tri_area[t], f);
+#if WITH_DAMPING || WITH_INITIAL_STRESS
+  const Mat2 d = triangle_rate_of_deformation(t, tri_nodes, tri_f0inv, v, st.finv);
+#endif
 #if WITH_DAMPING
   /* Dissipated power J A0 eta D:D, with the damping stress recovered from P's extra part. */
-  const int4 n = tri_nodes[t];
-  const REAL2 v0 = v[n.x];
-  const REAL2 dv1 = v[n.y] - v0;
-  const REAL2 dv2 = v[n.z] - v0;
-  const Mat2 d = rate_of_deformation(dv1.x, dv1.y, dv2.x, dv2.y, mat2(g.x, g.y, g.z, g.w), st.finv);
   const REAL dd = d.xx * d.xx + 2 * d.xy * d.xy + d.yy * d.yy;
   tri_damping_work[t] += (ACC)(dt * st.j * tri_area[t] * tri_eta[t] * dd);
+#endif
+#if WITH_INITIAL_STRESS
+  tri_initial_stress_work[t] += initial_stress_step_work(tri_sigma0[t], d, st.j, tri_area[t], dt);
 #endif
 }
 

@@ -58,6 +58,16 @@ FDEM_FN REAL svk_energy(Mat2 e, REAL lambda, REAL mu) {
          mu * (e.xx * e.xx + e.xy * e.xy + e.yx * e.yx + e.yy * e.yy);
 }
 
+/* Stored energy per unit area of a stress sigma0 (sxx, syy, sxy) in linear elasticity with the
+ * same lambda, mu: sigma0 : C^-1 : sigma0 / 2 = (sigma0:sigma0 - lambda/(2(lambda+mu)) tr^2) /
+ * (4 mu), with C^-1 sigma = (sigma - lambda/(2(lambda+mu)) tr(sigma) I) / (2 mu) the 2D
+ * compliance (physics.md 2.4: the energy the initial stress holds at t = 0). */
+FDEM_FN REAL initial_stress_energy(REAL sxx, REAL syy, REAL sxy, REAL lambda, REAL mu) {
+  REAL tr = sxx + syy;
+  REAL ss = sxx * sxx + syy * syy + 2 * sxy * sxy;
+  return (ss - lambda / (2 * (lambda + mu)) * tr * tr) / (4 * mu);
+}
+
 FDEM_FN Mat2 mat2_inverse(Mat2 a, REAL det) {
   REAL r = 1 / det;
   return mat2(a.yy * r, -a.xy * r, -a.yx * r, a.xx * r);

@@ -38,7 +38,8 @@ template <class Real> struct KernelRunner {
   std::unique_ptr<Device> device;
   cl_program program = nullptr;
   const Model& model;
-  Buffer nodes, f0inv, area, lame, eta, sigma0, damping_work, u, v, slots, status, stress;
+  Buffer nodes, f0inv, area, lame, eta, sigma0, damping_work, initial_stress_work, u, v, slots,
+      status, stress;
   Buffer inv_mass, fix, offset, index, vhist, hist;
 
   explicit KernelRunner(const Model& m) : model(m) {
@@ -66,6 +67,7 @@ template <class Real> struct KernelRunner {
     eta = device->buffer(0);
     sigma0 = device->buffer(0);
     damping_work = device->buffer(0);
+    initial_stress_work = device->buffer(0);
     u = device->buffer(m.n_nodes() * sizeof(Real2));
     v = device->buffer(m.n_nodes() * sizeof(Real2));
     slots = device->buffer(static_cast<std::size_t>(m.n_slots) * sizeof(Real2));
@@ -99,7 +101,7 @@ template <class Real> struct KernelRunner {
   std::vector<Real> triangle_forces(Real dt = 0) {
     Kernel k(program, "compute_triangle_forces");
     k.args(int(model.n_triangles()), nodes, f0inv, area, lame, eta, sigma0, u, v, dt, slots,
-           damping_work, status);
+           damping_work, initial_stress_work, status);
     device->launch(k, model.n_triangles());
     std::vector<Real> f(6 * model.n_triangles());
     device->read(slots, f.data(), f.size() * sizeof(Real));

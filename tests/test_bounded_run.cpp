@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 
 using namespace fdemcl;
 
@@ -50,7 +52,11 @@ TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
 
 // Geostatic initial stress (SPEC 6): a rock column under gravity whose triangles start with
 // sigma_yy = rho g (y - y_surface), sigma_xx = k0 sigma_yy, and whose viscous sides and base
-// carry that stress as a static traction, stays put: no sinking through the dashpots.
+// carry that stress as a static traction, stays put: no sinking through the dashpots. It keeps
+// the strain energy the stress stores (physics.md 2.4), the integral over the column of
+// sigma0 : C^-1 : sigma0 / 2 = (sigma0:sigma0 - lambda / (2 (lambda + mu)) tr(sigma0)^2) / (4 mu),
+// = (1 + k0^2 - (1 + k0)^2 / 4) (rho g)^2 H^3 W / (12 mu) for lambda = mu, in its elastic energy
+// from the start, and its energy balance closes.
 TEST(BoundedRun, GeostaticStressHoldsTheRockUnderGravity) {
   const auto file = fdemcl::testing::write_scene(
       "geostatic",
@@ -73,4 +79,50 @@ TEST(BoundedRun, GeostaticStressHoldsTheRockUnderGravity) {
   // free fall would reach g t = 0.49 m/s; the column must stay within a hundredth of that
   std::printf("largest speed %.3g m/s over %.3g s\n", largest, h.at("time").back());
   EXPECT_LT(largest, 0.01 * 9.81 * 0.05);
+  // nu = 0.25: lambda = mu = young / 2.5; H = W = 10 m, k0 = 0.5
+  const double rho_g = 2700.0 * 9.81, mu = 50.0e9 / 2.5, k0 = 0.5;
+  const double w0 = (1 + k0 * k0 - (1 + k0) * (1 + k0) / 4) * rho_g * rho_g * 1e4 / (12 * mu);
+  const auto& elastic = h.at("energy_elastic");
+  const double balance = h.at("energy_balance_error").back();
+  std::printf("stored energy %.6g J/m at t = 0, %.6g at the end, analytic %.6g; balance error "
+              "%.3g J/m\n",
+              elastic.front(), elastic.back(), w0, balance);
+  EXPECT_NEAR(elastic.front(), w0, 1e-3 * w0); // stresses at the centroids: O(h^2)
+  EXPECT_NEAR(elastic.back(), elastic.front(), 1e-3 * w0);
+  EXPECT_LT(std::abs(balance), 1e-6 * w0);
+}
+
+// A uniformly prestressed body released at its free faces (physics.md 2.4): the 1 m square held
+// at its base with sigma0 = (sxx, 0, 0) stores the linear-elastic energy of the prestress,
+// W0 = A sigma0 : C^-1 : sigma0 / 2 = A sxx^2 (1 - nu^2) / (2 E) in plane strain, before anything
+// moves; released at the left and right faces, that energy turns into motion and strain, and
+// with nothing dissipating and no work in (the fixed base does none) kinetic + elastic stays W0.
+TEST(BoundedRun, ReleasedPrestressKeepsItsStoredEnergy) {
+  constexpr double young = 50.0e9, poisson = 0.25, sxx = -1.0e6, area = 1.0;
+  const auto file = fdemcl::testing::write_scene(
+      "prestress",
+      "[run]\nname = \"prestress\"\nend_time = 2.0e-3\n"
+      "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/square.geo\"\nsize = 0.1\n"
+      "[[material]]\nregion = \"rock\"\ndensity = 2700.0\nyoung = 50.0e9\npoisson = 0.25\n"
+      "[[boundary]]\ncurve = \"bottom\"\ntype = \"fixed\"\n"
+      "[initial_stress]\ntype = \"uniform\"\nsxx = -1.0e6\n"
+      "[output]\nhistory_interval = 1.0e-5\nframe_interval = 0.0\n");
+  const auto out = file.parent_path() / "out";
+  const RunResult r = fdemcl::testing::run_quietly(load_scene(file), out);
+  ASSERT_TRUE(r.completed) << r.message; // it stopped with "the energy ran away"
+  const auto h = fdemcl::testing::read_histories_csv(out / "histories.csv");
+  const auto& ke = h.at("energy_kinetic");
+  const auto& el = h.at("energy_elastic");
+  const double w0 = area * sxx * sxx * (1 - poisson * poisson) / (2 * young);
+  const double largest_ke = *std::max_element(ke.begin(), ke.end());
+  std::printf("W0 analytic %.6g J/m, at t = 0: elastic %.6g, initial_stress %.6g; at the end "
+              "kinetic + elastic %.6g (%.3g of W0 off); largest kinetic %.4g of W0; balance "
+              "error %.3g J/m\n",
+              w0, el.front(), h.at("energy_initial_stress").front(), ke.back() + el.back(),
+              (ke.back() + el.back()) / w0 - 1, largest_ke / w0,
+              h.at("energy_balance_error").back());
+  EXPECT_NEAR(el.front(), w0, 1e-6 * w0); // the mesh covers the square exactly
+  EXPECT_NEAR(h.at("energy_initial_stress").front(), w0, 1e-6 * w0);
+  EXPECT_NEAR(ke.back() + el.back(), w0, 0.01 * w0);
+  EXPECT_GT(largest_ke, 0.25 * w0); // the release is no small perturbation: W0 becomes motion
 }

@@ -2,6 +2,7 @@
 // folder, checking the exit code (0 success, 2 bad input; DESIGN.md "Command line") and that
 // every bad-input message names the scene file, the dotted key and what was expected
 // (DESIGN.md "Scene file").
+#include "json.hpp"
 #include "temp_folder.hpp"
 #include "test_support.hpp"
 
@@ -14,6 +15,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -290,6 +292,50 @@ TEST_F(CliTest, ValidSceneRuns) {
   EXPECT_NE(summary.find("\"triangles\": " + std::to_string(triangles)), std::string::npos)
       << summary;
   EXPECT_NE(read_file(out / "histories.csv").find("monitor_A_vx"), std::string::npos);
+}
+
+// A uniform initial stress at a free face (issue 14, the fuzz test's reproducer): the 1 m square
+// held at its base with sxx = -1 MPa, released at its left and right faces, turns the strain
+// energy stored by the prestress into motion. That energy is the initial energy of the balance
+// (physics.md 2.4, 5.3), so the run completes (it stopped with "the energy ran away", exit 1) and
+// its balance closes within 1 % of the energy put in (summary.json warns above 5 %).
+TEST_F(CliTest, UniformInitialStressAtAFreeFaceRuns) {
+  const auto file = scene(R"([run]
+name = "prestress"
+end_time = 1.0e-3
+
+[mesh]
+file = ")" FDEMCL_SOURCE_DIR R"(/tests/data/square.geo"
+size = 0.25
+
+[[material]]
+region = "rock"
+density = 2700.0
+young = 50.0e9
+poisson = 0.25
+
+[[boundary]]
+curve = "bottom"
+type = "fixed"
+
+[initial_stress]
+type = "uniform"
+sxx = -1.0e6
+
+[output]
+history_interval = 1.0e-5
+frame_interval = 0.0
+)");
+  const fs::path out = dir / "out";
+  const Result r = fdemcl({"run", file.string(), "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto summary = fdemcl::Json::parse(read_file(out / "summary.json"));
+  const double relative = summary.at("energy_balance_error_relative").get<double>();
+  std::printf("energy balance error %.4g J/m, %.3g of the energy put in\n",
+              summary.at("energy_balance_error").get<double>(), relative);
+  EXPECT_EQ(summary.at("status").get<std::string>(), "completed");
+  EXPECT_LT(std::abs(relative), 0.01);
+  EXPECT_TRUE(summary.at("warnings").empty()) << summary.at("warnings").dump();
 }
 
 TEST_F(CliTest, InfoDescribesTheScene) {
