@@ -110,6 +110,9 @@ template <class Real, class Acc> bool Diagnostics<Real, Acc>::sample_due(double 
   const double interval = scene_.output.history_interval;
   if (!(interval <= 0 || t >= next_sample_ - 1e-9 * dt_ || last)) return false;
   next_sample_ = interval > 0 ? (std::floor(t / interval + 1e-9) + 1) * interval : 0;
+  const double every = scene_.output.overlap_interval;
+  overlap_due_ = phases_.overlap && (every <= 0 || t >= next_overlap_ - 1e-9 * dt_ || last);
+  if (overlap_due_ && every > 0) next_overlap_ = (std::floor(t / every + 1e-9) + 1) * every;
   return true;
 }
 
@@ -127,9 +130,10 @@ void Diagnostics<Real, Acc>::sample_before_update(PhaseTimer& timer, double t) {
   if (phases_.gas) phases_.gas->sample(row);
   dm_.status.copy_to(status_ring_, 1, row);
   if (phases_.loads) phases_.loads->sample(row);
-  if (phases_.overlap) phases_.overlap->sample(timer, row);
+  if (overlap_due_) phases_.overlap->sample(timer, row);
   dm_.v.copy_to(dm_.v_prev, model_.n_nodes(), 0);
   pending_times_.push_back(t);
+  pending_overlap_.push_back(overlap_due_);
 }
 
 template <class Real, class Acc> void Diagnostics<Real, Acc>::sample_after_update(Real2 gravity) {
@@ -249,7 +253,13 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
                              joint[JOINT_SUM_BROKEN_LENGTH_JOINT]};
     for (std::size_t k = 0; k < std::size(counts); ++k)
       s[col_fracture_ + k].second.push_back(counts[k]);
-    if (phases_.overlap) {
+    if (phases_.overlap && !pending_overlap_[r]) {
+      // not due at this sample: the series hold the last diagnostic's values (0 before any)
+      auto& area = s[col_overlap_].second;
+      auto& largest = s[col_overlap_ + 1].second;
+      area.push_back(area.empty() ? 0.0 : area.back());
+      largest.push_back(largest.empty() ? 0.0 : largest.back());
+    } else if (phases_.overlap) {
       s[col_overlap_].second.push_back(overlap[r].area_fraction);
       s[col_overlap_ + 1].second.push_back(overlap[r].largest_fraction);
       if (overlap[r].largest_fraction > largest_overlap_) {
@@ -266,6 +276,7 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
     last_input_ = energy_in0_ + external + gas_work;
   }
   pending_times_.clear();
+  pending_overlap_.clear();
 }
 
 // Turns a failure in the status block into a message that says when, where and what to change
@@ -352,6 +363,7 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::checkpoint(Checkpo
                  fmt::format("{} values for {} times", values.size(), histories_.time.size()));
   }
   io.value("next_sample", next_sample_);
+  io.value("next_overlap", next_overlap_);
   io.value("largest_overlap", largest_overlap_);
   io.value("largest_overlap_time", largest_overlap_time_);
   io.value("overlap_area", overlap_area_);

@@ -32,7 +32,8 @@ public:
               const FeaturePlan& plan, DeviceModel<Real, Acc>& dm, SampledPhases<Real, Acc> phases,
               double dt);
 
-  // Whether state k at time t is sampled (every history_interval, and the last step).
+  // Whether state k at time t is sampled (every history_interval, and the last step); the
+  // overlap diagnostic with it when that is due too (every output.overlap_interval, and last).
   bool sample_due(double t, bool last);
   // A sample of state k in two parts around the node update: before it, monitors, elastic
   // energy of u_k, the loads' work through f_k and a copy of v_{k-1/2}; after it, the nodes'
@@ -86,6 +87,11 @@ private:
   Histories histories_;
   std::vector<double> pending_times_;
   double next_sample_ = 0;
+  // the overlap diagnostic every output.overlap_interval (at every sample when 0): whether it
+  // is due at the sample being taken, which pending rows have it, and when it is next due
+  bool overlap_due_ = false;
+  std::vector<char> pending_overlap_;
+  double next_overlap_ = 0;
   std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
   std::size_t col_contact_ = 0, col_borehole_ = 0, col_momentum_ = 0, col_overlap_ = 0;
   std::size_t col_initial_stress_ = 0;

@@ -636,6 +636,7 @@ OutputSettings read_output(const Reader* r, const std::string& run_name) {
   o.checkpoint_every_s = r->number_or("checkpoint_every_s", o.checkpoint_every_s, non_negative);
   o.oversize = r->number_or("oversize", o.oversize, positive);
   o.overlap = r->boolean_or("overlap", o.overlap);
+  o.overlap_interval = r->number_or("overlap_interval", o.overlap_interval, non_negative);
   return o;
 }
 

@@ -183,6 +183,8 @@ struct OutputSettings {
   double checkpoint_every_s = 0.0;  // s of wall-clock time between checkpoints; 0 = none
   double oversize = 0.5;            // m: fragments larger than this count as oversize (SPEC 8)
   bool overlap = true; // the overlap diagnostic at history samples (docs/physics.md 4.1)
+  // s between overlap diagnostics; 0 = at every history sample (samples between hold the last)
+  double overlap_interval = 0.0;
 };
 
 struct Scene {

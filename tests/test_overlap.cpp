@@ -194,3 +194,55 @@ frame_interval = 0.0
   EXPECT_FALSE(r.summary.at("overlap").at("active").get<bool>());
   EXPECT_FALSE(fdemcl::plan_features(scene, fdemcl::prepare_run(scene, false)->model).overlap);
 }
+
+// output.overlap_interval measures the overlap less often and changes nothing else: the blocks
+// of BlocksPassingThroughEachOtherOverlapByTheStripTheyShare sampled every 5 ms, the diagnostic
+// every 20 ms. Every other series is bitwise that of the run with the diagnostic at every
+// sample; the overlap series equal that run's at the samples where the diagnostic was due (the
+// first at or after each 20 ms, and the last) and hold that value at the samples between.
+TEST(OverlapDiagnostic, OwnIntervalMeasuresLessOftenAndChangesNothingElse) {
+  const std::string scene_text = R"(
+[run]
+name = "pass"
+end_time = 0.1
+precision = "double"
+)" + two_blocks + R"([contact]
+penalty = 1.0e-6
+friction = 0.0
+[[initial_velocity]]
+region = "left_block"
+v = [1.0, 0.0]
+[output]
+history_interval = 0.005
+frame_interval = 0.0
+)";
+  const auto file = fdemcl::testing::write_scene("overlap_interval", scene_text);
+  const auto every_sample = file.parent_path() / "every_sample";
+  const auto every_20ms = file.parent_path() / "every_20ms";
+  ASSERT_TRUE(fdemcl::testing::run_quietly(fdemcl::load_scene(file), every_sample).completed);
+  const fdemcl::RunResult r = fdemcl::testing::run_quietly(
+      fdemcl::load_scene(file, {"output.overlap_interval=0.02"}), every_20ms);
+  ASSERT_TRUE(r.completed) << r.message;
+  const auto a = fdemcl::testing::read_histories_csv(every_sample / "histories.csv");
+  const auto b = fdemcl::testing::read_histories_csv(every_20ms / "histories.csv");
+  ASSERT_EQ(a.size(), b.size());
+  for (const auto& [name, values] : a)
+    if (!name.starts_with("overlap_")) {
+      EXPECT_EQ(values, b.at(name)) << name;
+    }
+  const auto& t = a.at("time");
+  std::size_t measured = 0;
+  double next = 0, held_area = 0, held_largest = 0;
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (t[i] >= next - 1e-12 || i + 1 == t.size()) {
+      held_area = a.at("overlap_area_fraction")[i];
+      held_largest = a.at("overlap_largest_fraction")[i];
+      next = (std::floor(t[i] / 0.02 + 1e-9) + 1) * 0.02;
+      ++measured;
+    }
+    EXPECT_EQ(b.at("overlap_area_fraction")[i], held_area) << "t = " << t[i];
+    EXPECT_EQ(b.at("overlap_largest_fraction")[i], held_largest) << "t = " << t[i];
+  }
+  EXPECT_EQ(measured, 6u); // t = 0, 20, 40, 60, 80 and 100 ms of 21 samples
+  EXPECT_GT(held_area, 0.0) << "the test needs the blocks to overlap by the end";
+}
