@@ -106,20 +106,18 @@ TEST(TriangleOverlap, InvertedTrianglesAreIgnored) {
   EXPECT_EQ(overlap(cw, ccw), 0.0);
 }
 
-// In a run: two 1 m blocks 0.01 m apart, the left one thrown at 1 m/s into the right one with a
-// contact too soft to matter (penalty 1e-6 Pa), pass into each other as rigid bodies: the overlap
-// is the strip of depth v t - gap and height 1 m, so overlap/area_fraction = (v t - gap) / 2 of
-// the model's 2 m^2 at every sample (1e-6: the soft contact moves them by ~1e-13 m), zero before
-// they meet; once the strip is deeper than a triangle, a triangle is more than half covered by
-// one other and the run warns of rock passing through rock; the largest fraction of one triangle
-// covered by one other is the one the rigid translation gives, every pair tried on the host.
-TEST(OverlapDiagnostic, BlocksPassingThroughEachOtherOverlapByTheStripTheyShare) {
-  const std::string scene_text = R"(
+// The scene of the run tests below: two_blocks, the left one thrown at 1 m/s into the right one
+// with a contact too soft to matter, sampled every 5 ms, to `end_time` s.
+static std::string passing_blocks(double end_time) {
+  return R"(
 [run]
 name = "pass"
-end_time = 0.3
+end_time = )" +
+         std::to_string(end_time) +
+         R"(
 precision = "double"
-)" + two_blocks + R"([contact]
+)" + two_blocks +
+         R"([contact]
 penalty = 1.0e-6
 friction = 0.0
 [[initial_velocity]]
@@ -129,6 +127,17 @@ v = [1.0, 0.0]
 history_interval = 0.005
 frame_interval = 0.0
 )";
+}
+
+// In a run: two 1 m blocks 0.01 m apart, the left one thrown at 1 m/s into the right one with a
+// contact too soft to matter (penalty 1e-6 Pa), pass into each other as rigid bodies: the overlap
+// is the strip of depth v t - gap and height 1 m, so overlap/area_fraction = (v t - gap) / 2 of
+// the model's 2 m^2 at every sample (1e-6: the soft contact moves them by ~1e-13 m), zero before
+// they meet; once the strip is deeper than a triangle, a triangle is more than half covered by
+// one other and the run warns of rock passing through rock; the largest fraction of one triangle
+// covered by one other is the one the rigid translation gives, every pair tried on the host.
+TEST(OverlapDiagnostic, BlocksPassingThroughEachOtherOverlapByTheStripTheyShare) {
+  const std::string scene_text = passing_blocks(0.3);
   const auto file = fdemcl::testing::write_scene("overlap_pass", scene_text);
   const fdemcl::Scene scene = fdemcl::load_scene(file);
   const auto out = file.parent_path() / "out";
@@ -201,21 +210,7 @@ frame_interval = 0.0
 // sample; the overlap series equal that run's at the samples where the diagnostic was due (the
 // first at or after each 20 ms, and the last) and hold that value at the samples between.
 TEST(OverlapDiagnostic, OwnIntervalMeasuresLessOftenAndChangesNothingElse) {
-  const std::string scene_text = R"(
-[run]
-name = "pass"
-end_time = 0.1
-precision = "double"
-)" + two_blocks + R"([contact]
-penalty = 1.0e-6
-friction = 0.0
-[[initial_velocity]]
-region = "left_block"
-v = [1.0, 0.0]
-[output]
-history_interval = 0.005
-frame_interval = 0.0
-)";
+  const std::string scene_text = passing_blocks(0.1);
   const auto file = fdemcl::testing::write_scene("overlap_interval", scene_text);
   const auto every_sample = file.parent_path() / "every_sample";
   const auto every_20ms = file.parent_path() / "every_20ms";
