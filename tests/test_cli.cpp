@@ -47,14 +47,7 @@ std::string quote(const std::string& s) {
   return q + "'";
 }
 
-// `text` with `from` replaced by `to`; `from` must occur (else the test would check nothing).
-std::string edit(std::string text, const std::string& from, const std::string& to) {
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << "the scene has no \"" << from << "\" to replace";
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
-
+using fdemcl::testing::edit;
 using fdemcl::testing::entries;
 
 class CliTest : public fdemcl::testing::TempFolderTest {

@@ -51,11 +51,8 @@ protected:
   fs::path scene(const std::string& name,
                  const std::vector<std::pair<std::string, std::string>>& edits = {}) {
     std::string text = fdemcl::testing::small_bar_scene(name);
-    for (const auto& [from, to] : edits) {
-      const auto at = text.find(from);
-      EXPECT_NE(at, std::string::npos) << "the scene has no \"" << from << "\"";
-      if (at != std::string::npos) text.replace(at, from.size(), to);
-    }
+    for (const auto& [from, to] : edits)
+      text = fdemcl::testing::edit(text, from, to);
     const fs::path file = dir / (name + ".toml");
     write_file(file, text);
     return file;

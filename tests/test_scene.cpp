@@ -3,6 +3,7 @@
 // edit the tree, and each kind of bad input is an InputError naming the file and the key.
 #include "scene.hpp"
 #include "temp_folder.hpp"
+#include "test_support.hpp"
 
 #include <gtest/gtest.h>
 
@@ -53,12 +54,7 @@ std::string error_of(const fs::path& file, const std::vector<std::string>& overr
   return {};
 }
 
-std::string replaced(std::string text, const std::string& from, const std::string& to) {
-  auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << "test scene lacks: " << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
+using fdemcl::testing::edit;
 
 } // namespace
 
@@ -695,7 +691,7 @@ class BadSceneTest : public SceneTest, public ::testing::WithParamInterface<BadS
 
 TEST_P(BadSceneTest, NamesFileAndKey) {
   const BadScene& c = GetParam();
-  std::string text = c.from.empty() ? minimal : replaced(minimal, c.from, c.to);
+  std::string text = c.from.empty() ? minimal : edit(minimal, c.from, c.to);
   const fs::path file = write(text + c.append);
   const std::string msg = error_of(file);
   EXPECT_NE(msg.find(file.string() + ": " + c.key + ": "), std::string::npos) << msg;
@@ -964,7 +960,7 @@ INSTANTIATE_TEST_SUITE_P(
 // The integer-typed run.status_interval refuses a float (it counts steps).
 TEST_F(SceneTest, StatusIntervalMustBeAnInteger) {
   const fs::path file =
-      write(replaced(minimal, "end_time = 0.01", "end_time = 0.01\nstatus_interval = 50.0"));
+      write(edit(minimal, "end_time = 0.01", "end_time = 0.01\nstatus_interval = 50.0"));
   const std::string msg = error_of(file);
   EXPECT_NE(msg.find(file.string() +
                      ": run.status_interval: expected an integer >= 1, got a float (50.0)"),

@@ -72,6 +72,15 @@ inline std::map<std::string, std::string> folder_contents(const std::filesystem:
   return files;
 }
 
+// `text` with the first `from` replaced by `to`; `from` must occur (else the test would check
+// nothing).
+inline std::string edit(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "the scene has no \"" << from << "\" to replace";
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
 // Writes `text` to `file`, failing the test when it cannot.
 inline void write_file(const std::filesystem::path& file, const std::string& text) {
   std::ofstream out(file, std::ios::binary);
