@@ -238,6 +238,13 @@ struct Runner {
     }
     const double per_pass = c.seconds_per_step;
     c.updates_per_second = per_pass > 0 ? elements / per_pass : 0;
+    // the step phases' device seconds are their kernels' profiled time per step times the
+    // steps; the overlap diagnostic runs at the two samples only and is left out
+    double kernel_seconds = 0;
+    for (const auto& [phase, seconds] : s.at("phase_seconds").items())
+      if (phase != "overlap check") kernel_seconds += seconds.at("device").get<double>();
+    c.kernel_seconds_per_step = kernel_seconds / double(std::max(1L, r.steps));
+    c.overhead_seconds_per_step = std::max(0.0, per_pass - c.kernel_seconds_per_step);
     StepCounts counts;
     counts.triangles = c.triangles;
     counts.joints = c.joints;
@@ -374,11 +381,11 @@ std::string bench_table(const BenchReport& r) {
                    "finish\n\n",
                    r.launch_repeats, 1e6 * r.launch_wall, 1e6 * r.launch_event,
                    1e6 * r.launch_interval, 1e6 * r.launch_round_trip);
-  s += fmt::format("{:<9} {:<6} {:>8} {:>8} {:>8} {:>7} {:>5} {:>7} {:>8} {:>6} {:>7} {:>6} | "
-                   "{:>8} {:>8} {:>8} {:>8} {:>9}\n",
+  s += fmt::format("{:<9} {:<6} {:>8} {:>8} {:>8} {:>7} {:>5} {:>7} {:>8} {:>6} {:>7} {:>6} "
+                   "{:>8} {:>8} | {:>8} {:>8} {:>8} {:>8} {:>9}\n",
                    "kind", "prec", "triangles", "joints", "nodes", "pairs", "steps", "wall s",
-                   "Mupd/s", "B/upd", "GB/s", "copy%", "triangle", "joint", "contact", "nodes",
-                   "tri+nodes");
+                   "Mupd/s", "B/upd", "GB/s", "copy%", "kernels", "overhead", "triangle", "joint",
+                   "contact", "nodes", "tri+nodes");
   for (const auto& c : r.cases) {
     if (c.status.rfind("completed", 0) != 0) {
       s += fmt::format("{:<9} {:<6} {:>8} {:>8}  {}\n", c.kind, c.precision, c.triangles, c.joints,
@@ -391,15 +398,18 @@ std::string bench_table(const BenchReport& r) {
       return fmt::format("{:>8}", "-");
     };
     s += fmt::format("{:<9} {:<6} {:>8} {:>8} {:>8} {:>7} {:>5} {:>7.3f} {:>8.2f} {:>6.1f} "
-                     "{:>7.2f} {:>5.0f}% | {} {} {} {} {:>9}\n",
+                     "{:>7.2f} {:>5.0f}% {:>8.1f} {:>8.1f} | {} {} {} {} {:>9}\n",
                      c.kind, c.precision, c.triangles, c.joints, c.nodes, c.contact_pairs, c.steps,
                      c.wall_seconds, 1e-6 * c.updates_per_second, c.bytes_per_element_step, c.gbps,
-                     100 * c.copy_fraction, kernel_us(triangle_forces), kernel_us(joint_forces),
-                     kernel_us(contact_forces), kernel_us(integrate_nodes),
+                     100 * c.copy_fraction, 1e6 * c.kernel_seconds_per_step,
+                     1e6 * c.overhead_seconds_per_step, kernel_us(triangle_forces),
+                     kernel_us(joint_forces), kernel_us(contact_forces), kernel_us(integrate_nodes),
                      kernel_us(discrete_update));
   }
   s += "(wall s: the whole step loop; Mupd/s, GB/s and the kernel columns from the median time per "
-       "step over the status intervals; kernel columns: us per step, the profiled share of each "
+       "step over the status intervals; kernels: us per step of the step kernels' own time "
+       "(profiling events), overhead: the rest of the time per step (launches, gaps between "
+       "kernels, host work); kernel columns: us per step, the profiled share of each "
        "step kernel times the time per step; tri+nodes: update_discrete_triangles, which "
        "replaces the triangle and node kernels on a fully discrete mesh; B/upd: bytes a step moves "
        "per triangle or joint, "
@@ -464,6 +474,8 @@ std::string bench_json(const BenchReport& r) {
                      {"bytes_per_element_step", c.bytes_per_element_step},
                      {"gbps", c.gbps},
                      {"copy_fraction", c.copy_fraction},
+                     {"kernel_seconds_per_step", c.kernel_seconds_per_step},
+                     {"overhead_seconds_per_step", c.overhead_seconds_per_step},
                      {"kernels", kernels}});
   }
   root["cases"] = std::move(cases);

@@ -63,6 +63,9 @@ struct BenchCase {
   double bytes_per_element_step = 0; // a step's traffic / (triangles + joints)
   double gbps = 0;                   // a step's traffic / time per pass
   double copy_fraction = 0;          // gbps / copy bandwidth
+  // the step kernels' own time per step (their profiling events), and what the step takes
+  // beyond it: launches, the gaps between kernels and the host's share of the loop
+  double kernel_seconds_per_step = 0, overhead_seconds_per_step = 0;
   std::vector<BenchKernel> kernels;
 };
 

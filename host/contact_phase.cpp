@@ -146,10 +146,10 @@ bool ContactPhase<Real, Acc>::rebuild_due(double max_speed, int steps, int fract
   return travel_ > 0.5 * parameters_.buffer || fractures != fractures_at_build_;
 }
 
-template <class Real, class Acc> void ContactPhase<Real, Acc>::sample(int row) {
+template <class Real, class Acc> void ContactPhase<Real, Acc>::sample(PhaseTimer& timer, int row) {
   if (pairs_.pairs.empty()) return;
   reduce_.set("row", row);
-  device_.launch(reduce_, pairs_.pairs.size());
+  timer.launch_sample(PhaseTimer::sample_phase, reduce_, pairs_.pairs.size());
 }
 
 template <class Real, class Acc>

@@ -33,7 +33,7 @@ public:
   // (at a status read: no pending rows). Then node_offset() and friends are new arrays.
   void checkpoint(CheckpointIO& io);
 
-  void sample(int row);
+  void sample(PhaseTimer& timer, int row);
   // Work done on the contact penalties at rows [0, rows), the pairs that left the list included.
   std::vector<double> read_samples(int rows);
 

@@ -398,7 +398,10 @@ cl_program Device::build(const std::vector<std::string>& files, const std::strin
   cl_program program = clCreateProgramWithSource(context_, 1, &text, nullptr, &code);
   check_cl(code, "clCreateProgramWithSource");
   programs_.push_back(program);
-  code = clBuildProgram(program, 1, &info_.id, options.c_str(), nullptr, nullptr);
+  // What the kernels adapt to the kind of device: a CPU runs a work group on one core, where the
+  // reductions walk their tree in one item (group_sums.h; the same bits as a GPU's tree)
+  const std::string device_options = options + (info_.is_gpu ? "" : " -DSERIAL_GROUP_SUMS=1");
+  code = clBuildProgram(program, 1, &info_.id, device_options.c_str(), nullptr, nullptr);
   const auto log = [&] {
     std::size_t n = 0;
     clGetProgramBuildInfo(program, info_.id, CL_PROGRAM_BUILD_LOG, 0, nullptr, &n);
@@ -409,10 +412,10 @@ cl_program Device::build(const std::vector<std::string>& files, const std::strin
   };
   if (code != CL_SUCCESS)
     throw DeviceError(fmt::format("building the kernels failed ({}) on {}\noptions: {}\nlog:\n{}",
-                                  cl_error_name(code), info_.name, options, log()));
+                                  cl_error_name(code), info_.name, device_options, log()));
   if (const char* env = std::getenv("FDEMCL_BUILD_LOG"); env && std::string(env) == "1")
     fmt::print(stderr, "build log of {} on {}\noptions: {}\nlog:\n{}\n", fmt::join(files, ", "),
-               info_.name, options, log());
+               info_.name, device_options, log());
   return program;
 }
 

@@ -10,10 +10,10 @@ namespace fdemcl {
 template <class Real, class Acc>
 Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Scene& scene,
                                     const Model& m, const FeaturePlan& plan,
-                                    DeviceModel<Real, Acc>& dm, SampledPhases<Real, Acc> phases,
-                                    double dt)
+                                    DeviceModel<Real, Acc>& dm, ElementUpdate<Real, Acc>& elements,
+                                    SampledPhases<Real, Acc> phases, double dt)
     : device_(device), scene_(scene), model_(m), dm_(dm), phases_(phases), dt_(dt),
-      initial_stress_(plan.initial_stress) {
+      discrete_(plan.discrete), initial_stress_(plan.initial_stress) {
   const std::size_t wg = device.work_group_size();
   node_groups_ = (m.n_nodes() + wg - 1) / wg;
   tri_groups_ = (m.n_triangles() + wg - 1) / wg;
@@ -54,18 +54,7 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
       .set("row", 0)
       .set("partial", node_ring_)
       .set("status", dm.status);
-  reduce_triangles_ = Kernel(program, "reduce_triangles");
-  dm.set_triangle_state_args(reduce_triangles_);
-  // the fused update adds the initial stress's work of step k after the sample of step k
-  reduce_triangles_.set("n_triangles", static_cast<int>(m.n_triangles()))
-      .set("tri_area", dm.tri_area)
-      .set("tri_damping_work", dm.tri_damping_work)
-      .set("tri_initial_stress_work", dm.tri_initial_stress_work)
-      .set("dt", Real(dt))
-      .set("step_work_pending", int(plan.discrete))
-      .set("scratch", Kernel::Local{TRIANGLE_SUMS * wg * sizeof(Acc)})
-      .set("row", 0)
-      .set("partial", triangle_ring_);
+  elements.sample_into(triangle_ring_, node_ring_, dm.v_prev, wg);
 
   // history columns (docs/outputs.md)
   col_monitor_ = histories_.series.size();
@@ -104,15 +93,33 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
   // [initial_stress], so the histories of other scenes keep their columns)
   if (initial_stress_) col_initial_stress_ = histories_.add("energy/initial_stress");
   peak_speed_.assign(m.monitors.size(), 0.0);
+  // what the whole-model sums give (output.energy_interval)
+  for (std::size_t k = 0; k < 9; ++k)
+    sum_columns_.push_back(col_energy_ + k);
+  for (std::size_t k : {3, 7, 11}) // fracture/length, rock_length, joint_length
+    sum_columns_.push_back(col_fracture_ + k);
+  sum_columns_.insert(sum_columns_.end(), {col_max_speed_, col_contact_, col_momentum_,
+                                           col_momentum_ + 1, col_momentum_ + 2});
+  if (initial_stress_) sum_columns_.push_back(col_initial_stress_);
+}
+
+// Whether a part of the sample measured every `every` s (at every sample when 0, and always at
+// the last) is due at the sample at t; when it is, `next` moves to the next multiple after t.
+template <class Real, class Acc>
+bool Diagnostics<Real, Acc>::own_interval_due(double every, double& next, double t,
+                                              bool last) const {
+  if (!(every <= 0 || t >= next - 1e-9 * dt_ || last)) return false;
+  if (every > 0) next = (std::floor(t / every + 1e-9) + 1) * every;
+  return true;
 }
 
 template <class Real, class Acc> bool Diagnostics<Real, Acc>::sample_due(double t, bool last) {
   const double interval = scene_.output.history_interval;
   if (!(interval <= 0 || t >= next_sample_ - 1e-9 * dt_ || last)) return false;
   next_sample_ = interval > 0 ? (std::floor(t / interval + 1e-9) + 1) * interval : 0;
-  const double every = scene_.output.overlap_interval;
-  overlap_due_ = phases_.overlap && (every <= 0 || t >= next_overlap_ - 1e-9 * dt_ || last);
-  if (overlap_due_ && every > 0) next_overlap_ = (std::floor(t / every + 1e-9) + 1) * every;
+  const OutputSettings& o = scene_.output;
+  overlap_due_ = phases_.overlap && own_interval_due(o.overlap_interval, next_overlap_, t, last);
+  energy_due_ = own_interval_due(o.energy_interval, next_energy_, t, last);
   return true;
 }
 
@@ -121,31 +128,30 @@ void Diagnostics<Real, Acc>::sample_before_update(PhaseTimer& timer, double t) {
   const int row = static_cast<int>(pending_times_.size());
   if (!model_.monitors.empty()) {
     monitors_.set("sample", row);
-    device_.launch(monitors_, model_.monitors.size());
+    timer.launch_sample(phase, monitors_, model_.monitors.size());
   }
-  reduce_triangles_.set("row", row);
-  device_.launch(reduce_triangles_, model_.n_triangles());
-  if (phases_.joints) phases_.joints->sample(row);
-  if (phases_.contact) phases_.contact->sample(row);
-  if (phases_.gas) phases_.gas->sample(row);
+  if (energy_due_ && phases_.contact) phases_.contact->sample(timer, row);
+  if (phases_.gas) phases_.gas->sample(timer, row);
   dm_.status.copy_to(status_ring_, 1, row);
-  if (phases_.loads) phases_.loads->sample(row);
+  if (energy_due_ && phases_.loads) phases_.loads->sample(row);
   if (overlap_due_) phases_.overlap->sample(timer, row);
-  dm_.v.copy_to(dm_.v_prev, model_.n_nodes(), 0);
   pending_times_.push_back(t);
   pending_overlap_.push_back(overlap_due_);
+  pending_energy_.push_back(energy_due_);
 }
 
-template <class Real, class Acc> void Diagnostics<Real, Acc>::sample_after_update(Real2 gravity) {
+template <class Real, class Acc>
+void Diagnostics<Real, Acc>::sample_after_update(PhaseTimer& timer, Real2 gravity) {
+  if (!energy_due_ || !discrete_) return; // integrate_nodes_sampled took the nodes' sums
   reduce_nodes_.set("gravity", gravity).set("row", static_cast<int>(pending_times_.size()) - 1);
-  device_.launch(reduce_nodes_, model_.n_nodes());
+  timer.launch_sample(phase, reduce_nodes_, model_.n_nodes());
 }
 
 template <class Real, class Acc>
 std::string Diagnostics<Real, Acc>::read_and_check(PhaseTimer& timer, long step, double t,
                                                    Real2 gravity) {
   reduce_nodes_.set("gravity", gravity).set("row", status_row_);
-  device_.launch(reduce_nodes_, model_.n_nodes());
+  timer.launch_timed(phase, reduce_nodes_, model_.n_nodes());
   {
     const HostTime wait(timer, PhaseTimer::wait_phase);
     device_.finish();
@@ -187,72 +193,30 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
       const double vy = mon[(r * nm + m) * MONITOR_VALUES + MONITOR_VY];
       peak_speed_[m] = std::max(peak_speed_[m], std::hypot(vx, vy));
     }
-    double kinetic = 0, gravity_work = 0, elastic = 0, damping = 0, initial_stress = 0;
-    double speed2 = 0, momentum[3] = {0, 0, 0}, reaction_work = 0;
-    for (std::size_t g = 0; g < node_groups_; ++g) {
-      const Acc* q = &nodes[(r * node_groups_ + g) * NODE_SUMS];
-      kinetic += double(q[NODE_SUM_KINETIC]);
-      gravity_work += double(q[NODE_SUM_GRAVITY_WORK]);
-      speed2 = std::max(speed2, double(q[NODE_SUM_SPEED2]));
-      momentum[0] += double(q[NODE_SUM_MOMENTUM_X]);
-      momentum[1] += double(q[NODE_SUM_MOMENTUM_Y]);
-      momentum[2] += double(q[NODE_SUM_MOMENTUM_ABS]);
-      reaction_work += double(q[NODE_SUM_REACTION_WORK]);
+    // the whole-model sums, or where this sample has none, their series' last values (0 before
+    // any; the first sample, at t = 0, always has them)
+    if (pending_energy_[r]) {
+      append_sums(r, nodes.data(), tris.data(), joint_sums[r], contact_work[r], gas[r].work,
+                  edges[r]);
+    } else {
+      for (const std::size_t c : sum_columns_)
+        s[c].second.push_back(s[c].second.empty() ? 0.0 : s[c].second.back());
     }
-    s[col_max_speed_].second.push_back(std::sqrt(speed2));
-    for (int k = 0; k < 3; ++k)
-      s[col_momentum_ + k].second.push_back(momentum[k]);
-    for (std::size_t g = 0; g < tri_groups_; ++g) {
-      elastic += double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_ELASTIC]);
-      damping += double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_DAMPING]);
-      initial_stress +=
-          double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_INITIAL_STRESS]);
-    }
-    // the stored energy of the total stress sigma0 + the SVK stress: W0 + the initial stress's
-    // work + the SVK energy (physics.md 2.4); W0 enters energy_in0_ with the first sample
-    if (initial_stress_) {
-      elastic += initial_stress;
-      s[col_initial_stress_].second.push_back(initial_stress);
-    }
-    double external = edges[r].work;
-    const double radiated = edges[r].radiated;
-    const JointSums& joint = joint_sums[r];
-    // joints: stored energy is elastic; what they absorbed beyond it was dissipated, by
-    // friction in linear joints and by softening in cohesive ones (SPEC 3, 8)
-    elastic += joint[JOINT_SUM_STORED_LINEAR] + joint[JOINT_SUM_STORED_COHESIVE];
-    const double friction = joint[JOINT_SUM_ABSORBED_LINEAR] - joint[JOINT_SUM_STORED_LINEAR];
-    const double fracture = joint[JOINT_SUM_ABSORBED_COHESIVE] - joint[JOINT_SUM_STORED_COHESIVE];
-    s[col_contact_].second.push_back(contact_work[r]);
-    const double gas_work = gas[r].work;
     for (std::size_t i = 0; i < gas[r].boreholes.size(); ++i)
       for (int k = 0; k < 3; ++k)
         s[col_borehole_ + 3 * i + k].second.push_back(gas[r].boreholes[i][k]);
-    if (histories_.time.size() == 1) energy_in0_ = kinetic + elastic;
-    external += gravity_work + reaction_work;
-    const double balance = energy_in0_ + external + gas_work - kinetic - elastic - damping -
-                           friction - fracture - radiated - contact_work[r];
-    const double values[] = {kinetic, elastic,  external, gas_work, radiated,
-                             damping, friction, fracture, balance};
-    for (std::size_t k = 0; k < std::size(values); ++k)
-      s[col_energy_ + k].second.push_back(values[k]);
     const StatusBlock& st = statuses[r];
     const int joint_tensile = st.fractures_joint_tensile, joint_shear = st.fractures_joint_shear;
     const int rock_tensile = st.fractures_tensile - joint_tensile;
     const int rock_shear = st.fractures_shear - joint_shear;
-    const double counts[] = {double(st.fractures_total),
-                             double(st.fractures_tensile),
-                             double(st.fractures_shear),
-                             joint[JOINT_SUM_BROKEN_LENGTH],
-                             double(rock_tensile + rock_shear),
-                             double(rock_tensile),
-                             double(rock_shear),
-                             joint[JOINT_SUM_BROKEN_LENGTH_ROCK],
-                             double(joint_tensile + joint_shear),
-                             double(joint_tensile),
-                             double(joint_shear),
-                             joint[JOINT_SUM_BROKEN_LENGTH_JOINT]};
-    for (std::size_t k = 0; k < std::size(counts); ++k)
-      s[col_fracture_ + k].second.push_back(counts[k]);
+    // counts (all, rock, joint; each total, tensile, shear) from the status block, at every
+    // sample; the length after each group's counts is a sum
+    const int counts[3][3] = {{st.fractures_total, st.fractures_tensile, st.fractures_shear},
+                              {rock_tensile + rock_shear, rock_tensile, rock_shear},
+                              {joint_tensile + joint_shear, joint_tensile, joint_shear}};
+    for (int o = 0; o < 3; ++o)
+      for (int k = 0; k < 3; ++k)
+        s[col_fracture_ + 4 * o + k].second.push_back(double(counts[o][k]));
     if (phases_.overlap && !pending_overlap_[r]) {
       // not due at this sample: the series hold the last diagnostic's values (0 before any)
       auto& area = s[col_overlap_].second;
@@ -272,11 +236,67 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::read_samples() {
       }
     }
     fractures_ = st.fractures_total;
-    last_mechanical_ = kinetic + elastic;
-    last_input_ = energy_in0_ + external + gas_work;
   }
   pending_times_.clear();
   pending_overlap_.clear();
+  pending_energy_.clear();
+}
+
+template <class Real, class Acc>
+void Diagnostics<Real, Acc>::append_sums(int r, const Acc* nodes, const Acc* tris,
+                                         const typename JointPhase<Real, Acc>::Sums& joint,
+                                         double contact_work, double gas_work,
+                                         const typename BoundaryLoads<Real, Acc>::Energies& edges) {
+  auto& s = histories_.series;
+  double kinetic = 0, gravity_work = 0, elastic = 0, damping = 0, initial_stress = 0;
+  double speed2 = 0, momentum[3] = {0, 0, 0}, reaction_work = 0;
+  for (std::size_t g = 0; g < node_groups_; ++g) {
+    const Acc* q = &nodes[(r * node_groups_ + g) * NODE_SUMS];
+    kinetic += double(q[NODE_SUM_KINETIC]);
+    gravity_work += double(q[NODE_SUM_GRAVITY_WORK]);
+    speed2 = std::max(speed2, double(q[NODE_SUM_SPEED2]));
+    momentum[0] += double(q[NODE_SUM_MOMENTUM_X]);
+    momentum[1] += double(q[NODE_SUM_MOMENTUM_Y]);
+    momentum[2] += double(q[NODE_SUM_MOMENTUM_ABS]);
+    reaction_work += double(q[NODE_SUM_REACTION_WORK]);
+  }
+  s[col_max_speed_].second.push_back(std::sqrt(speed2));
+  for (int k = 0; k < 3; ++k)
+    s[col_momentum_ + k].second.push_back(momentum[k]);
+  for (std::size_t g = 0; g < tri_groups_; ++g) {
+    elastic += double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_ELASTIC]);
+    damping += double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_DAMPING]);
+    initial_stress +=
+        double(tris[(r * tri_groups_ + g) * TRIANGLE_SUMS + TRIANGLE_SUM_INITIAL_STRESS]);
+  }
+  // the stored energy of the total stress sigma0 + the SVK stress: W0 + the initial stress's
+  // work + the SVK energy (physics.md 2.4); W0 enters energy_in0_ with the first sample
+  if (initial_stress_) {
+    elastic += initial_stress;
+    s[col_initial_stress_].second.push_back(initial_stress);
+  }
+  double external = edges.work;
+  const double radiated = edges.radiated;
+  // joints: stored energy is elastic; what they absorbed beyond it was dissipated, by
+  // friction in linear joints and by softening in cohesive ones (SPEC 3, 8)
+  elastic += joint[JOINT_SUM_STORED_LINEAR] + joint[JOINT_SUM_STORED_COHESIVE];
+  const double friction = joint[JOINT_SUM_ABSORBED_LINEAR] - joint[JOINT_SUM_STORED_LINEAR];
+  const double fracture = joint[JOINT_SUM_ABSORBED_COHESIVE] - joint[JOINT_SUM_STORED_COHESIVE];
+  s[col_contact_].second.push_back(contact_work);
+  if (histories_.time.size() == 1) energy_in0_ = kinetic + elastic;
+  external += gravity_work + reaction_work;
+  const double balance = energy_in0_ + external + gas_work - kinetic - elastic - damping -
+                         friction - fracture - radiated - contact_work;
+  const double values[] = {kinetic, elastic,  external, gas_work, radiated,
+                           damping, friction, fracture, balance};
+  for (std::size_t k = 0; k < std::size(values); ++k)
+    s[col_energy_ + k].second.push_back(values[k]);
+  const double lengths[] = {joint[JOINT_SUM_BROKEN_LENGTH], joint[JOINT_SUM_BROKEN_LENGTH_ROCK],
+                            joint[JOINT_SUM_BROKEN_LENGTH_JOINT]};
+  for (std::size_t k = 0; k < 3; ++k)
+    s[col_fracture_ + 4 * k + 3].second.push_back(lengths[k]);
+  last_mechanical_ = kinetic + elastic;
+  last_input_ = energy_in0_ + external + gas_work;
 }
 
 // Turns a failure in the status block into a message that says when, where and what to change
@@ -364,6 +384,7 @@ template <class Real, class Acc> void Diagnostics<Real, Acc>::checkpoint(Checkpo
   }
   io.value("next_sample", next_sample_);
   io.value("next_overlap", next_overlap_);
+  io.value("next_energy", next_energy_);
   io.value("largest_overlap", largest_overlap_);
   io.value("largest_overlap_time", largest_overlap_time_);
   io.value("overlap_area", overlap_area_);

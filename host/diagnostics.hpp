@@ -7,6 +7,7 @@
 #include "boundary_loads.hpp"
 #include "contact_phase.hpp"
 #include "device_model.hpp"
+#include "element_update.hpp"
 #include "gas_phase.hpp"
 #include "joint_phase.hpp"
 #include "output.hpp"
@@ -28,18 +29,25 @@ template <class Real, class Acc> class Diagnostics {
 public:
   using Real2 = std::array<Real, 2>;
 
+  // The step kernels of `elements` and of the joints add their sums of a sample to the rings
+  // (their *_sampled twins), bound here.
   Diagnostics(Device& device, cl_program program, const Scene& scene, const Model& model,
-              const FeaturePlan& plan, DeviceModel<Real, Acc>& dm, SampledPhases<Real, Acc> phases,
-              double dt);
+              const FeaturePlan& plan, DeviceModel<Real, Acc>& dm,
+              ElementUpdate<Real, Acc>& elements, SampledPhases<Real, Acc> phases, double dt);
 
-  // Whether state k at time t is sampled (every history_interval, and the last step); the
-  // overlap diagnostic with it when that is due too (every output.overlap_interval, and last).
+  // Whether state k at time t is sampled (every history_interval, and the last step); with it
+  // the whole-model sums (every output.energy_interval) and the overlap diagnostic (every
+  // output.overlap_interval) when they are due too, and both at the last step.
   bool sample_due(double t, bool last);
-  // A sample of state k in two parts around the node update: before it, monitors, elastic
-  // energy of u_k, the loads' work through f_k and a copy of v_{k-1/2}; after it, the nodes'
-  // sums, which need v_{k+1/2} for leapfrog's kinetic energy.
+  // After sample_due said yes: the ring row the step kernels add the sample's sums to, or -1
+  // when the sums are not due at this sample.
+  int sums_row() const { return energy_due_ ? static_cast<int>(pending_times_.size()) : -1; }
+  // A sample of state k in two parts around the node update, besides the sums the step kernels
+  // add (sums_row): before it, monitors, fracture counts, chambers, the overlap diagnostic when
+  // due and, with the sums, the contact's and loads' work through f_k; after it, on a fused
+  // plan with the sums, the nodes' sums, which need v_{k+1/2} for leapfrog's kinetic energy.
   void sample_before_update(PhaseTimer& timer, double t);
-  void sample_after_update(Real2 gravity);
+  void sample_after_update(PhaseTimer& timer, Real2 gravity);
   // Whether the rows are full, so the samples must be read before the next.
   bool rows_full() const { return static_cast<int>(pending_times_.size()) >= status_row_; }
 
@@ -63,10 +71,16 @@ public:
   // pending).
   void checkpoint(CheckpointIO& io);
 
-  static constexpr const char* phase = "sampling";
+  static constexpr const char* phase = PhaseTimer::sample_phase;
 
 private:
+  bool own_interval_due(double every, double& next, double t, bool last) const;
   void read_samples();
+  // Appends sample row r's whole-model sums (per-group partial sums, added in double) to their
+  // series, and keeps the energies the runaway check compares.
+  void append_sums(int r, const Acc* nodes, const Acc* tris,
+                   const typename JointPhase<Real, Acc>::Sums& joint, double contact_work,
+                   double gas_work, const typename BoundaryLoads<Real, Acc>::Energies& edges);
   std::string check_status(long step, double t);
 
   Device& device_;
@@ -82,7 +96,8 @@ private:
   DeviceArray<Real> monitor_ring_;
   DeviceArray<Acc> node_ring_, triangle_ring_;
   DeviceArray<StatusBlock> status_ring_;
-  Kernel monitors_, reduce_nodes_, reduce_triangles_;
+  Kernel monitors_, reduce_nodes_;
+  bool discrete_ = false; // the fused update: the nodes' sums by reduce_nodes
 
   Histories histories_;
   std::vector<double> pending_times_;
@@ -92,6 +107,12 @@ private:
   bool overlap_due_ = false;
   std::vector<char> pending_overlap_;
   double next_overlap_ = 0;
+  // the same for the whole-model sums (output.energy_interval); the columns they give, which
+  // hold their last values at the samples without them
+  bool energy_due_ = false;
+  std::vector<char> pending_energy_;
+  double next_energy_ = 0;
+  std::vector<std::size_t> sum_columns_;
   std::size_t col_monitor_ = 0, col_energy_ = 0, col_fracture_ = 0, col_max_speed_ = 0;
   std::size_t col_contact_ = 0, col_borehole_ = 0, col_momentum_ = 0, col_overlap_ = 0;
   std::size_t col_initial_stress_ = 0;

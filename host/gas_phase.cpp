@@ -100,9 +100,9 @@ void GasPhase<Real, Acc>::apply(PhaseTimer& timer, long step, double t) {
   timer.launch(phase, faces_kernel_, faces_);
 }
 
-template <class Real, class Acc> void GasPhase<Real, Acc>::sample(int row) {
+template <class Real, class Acc> void GasPhase<Real, Acc>::sample(PhaseTimer& timer, int row) {
   reduce_.set("row", row);
-  device_.launch(reduce_, faces_);
+  timer.launch_sample(PhaseTimer::sample_phase, reduce_, faces_);
   // chamber pressures and areas of this step, and which chamber each hole is in now
   pressure_.copy_to(chamber_ring_, holes_, 2 * row * holes_);
   area_.copy_to(chamber_ring_, holes_, (2 * row + 1) * holes_);

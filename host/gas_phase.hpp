@@ -25,7 +25,7 @@ public:
   // Chamber areas and pressures at t, then the pressure on the faces.
   void apply(PhaseTimer& timer, long step, double t);
 
-  void sample(int row);
+  void sample(PhaseTimer& timer, int row);
   struct Sample {
     double work = 0;                              // gas work so far
     std::vector<std::array<double, 3>> boreholes; // per hole: pressure, area, front radius

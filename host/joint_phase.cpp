@@ -34,8 +34,8 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
   ring_ = {device, ring_rows * groups_ * JOINT_SUMS};
 
   forces_ = Kernel(program, "compute_joint_forces");
-  reduce_ = Kernel(program, "reduce_joints");
-  for (Kernel* k : {&forces_, &reduce_})
+  forces_sampled_ = Kernel(program, "compute_joint_forces_sampled");
+  for (Kernel* k : {&forces_, &forces_sampled_})
     k->set("n_joints", static_cast<int>(n_))
         .set("joint_nodes", nodes_)
         .set("joint_ref", ref_)
@@ -44,24 +44,22 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
         .set("joint_flags", flags)
         .set("joint_state", state)
         .set("joint_work", work_)
-        .set("u", dm.u);
-  forces_.set("slot_base", m.joint_slot_base)
-      .set("v", dm.v)
-      .set("dt", Real(dt))
-      .set("slot_force", dm.slot_force)
-      .set("status", dm.status);
-  reduce_.set("scratch", Kernel::Local{JOINT_SUMS * device.work_group_size() * sizeof(Acc)})
+        .set("u", dm.u)
+        .set("slot_base", m.joint_slot_base)
+        .set("v", dm.v)
+        .set("dt", Real(dt))
+        .set("slot_force", dm.slot_force)
+        .set("status", dm.status);
+  forces_sampled_.set("scratch", Kernel::Local{JOINT_SUMS * device.work_group_size() * sizeof(Acc)})
       .set("row", 0)
       .set("partial", ring_);
 }
 
-template <class Real, class Acc> void JointPhase<Real, Acc>::compute_forces(PhaseTimer& timer) {
-  timer.launch(phase, forces_, n_);
-}
-
-template <class Real, class Acc> void JointPhase<Real, Acc>::sample(int row) {
-  reduce_.set("row", row);
-  device_.launch(reduce_, n_);
+template <class Real, class Acc>
+void JointPhase<Real, Acc>::compute_forces(PhaseTimer& timer, int row) {
+  if (row < 0) return timer.launch(phase, forces_, n_);
+  forces_sampled_.set("row", row);
+  timer.launch(phase, forces_sampled_, n_);
 }
 
 template <class Real, class Acc>

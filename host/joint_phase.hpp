@@ -1,6 +1,6 @@
 // Joints (SPEC 3): the joint elements' arrays and their kernels: forces and failure every step
 // (compute_joint_forces), stored and absorbed energies and broken length at history samples
-// (reduce_joints). Left out of a scene without joints.
+// (compute_joint_forces_sampled). Left out of a scene without joints.
 #pragma once
 
 #include "checkpoint.hpp"
@@ -18,9 +18,9 @@ public:
   JointPhase(Device& device, cl_program program, const Model& model, const FeaturePlan& plan,
              DeviceModel<Real, Acc>& dm, double dt, int ring_rows);
 
-  void compute_forces(PhaseTimer& timer);
-  // Enqueues this state's sums into ring row `row`.
-  void sample(int row);
+  // The joints' step; at a sample with sums (row >= 0) also their sums into ring row `row`
+  // (compute_joint_forces_sampled).
+  void compute_forces(PhaseTimer& timer, int row);
   // Reads rows [0, rows) of the ring: the sums of each row over all work groups (JOINT_SUM_*).
   std::vector<Sums> read_samples(int rows);
   // Saves or restores the joints' flags, state and work.
@@ -45,7 +45,7 @@ private:
   DeviceArray<int> model_index_;
   DeviceArray<Real> params_;
   DeviceArray<Acc> work_, ring_;
-  Kernel forces_, reduce_;
+  Kernel forces_, forces_sampled_;
 };
 
 } // namespace fdemcl

@@ -21,7 +21,22 @@ void PhaseTimer::launch(const char* phase, const Kernel& kernel, std::size_t n) 
   if (n == 0) return;
   cl_event e = nullptr;
   device_.launch(kernel, n, &e);
-  if (e) pending_.push_back({phase, &kernel, e, false});
+  if (e) pending_.push_back({phase, &kernel, e, Timing::profiled_step});
+}
+
+void PhaseTimer::launch_sample(const char* phase, const Kernel& kernel, std::size_t n) {
+  note(phase);
+  if (n == 0) return;
+  SampleKernel& s = sample_kernels_[&kernel];
+  s.phase = phase;
+  ++s.launches;
+  if (s.pending) return device_.launch(kernel, n);
+  cl_event e = nullptr;
+  device_.launch(kernel, n, &e);
+  if (!e) return;
+  s.pending = true;
+  ++s.timed;
+  pending_.push_back({phase, &kernel, e, Timing::sample});
 }
 
 void PhaseTimer::launch_timed(const char* phase, const Kernel& kernel, std::size_t n) {
@@ -29,7 +44,7 @@ void PhaseTimer::launch_timed(const char* phase, const Kernel& kernel, std::size
   if (n == 0) return;
   cl_event e = nullptr;
   device_.launch(kernel, n, &e);
-  if (e) pending_.push_back({phase, &kernel, e, true});
+  if (e) pending_.push_back({phase, &kernel, e, Timing::every_time});
 }
 
 void PhaseTimer::collect() {
@@ -38,11 +53,20 @@ void PhaseTimer::collect() {
     clGetEventProfilingInfo(p.event, CL_PROFILING_COMMAND_START, sizeof start, &start, nullptr);
     clGetEventProfilingInfo(p.event, CL_PROFILING_COMMAND_END, sizeof end, &end, nullptr);
     const double s = 1e-9 * double(end - start);
-    if (p.every_time) {
+    switch (p.timing) {
+    case Timing::every_time:
       timed_device_[p.phase] += s;
-    } else {
+      break;
+    case Timing::sample: {
+      SampleKernel& k = sample_kernels_.at(p.kernel);
+      k.seconds += s;
+      k.pending = false;
+      break;
+    }
+    case Timing::profiled_step:
       kernel_seconds_[p.kernel->name()] += s;
       phase_device_[p.phase] += s;
+      break;
     }
     clReleaseEvent(p.event);
   }
@@ -51,6 +75,9 @@ void PhaseTimer::collect() {
 
 std::vector<PhaseTimer::PhaseSeconds> PhaseTimer::phase_seconds(long steps) const {
   const double scale = profiled_steps_ > 0 ? double(steps) / double(profiled_steps_) : 0.0;
+  std::map<std::string, double> sampled; // each sample kernel's timed launches scaled to all
+  for (const auto& [kernel, k] : sample_kernels_)
+    if (k.timed > 0) sampled[k.phase] += k.seconds * double(k.launches) / double(k.timed);
   std::vector<std::string> phases = order_;
   for (const auto& [phase, s] : host_)
     if (std::find(phases.begin(), phases.end(), phase) == phases.end()) phases.push_back(phase);
@@ -58,10 +85,12 @@ std::vector<PhaseTimer::PhaseSeconds> PhaseTimer::phase_seconds(long steps) cons
   for (const auto& phase : phases) {
     const auto d = phase_device_.find(phase);
     const auto timed = timed_device_.find(phase);
+    const auto from_samples = sampled.find(phase);
     const auto h = host_.find(phase);
     out.push_back({phase,
                    (d != phase_device_.end() ? d->second * scale : 0.0) +
-                       (timed != timed_device_.end() ? timed->second : 0.0),
+                       (timed != timed_device_.end() ? timed->second : 0.0) +
+                       (from_samples != sampled.end() ? from_samples->second : 0.0),
                    h != host_.end() ? h->second : 0.0});
   }
   return out;

@@ -25,13 +25,19 @@ public:
   void begin_step(bool profile);
   // Enqueues `kernel` over n items as part of `phase`: a step kernel, timed on profiled steps.
   void launch(const char* phase, const Kernel& kernel, std::size_t n);
-  // Enqueues a kernel that does not run every step (a sample's), timed every time.
+  // Enqueues a kernel of a history sample. The first launch of each such kernel after a status
+  // read is timed, and its phase's device time scaled from the timed launches to all of them.
+  void launch_sample(const char* phase, const Kernel& kernel, std::size_t n);
+  // Enqueues a kernel that does not run every step and costs more than its event, timed every
+  // time (the overlap diagnostic, the status check's sums).
   void launch_timed(const char* phase, const Kernel& kernel, std::size_t n);
   // Adds the finished profiled kernels' device times (after the queue drained at a status read).
   void collect();
   // The host's wait for queued kernels before it reads device state: the device's time seen
   // from the host, so it is reported but not counted as a phase's work.
   static constexpr const char* wait_phase = "waiting for the device";
+  // The history samples' kernels and reads (Diagnostics and the phases whose sums it takes).
+  static constexpr const char* sample_phase = "sampling";
 
   // Adds host seconds to a phase.
   void add_host(const std::string& phase, double seconds) { host_[phase] += seconds; }
@@ -50,13 +56,21 @@ private:
   Device& device_;
   bool profile_ = false;
   long profiled_steps_ = 0;
+  enum class Timing { profiled_step, sample, every_time };
   struct Pending {
     std::string phase;
     const Kernel* kernel;
     cl_event event;
-    bool every_time; // launch_timed: not scaled from the profiled steps
+    Timing timing;
   };
   std::vector<Pending> pending_;
+  struct SampleKernel {
+    std::string phase;
+    long launches = 0, timed = 0;
+    double seconds = 0;   // of the timed launches
+    bool pending = false; // a timed launch since the last collect()
+  };
+  std::map<const Kernel*, SampleKernel> sample_kernels_;
   std::map<std::string, double> kernel_seconds_, phase_device_, timed_device_, host_;
   std::vector<std::string> order_; // phases in order of first use
   void note(const char* phase);

@@ -637,6 +637,7 @@ OutputSettings read_output(const Reader* r, const std::string& run_name) {
   o.oversize = r->number_or("oversize", o.oversize, positive);
   o.overlap = r->boolean_or("overlap", o.overlap);
   o.overlap_interval = r->number_or("overlap_interval", o.overlap_interval, non_negative);
+  o.energy_interval = r->number_or("energy_interval", o.energy_interval, non_negative);
   return o;
 }
 

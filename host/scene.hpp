@@ -185,6 +185,9 @@ struct OutputSettings {
   bool overlap = true; // the overlap diagnostic at history samples (docs/physics.md 4.1)
   // s between overlap diagnostics; 0 = at every history sample (samples between hold the last)
   double overlap_interval = 0.0;
+  // s between the whole-model sums of a sample (energies, momentum, largest speed, broken
+  // lengths); 0 = at every history sample (samples between hold the last)
+  double energy_interval = 0.0;
 };
 
 struct Scene {

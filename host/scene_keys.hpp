@@ -85,7 +85,7 @@ inline const Keys monitor_keys = {"name", "point"};
 inline const Keys initial_velocity_keys = {"region", "v"};
 inline const Keys gravity_keys = {"g", "ramp"};
 inline const Keys output_keys = {
-    "dir",      "history_interval", "frame_interval",  "checkpoint_interval", "checkpoint_every_s",
-    "oversize", "overlap",          "overlap_interval"};
+    "dir",      "history_interval", "frame_interval",   "checkpoint_interval", "checkpoint_every_s",
+    "oversize", "overlap",          "overlap_interval", "energy_interval"};
 
 } // namespace fdemcl::scene_tables

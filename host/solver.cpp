@@ -80,7 +80,8 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
                                : "one continuous body: it cannot overlap itself without inverting");
   // With damping the triangle kernel also adds the step's dissipated work, which a history
   // sample of step k reads before the node update: fused into the update it would lag a step.
-  // (The initial stress's work would lag the same way; reduce_triangles adds the missing step.)
+  // (The initial stress's work would lag the same way; the fused update's sampled twin adds the
+  // missing step to its sums.)
   const bool discrete = model.every_node_in_one_triangle();
   p.discrete = discrete && fuse && !p.damping;
   note("fused update", p.discrete,
@@ -175,7 +176,7 @@ public:
       overlap_.emplace(device, program_, model_, dm_, setup.contact.buffer, dt_, ring_rows);
       rebuild_overlap_pairs();
     }
-    diagnostics_.emplace(device, program_, scene, model_, plan_, dm_,
+    diagnostics_.emplace(device, program_, scene, model_, plan_, dm_, elements_,
                          SampledPhases<Real, Acc>{opt(joints_), opt(contact_), opt(gas_),
                                                   opt(loads_), opt(overlap_)},
                          dt_);
@@ -254,18 +255,20 @@ template <class Real, class Acc> bool Simulation<Real, Acc>::step(long k, bool l
     snapshots_->write_frame(t);
   }
   timer_.begin_step(k % status_every_ == 0);
-  if (joints_) joints_->compute_forces(timer_);
+  // at a history sample of state k the step's own kernels add their sums of it (sums_row)
+  const bool sample = diagnostics_->sample_due(t, last);
+  const int sums_row = sample ? diagnostics_->sums_row() : -1;
+  if (joints_) joints_->compute_forces(timer_, sums_row);
   if (contact_) contact_->compute_forces(timer_);
   if (gas_) {
     if (gas_->refresh_due(k)) refresh_gas(t);
     gas_->apply(timer_, k, t);
   }
   if (loads_) loads_->apply(timer_, t);
-  elements_.compute_forces(timer_);
-  const bool sample = diagnostics_->sample_due(t, last);
+  elements_.compute_forces(timer_, sums_row);
   if (sample) diagnostics_->sample_before_update(timer_, t);
-  elements_.update_nodes(timer_, gravity_at(t), t);
-  if (sample) diagnostics_->sample_after_update(gravity_at(t));
+  elements_.update_nodes(timer_, gravity_at(t), t, sums_row);
+  if (sample) diagnostics_->sample_after_update(timer_, gravity_at(t));
   if (k % status_every_ == 0 || last || diagnostics_->rows_full()) return read_status(k, t, last);
   return true;
 }

@@ -138,10 +138,10 @@ typedef struct {
 #define COHESIVE_GI 4
 #define COHESIVE_GII 5
 
-/* Per work-group sums of reduce_joints (JOINT_SUMS per group): stored energy of linear and of
- * cohesive joints, energy absorbed (work done on them) by linear and by cohesive joints, length
- * of the joints broken during the run, and that length split into new cracks through intact rock
- * and pre-existing joints (JOINT_PRE_EXISTING). */
+/* Per work-group sums of a sample's joints (joint_sums, JOINT_SUMS per group): stored energy of
+ * linear and of cohesive joints, energy absorbed (work done on them) by linear and by cohesive
+ * joints, length of the joints broken during the run, and that length split into new cracks through
+ * intact rock and pre-existing joints (JOINT_PRE_EXISTING). */
 #define JOINT_SUMS 7
 #define JOINT_SUM_STORED_LINEAR 0
 #define JOINT_SUM_STORED_COHESIVE 1
@@ -153,7 +153,8 @@ typedef struct {
 
 /* Values per work-group in the reductions' rows: reduce_nodes (kinetic energy, gravity work,
  * largest speed squared, momentum x and y, sum of |m v|, work of the supports' reactions) and
- * reduce_triangles (elastic energy, damping work, the initial stress's stored energy). */
+ * the triangles (triangle_sums: elastic energy, damping work, the initial stress's stored
+ * energy). */
 #define NODE_SUMS 7
 #define NODE_SUM_KINETIC 0
 #define NODE_SUM_GRAVITY_WORK 1

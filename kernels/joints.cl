@@ -31,16 +31,14 @@ FDEM_FN JointGeometry joint_geometry(int4 nodes, REAL2 ref, __global const REAL2
   return g;
 }
 
-__kernel void compute_joint_forces(const int n_joints, const int slot_base,
-                                   __global const int4* joint_nodes,
-                                   __global const REAL2* joint_ref,
-                                   __global const fdem_int* joint_param,
-                                   __global const REAL* params, __global fdem_int* joint_flags,
-                                   __global REAL4* joint_state, __global ACC* joint_work,
-                                   __global const REAL2* u, __global const REAL2* v, const REAL dt,
-                                   __global REAL2* slot_force, __global StatusBlock* status) {
-  const int j = get_global_id(0);
-  if (j >= n_joints) return;
+/* The step of joint j: its tractions, failure and softening, and its a face's forces into its
+ * slots. */
+FDEM_FN void joint_forces(int j, const int slot_base, __global const int4* joint_nodes,
+                          __global const REAL2* joint_ref, __global const fdem_int* joint_param,
+                          __global const REAL* params, __global fdem_int* joint_flags,
+                          __global REAL4* joint_state, __global ACC* joint_work,
+                          __global const REAL2* u, __global const REAL2* v, const REAL dt,
+                          __global REAL2* slot_force, __global StatusBlock* status) {
   const int4 nodes = joint_nodes[j];
   const REAL2 ref = joint_ref[j];
   const JointGeometry g = joint_geometry(nodes, ref, u);
@@ -141,7 +139,7 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   __global REAL2* slot = slot_force + slot_base + 2 * j; /* f_a0, f_a1; f_b = -f_a */
 #if WITH_FRACTURE
   /* work done on the joint, trapezoidal as for the boundary edges (nodes.cl). Joints that
-   * cannot break are elastic: what they absorb is what they store (reduce_joints). */
+   * cannot break are elastic: what they absorb is what they store (joint_sums). */
   const REAL2 rel0 = v[nodes.x] - v[nodes.z], rel1 = v[nodes.y] - v[nodes.w];
   joint_work[j] -= (ACC)((REAL)0.5 * dt * (dot(rel0, slot[0] + fa0) + dot(rel1, slot[1] + fa1)));
 #endif
@@ -149,56 +147,85 @@ __kernel void compute_joint_forces(const int n_joints, const int slot_base,
   slot[1] = fa1;
 }
 
-/* Per work-group sums for row `row` (JOINT_SUMS per group, see fdem_shared.h); stored energy
- * by Simpson over the three points. Any power-of-two work-group size. */
-__kernel void reduce_joints(const int n_joints, __global const int4* joint_nodes,
-                            __global const REAL2* joint_ref, __global const fdem_int* joint_param,
-                            __global const REAL* params, __global const fdem_int* joint_flags,
-                            __global const REAL4* joint_state, __global const ACC* joint_work,
-                            __global const REAL2* u, __local ACC* scratch, const int row,
-                            __global ACC* partial) {
+/* The history sample's sums of joint j (JOINT_SUMS, see fdem_shared.h), from its state after
+ * the step's update: stored energy by Simpson over the three points, the work done on it, and
+ * its length if it broke during the run. */
+FDEM_FN void joint_sums(int j, __global const int4* joint_nodes, __global const REAL2* joint_ref,
+                        __global const fdem_int* joint_param, __global const REAL* params,
+                        __global const fdem_int* joint_flags, __global const REAL4* joint_state,
+                        __global const ACC* joint_work, __global const REAL2* u,
+                        ACC sums[JOINT_SUMS]) {
+  const REAL2 ref = joint_ref[j];
+  const JointGeometry g = joint_geometry(joint_nodes[j], ref, u);
+  __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
+#if WITH_FRACTURE
+  const int flags = joint_flags[j];
+  const REAL4 st = joint_state[j];
+  const REAL state[3] = {st.x, st.y, st.z};
+#else
+  int flags = 0; /* not const, or the conditions on it below are constants (-Werror) */
+  const REAL state[3] = {0, 0, 0};
+#endif
+  REAL e[3] = {0, 0, 0}; /* a joint handed over to contact stores nothing */
+  for (int k = 0; k < 3 && !(flags & JOINT_HANDED); ++k) {
+    const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
+    if (flags & JOINT_COHESIVE)
+      e[k] = cohesive_point_energy(o, s, length(ref), pr[COHESIVE_PENALTY], pr[COHESIVE_FT],
+                                   pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], state[k]);
+    else
+      e[k] =
+          linear_point_energy(o, s, pr[LINEAR_KN], pr[LINEAR_KS],
+                              pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * length(ref),
+                              pr[LINEAR_CLOSURE_MODULUS] / length(ref), (flags >> k) & 1, state[k]);
+  }
+  const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
+  /* a broken joint stores only what acts: the part of its length still facing */
+  const REAL facing = (flags & JOINT_BROKEN) && WITH_CONTACT ? facing_fraction(g, length(ref)) : 1;
+  sums[JOINT_SUM_STORED_LINEAR + cohesive] = (ACC)(facing * g.h * (e[0] + 4 * e[1] + e[2]) / 6);
+#if WITH_FRACTURE
+  sums[JOINT_SUM_ABSORBED_LINEAR + cohesive] = joint_work[j];
+#else
+  sums[JOINT_SUM_ABSORBED_LINEAR + cohesive] = sums[JOINT_SUM_STORED_LINEAR + cohesive];
+#endif
+  const int mode = (flags >> JOINT_MODE_SHIFT) & JOINT_MODE_MASK;
+  if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL) {
+    sums[JOINT_SUM_BROKEN_LENGTH] = (ACC)length(ref);
+    sums[(flags & JOINT_PRE_EXISTING) ? JOINT_SUM_BROKEN_LENGTH_JOINT
+                                      : JOINT_SUM_BROKEN_LENGTH_ROCK] = (ACC)length(ref);
+  }
+}
+
+__kernel void compute_joint_forces(const int n_joints, const int slot_base,
+                                   __global const int4* joint_nodes,
+                                   __global const REAL2* joint_ref,
+                                   __global const fdem_int* joint_param,
+                                   __global const REAL* params, __global fdem_int* joint_flags,
+                                   __global REAL4* joint_state, __global ACC* joint_work,
+                                   __global const REAL2* u, __global const REAL2* v, const REAL dt,
+                                   __global REAL2* slot_force, __global StatusBlock* status) {
+  const int j = get_global_id(0);
+  if (j >= n_joints) return;
+  joint_forces(j, slot_base, joint_nodes, joint_ref, joint_param, params, joint_flags, joint_state,
+               joint_work, u, v, dt, slot_force, status);
+}
+
+/* compute_joint_forces at a history sample: also the joints' sums of the sample (joint_sums)
+ * per work group into row `row` of `partial`. A kernel of its own, so that the steps between
+ * samples run without the reduction. Any power-of-two work-group size. */
+__kernel void compute_joint_forces_sampled(
+    const int n_joints, const int slot_base, __global const int4* joint_nodes,
+    __global const REAL2* joint_ref, __global const fdem_int* joint_param,
+    __global const REAL* params, __global fdem_int* joint_flags, __global REAL4* joint_state,
+    __global ACC* joint_work, __global const REAL2* u, __global const REAL2* v, const REAL dt,
+    __global REAL2* slot_force, __global StatusBlock* status, __local ACC* scratch, const int row,
+    __global ACC* partial) {
   const int j = get_global_id(0);
   ACC sums[JOINT_SUMS] = {0, 0, 0, 0, 0, 0, 0};
   if (j < n_joints) {
-    const REAL2 ref = joint_ref[j];
-    const JointGeometry g = joint_geometry(joint_nodes[j], ref, u);
-    __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
-#if WITH_FRACTURE
-    const int flags = joint_flags[j];
-    const REAL4 st = joint_state[j];
-    const REAL state[3] = {st.x, st.y, st.z};
-#else
-    int flags = 0; /* not const, or the conditions on it below are constants (-Werror) */
-    const REAL state[3] = {0, 0, 0};
-#endif
-    REAL e[3] = {0, 0, 0}; /* a joint handed over to contact stores nothing */
-    for (int k = 0; k < 3 && !(flags & JOINT_HANDED); ++k) {
-      const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
-      if (flags & JOINT_COHESIVE)
-        e[k] = cohesive_point_energy(o, s, length(ref), pr[COHESIVE_PENALTY], pr[COHESIVE_FT],
-                                     pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], state[k]);
-      else
-        e[k] = linear_point_energy(
-            o, s, pr[LINEAR_KN], pr[LINEAR_KS],
-            pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * length(ref),
-            pr[LINEAR_CLOSURE_MODULUS] / length(ref), (flags >> k) & 1, state[k]);
-    }
-    const int cohesive = (flags & JOINT_COHESIVE) ? 1 : 0;
-    /* a broken joint stores only what acts: the part of its length still facing */
-    const REAL facing =
-        (flags & JOINT_BROKEN) && WITH_CONTACT ? facing_fraction(g, length(ref)) : 1;
-    sums[JOINT_SUM_STORED_LINEAR + cohesive] = (ACC)(facing * g.h * (e[0] + 4 * e[1] + e[2]) / 6);
-#if WITH_FRACTURE
-    sums[JOINT_SUM_ABSORBED_LINEAR + cohesive] = joint_work[j];
-#else
-    sums[JOINT_SUM_ABSORBED_LINEAR + cohesive] = sums[JOINT_SUM_STORED_LINEAR + cohesive];
-#endif
-    const int mode = (flags >> JOINT_MODE_SHIFT) & JOINT_MODE_MASK;
-    if ((flags & JOINT_BROKEN) && mode != MODE_INITIAL) {
-      sums[JOINT_SUM_BROKEN_LENGTH] = (ACC)length(ref);
-      sums[(flags & JOINT_PRE_EXISTING) ? JOINT_SUM_BROKEN_LENGTH_JOINT
-                                        : JOINT_SUM_BROKEN_LENGTH_ROCK] = (ACC)length(ref);
-    }
+    joint_forces(j, slot_base, joint_nodes, joint_ref, joint_param, params, joint_flags,
+                 joint_state, joint_work, u, v, dt, slot_force, status);
+    joint_sums(j, joint_nodes, joint_ref, joint_param, params, joint_flags, joint_state, joint_work,
+               u, sums);
   }
   group_sums(sums, JOINT_SUMS, -1, scratch, row, partial);
 }

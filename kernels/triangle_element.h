@@ -107,4 +107,43 @@ FDEM_FN void triangle_corner_forces(int t, __global const int4* tri_nodes,
 #endif
 }
 
+/* The history sample's sums of triangle t (TRIANGLE_SUMS): its elastic energy A0 W(E) at u_k,
+ * the damping work so far, and the initial stress's stored energy A0 W0(sigma0) + its work so
+ * far (physics.md 2.4). With step_work_pending the caller adds step k's initial-stress work
+ * after the sample (the fused update, discrete.cl), so it is added here as that kernel will add
+ * it, and a sample holds the same sum either way. */
+FDEM_FN void triangle_sums(int t, __global const int4* tri_nodes, __global const REAL4* tri_f0inv,
+                           __global const REAL* tri_area, __global const REAL2* tri_lame,
+                           __global const REAL* tri_eta, __global const REAL4* tri_sigma0,
+                           __global const ACC* tri_damping_work,
+                           __global const ACC* tri_initial_stress_work, __global const REAL2* u,
+                           __global const REAL2* v, const REAL dt, const int step_work_pending,
+                           ACC sums[TRIANGLE_SUMS]) {
+  const int4 n = tri_nodes[t];
+  const REAL4 g = tri_f0inv[t];
+  const REAL2 u0 = u[n.x];
+  const REAL2 du1 = u[n.y] - u0;
+  const REAL2 du2 = u[n.z] - u0;
+  const Mat2 h = displacement_gradient(du1.x, du1.y, du2.x, du2.y, mat2(g.x, g.y, g.z, g.w));
+  const REAL2 lame = tri_lame[t];
+  sums[TRIANGLE_SUM_ELASTIC] = (ACC)tri_area[t] * (ACC)svk_energy(green_strain(h), lame.x, lame.y);
+  sums[TRIANGLE_SUM_DAMPING] = 0;
+  sums[TRIANGLE_SUM_INITIAL_STRESS] = 0;
+#if WITH_DAMPING
+  sums[TRIANGLE_SUM_DAMPING] = tri_damping_work[t];
+#endif
+#if WITH_INITIAL_STRESS
+  const REAL4 s0 = tri_sigma0[t];
+  ACC work = tri_initial_stress_work[t];
+  if (step_work_pending) {
+    const TriangleState st =
+        triangle_state(t, tri_nodes, tri_f0inv, tri_lame, tri_eta, tri_sigma0, u, v);
+    const Mat2 rate = triangle_rate_of_deformation(t, tri_nodes, tri_f0inv, v, st.finv);
+    work += initial_stress_step_work(s0, rate, st.j, tri_area[t], dt);
+  }
+  sums[TRIANGLE_SUM_INITIAL_STRESS] =
+      (ACC)tri_area[t] * (ACC)initial_stress_energy(s0.x, s0.y, s0.z, lame.x, lame.y) + work;
+#endif
+}
+
 #endif

@@ -261,6 +261,8 @@ TEST(Blast, SummaryTimesEveryPhaseOfTheStep) {
     total += share.get<double>();
   EXPECT_NEAR(total, 1.0, 1e-12);
   EXPECT_FALSE(shares.contains("waiting for the device")) << "waits are the device's time again";
+  // a sample's own kernels (monitors, the contact's and gas's work) are timed too
+  EXPECT_GT(run.summary.at("phase_seconds").at("sampling").at("device").get<double>(), 0.0);
 }
 
 TEST(Blast, ExactAreaPressureFluctuatesLessThanApprox) {
@@ -569,4 +571,51 @@ TEST(FusedUpdate, DampingKeepsTheSeparateKernels) {
   EXPECT_TRUE(setup->model.every_node_in_one_triangle());
   EXPECT_TRUE(setup->plan.damping);
   EXPECT_FALSE(setup->plan.discrete);
+}
+
+// output.energy_interval takes the whole-model sums (energies, momentum, largest speed, broken
+// lengths) less often and changes nothing else: the one-hole blast (joints breaking, contact,
+// gas, viscous boundaries) sampled every 20 us, its sums every 0.2 ms. Every other series
+// (monitors, fracture counts, chamber, overlap) is bitwise that of the run with the sums at
+// every sample; the sums' series equal that run's where they were due (the first sample at or
+// after each 0.2 ms, and the last) and hold that value at the samples between.
+TEST(Sampling, EnergyIntervalSumsLessOftenAndChangesNothingElse) {
+  const std::string scene = small_scene({});
+  const SceneRun& every_sample = cached_run("small_exact", scene);
+  const SceneRun sparse =
+      run_scene_text("small_energy_interval",
+                     fdemcl::testing::edit(scene, "frame_interval = 0.0\n",
+                                           "frame_interval = 0.0\nenergy_interval = 2.0e-4\n"));
+  ASSERT_TRUE(every_sample.completed) << every_sample.message;
+  ASSERT_TRUE(sparse.completed) << sparse.message;
+  const auto is_sum = [](const std::string& c) {
+    return c.starts_with("energy_") || c.starts_with("momentum_") || c == "max_speed" ||
+           c.ends_with("length");
+  };
+  const Columns& a = every_sample.c;
+  const Columns& b = sparse.c;
+  ASSERT_EQ(a.size(), b.size());
+  std::size_t sums = 0;
+  for (const auto& [column, values] : a) {
+    ASSERT_EQ(values.size(), b.at(column).size()) << column;
+    if (!is_sum(column)) {
+      EXPECT_EQ(values, b.at(column)) << column;
+      continue;
+    }
+    ++sums;
+    const auto& t = a.at("time");
+    std::size_t measured = 0;
+    double next = 0, held = 0;
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (t[i] >= next - 1e-12 || i + 1 == t.size()) {
+        held = values[i];
+        next = (std::floor(t[i] / 2.0e-4 + 1e-9) + 1) * 2.0e-4;
+        ++measured;
+      }
+      ASSERT_EQ(b.at(column)[i], held) << column << " at t = " << t[i];
+    }
+    EXPECT_EQ(measured, 11u) << column; // t = 0, 0.2, ..., 2 ms of 101 samples
+  }
+  EXPECT_EQ(sums, 9u + 1 + 3 + 3 + 1) << "energy (9, contact), momentum (3), lengths (3), speed";
+  EXPECT_GT(a.at("fracture_length").back(), 0) << "the test needs cracks to open";
 }

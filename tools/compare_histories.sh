@@ -20,6 +20,9 @@ scenes=(
   "throw_blast_gas|cases/throw_blast/scene.toml|--set run.end_time=0.02"
   "throw_blast_no_gas|cases/throw_blast/scene.toml|--set run.end_time=0.02 --set borehole.0.gas=false"
   "two_holes|tools/refactor_check/two_holes.toml|"
+  "jointed_bar|cases/jointed_bar/scene.toml|"
+  "jointed_blast|cases/jointed_blast/scene.toml|--set run.end_time=0.001"
+  "peer_setup|cases/pwave_joint/scene.toml|--set material.0.fracture=\"linear\" --set material.0.kn=1e12 --set material.0.ks=1e12 --set material.0.tensile_strength=inf --set material.0.cohesion=inf --set run.dt=5e-6 --set run.end_time=0.02 --set output.history_interval=1e-5"
 )
 
 ref_stamp=$(sha256sum "$ref_bin" | cut -c1-16)
