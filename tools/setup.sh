@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev gmsh libgmsh-dev libhdf5-dev libvtk9-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libgtest-dev
   python3-numpy python3-matplotlib python3-h5py python3-vtk9
+  python3-distributed python3-dask # tools/sweep.py (dask-jobqueue for Slurm: pip, docs/sweeps.md)
   clang-15 libclc-15 # kernels for NVIDIA, AMD, SPIR: test_portability, tools/kernel_resources.py
 )
 
