@@ -495,6 +495,22 @@ def identity(sweep, member):
             "unset": sweep["unset"] + member["unset"], "options": sweep["options"]}
 
 
+def identity_change(was, now):
+    """What differs between two identities, as text: "run.end_time 0.001 -> 0.003"."""
+    said = []
+    if was.get("scene") != now.get("scene"):
+        said.append("scene %s -> %s" % (was.get("scene"), now.get("scene")))
+    a, b = dict(map(tuple, was.get("set", []))), dict(map(tuple, now.get("set", [])))
+    for k in list(a) + [k for k in b if k not in a]:
+        if a.get(k) != b.get(k):
+            said.append("%s %s -> %s" % (k, a.get(k, "(not set)"), b.get(k, "(not set)")))
+    for k in ("unset", "options"):
+        if was.get(k) != now.get(k):
+            said.append("%s %s -> %s" % (k, " ".join(was.get(k) or []) or "none",
+                                         " ".join(now.get(k) or []) or "none"))
+    return "; ".join(said) or "recorded differently"
+
+
 # ----------------------------------------------------------------------------------------------
 # The table and the plot
 
@@ -642,8 +658,8 @@ def opencl_devices(fdemcl):
             for m in re.finditer(r"^\s+(\d+): .*?, (GPU|CPU), \d+ compute units", text, re.M)]
 
 
-def start_engine(args, fdemcl, pin_devices):
-    """(client, cluster, devices to pin or None, description)."""
+def start_engine(args, fdemcl, pin_devices, members):
+    """(client, cluster, devices to pin or None, description), for `members` members to run."""
     import logging
 
     import dask
@@ -659,18 +675,23 @@ def start_engine(args, fdemcl, pin_devices):
         return client, None, None, "scheduler %s (%d workers now)" % (args.scheduler, n)
     devices = opencl_devices(fdemcl)
     gpus = [i for i, g in devices if g]
-    n = args.workers or max(1, len(gpus))
+    wanted = args.workers or max(1, len(gpus))
+    n = min(wanted, members)          # no idle workers (a --retry of one member: one)
     pin = gpus if pin_devices and len(gpus) > 1 else None
     # a worker lost with its member fails the member (reported, --retry), not a silent rerun
     dask.config.set({"distributed.scheduler.allowed-failures": 0})
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                            dashboard_address=None, memory_limit=0, silence_logs=logging.ERROR)
     client = Client(cluster)
-    what = "LocalCluster of %d worker%s (%s)" % (
-        n, "" if n == 1 else "s",
-        "--workers" if args.workers else "%d OpenCL GPU%s" % (len(gpus), "" if len(gpus) == 1
-                                                              else "s") if gpus else
-        "CPU device only: one worker")
+    if args.workers:
+        why = "--workers %d" % args.workers
+    elif gpus:
+        why = "one per OpenCL GPU, %d" % len(gpus)
+    else:
+        why = "no OpenCL GPU: one for the CPU device"
+    if n < wanted:
+        why += ", %d member%s to run" % (members, "" if members == 1 else "s")
+    what = "LocalCluster of %d worker%s (%s)" % (n, "" if n == 1 else "s", why)
     if pin:
         what += ", worker i on GPU %s" % ", ".join(map(str, pin))
     return client, cluster, pin, what
@@ -738,11 +759,10 @@ def main(argv):
         same = rec is not None and rec.get("identity") == identity(sweep, m)
         if rec is not None and not same and finished(sweep, m["name"]):
             raise SweepError(
-                "%s: member %s: %s holds a completed run of other settings (recorded %s, now %s); "
-                "expected the same expansion: use another output folder (--out) or remove that "
-                "member's folder" % (args.sweep, m["name"], member_dir(sweep, m["name"]),
-                                     json.dumps(rec.get("identity")),
-                                     json.dumps(identity(sweep, m))))
+                "%s: member %s: %s holds a completed run of other settings (%s); expected the "
+                "same expansion: use another output folder (--out) or remove that member's folder"
+                % (args.sweep, m["name"], member_dir(sweep, m["name"]),
+                   identity_change(rec.get("identity") or {}, identity(sweep, m))))
         records[m["name"]] = ({k: rec[k] for k in RECORD_KEYS if k in rec} if same
                               else {"attempts": []})
         records[m["name"]]["identity"] = identity(sweep, m)
@@ -808,9 +828,10 @@ def main(argv):
     if to_run:
         pin = not any(k == "run.device" for k, _ in sweep["set"] + [kv for m in sweep["members"]
                                                                     for kv in m["sets"]])
-        client, cluster, devices, what = start_engine(args, fdemcl, pin)
+        t0 = time.monotonic()
+        client, cluster, devices, what = start_engine(args, fdemcl, pin, len(to_run))
         meta["engine"] = what
-        print("sweep: engine: %s" % what, flush=True)
+        print("sweep: engine: %s, started in %.1f s" % (what, time.monotonic() - t0), flush=True)
         write_meta()
         try:
             from dask.distributed import as_completed
@@ -865,9 +886,11 @@ def main(argv):
             print("sweep: interrupted; the members still running are stopped (SIGTERM: they "
                   "checkpoint) and run again on the next invocation", file=sys.stderr)
         finally:
+            t0 = time.monotonic()
             client.close()
             if cluster is not None:
                 cluster.close()
+            meta["engine_close_s"] = time.monotonic() - t0
     sweep_wall = time.monotonic() - wall_start
     meta["wall_s"] = sweep_wall
     write_meta()
