@@ -42,6 +42,7 @@ fdemcl_test(test_fracture_origin validation test_fracture_origin.cpp)
 fdemcl_test(test_jointed_bar validation test_jointed_bar.cpp)
 fdemcl_test(test_checkpoint validation test_checkpoint.cpp)
 fdemcl_test(test_fuzz unit test_fuzz.cpp)
+fdemcl_test(test_sweep unit test_sweep.cpp)
 
 # clang compiles the kernels for other vendors' targets (test_portability.cpp); without one the
 # test skips and says so. -DFDEMCL_CLANG=... picks another.

@@ -28,22 +28,26 @@ inline void ensure_pocl_cache() {
   ::setenv("POCL_CACHE_DIR", cache.c_str(), 1);
 }
 
-// The fdemcl binary as a child process, its output into `log`.
+// The fdemcl binary (or `program`) as a child process, its output into `log`.
 class Child {
 public:
-  Child(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  Child(const std::vector<std::string>& args, const std::filesystem::path& log)
+      : Child(FDEMCL_BINARY, args, log) {}
+  Child(const std::string& program, const std::vector<std::string>& args,
+        const std::filesystem::path& log) {
     ensure_pocl_cache();
     posix_spawn_file_actions_t actions;
     posix_spawn_file_actions_init(&actions);
     posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     posix_spawn_file_actions_adddup2(&actions, 1, 2);
-    std::vector<std::string> all{FDEMCL_BINARY};
+    std::vector<std::string> all{program};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
     for (auto& a : all)
       argv.push_back(a.data());
     argv.push_back(nullptr);
-    if (posix_spawn(&pid_, FDEMCL_BINARY, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    if (posix_spawn(&pid_, program.c_str(), &actions, nullptr, argv.data(), environ) != 0)
+      pid_ = -1;
     posix_spawn_file_actions_destroy(&actions);
   }
   ~Child() {
@@ -78,17 +82,22 @@ private:
   std::optional<int> status_;
 };
 
-// Runs fdemcl to its end: the exit code (-signal when killed) and its output.
+// Runs `program` (fdemcl by default) to its end: the exit code (-signal when killed) and its
+// output.
 struct Ran {
   int code = -1;
   std::string output;
 };
-inline Ran run_fdemcl(const std::vector<std::string>& args, const std::filesystem::path& log) {
+inline Ran run_program(const std::string& program, const std::vector<std::string>& args,
+                       const std::filesystem::path& log) {
   std::filesystem::remove(log);
-  Child child(args, log);
+  Child child(program, args, log);
   if (!child.started()) return {};
   const int status = child.wait();
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status), read_file(log)};
+}
+inline Ran run_fdemcl(const std::vector<std::string>& args, const std::filesystem::path& log) {
+  return run_program(FDEMCL_BINARY, args, log);
 }
 
 } // namespace fdemcl::testing
