@@ -681,7 +681,7 @@ def start_engine(args, fdemcl, pin_devices, members):
     # a worker lost with its member fails the member (reported, --retry), not a silent rerun
     dask.config.set({"distributed.scheduler.allowed-failures": 0})
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, memory_limit=0, silence_logs=logging.ERROR)
+                           dashboard_address=None, memory_limit=0, silence_logs=logging.CRITICAL)
     client = Client(cluster)
     if args.workers:
         why = "--workers %d" % args.workers
@@ -800,7 +800,6 @@ def main(argv):
                                                                                 fdemcl))))
         return 0
 
-    os.makedirs(os.path.join(out, "members"), exist_ok=True)
     meta = {"sweep_file": sweep["file"], "scene": sweep["scene"], "out": out, "fdemcl": fdemcl,
             "created": old.get("created") if isinstance(old, dict) and old.get("created") else
             datetime.datetime.now().isoformat(timespec="seconds"),
@@ -820,6 +819,7 @@ def main(argv):
                                 sets=m["sets"], unset=m["unset"],
                                 command=member_command(sweep, m, fdemcl), **records[m["name"]])
                            for m in sweep["members"]]
+        os.makedirs(os.path.join(out, "members"), exist_ok=True)
         save_meta(meta_path, meta)
 
     wall_start = time.monotonic()
@@ -831,7 +831,8 @@ def main(argv):
         t0 = time.monotonic()
         client, cluster, devices, what = start_engine(args, fdemcl, pin, len(to_run))
         meta["engine"] = what
-        print("sweep: engine: %s, started in %.1f s" % (what, time.monotonic() - t0), flush=True)
+        print("sweep: engine: %s, %s in %.1f s" % (what, "connected" if args.scheduler else
+                                                   "started", time.monotonic() - t0), flush=True)
         write_meta()
         try:
             from dask.distributed import as_completed
@@ -883,8 +884,9 @@ def main(argv):
                 write_meta()
         except KeyboardInterrupt:
             interrupted = True
-            print("sweep: interrupted; the members still running are stopped (SIGTERM: they "
-                  "checkpoint) and run again on the next invocation", file=sys.stderr)
+            print("sweep: interrupted; members still running end with their workers (fdemcl "
+                  "gets SIGTERM: it checkpoints and stops), and the unfinished run on the next "
+                  "invocation", file=sys.stderr)
         finally:
             t0 = time.monotonic()
             client.close()
@@ -892,6 +894,9 @@ def main(argv):
                 cluster.close()
             meta["engine_close_s"] = time.monotonic() - t0
     sweep_wall = time.monotonic() - wall_start
+    for m in sweep["members"]:     # finished while the sweep was stopping, result not delivered
+        if finished(sweep, m["name"]) and records[m["name"]].get("status") != "completed":
+            records[m["name"]].update(status="completed", exit_code=0, tail=[])
     meta["wall_s"] = sweep_wall
     write_meta()
 
@@ -903,7 +908,14 @@ def main(argv):
           "own %.1f s); table %s" % (done, len(rows), ran, sweep_wall, sum(walls),
                                      os.path.join(out, "sweep.csv")))
     code = 0
-    failed = [m for m in sweep["members"] if records[m["name"]].get("status") != "completed"]
+    unrun = [m["name"] for m in sweep["members"] if records[m["name"]].get("status") is None]
+    failed = [m for m in sweep["members"]
+              if records[m["name"]].get("status") not in (None, "completed")]
+    if unrun:
+        code = 1
+        print("sweep: %d member(s) not run%s; they run on the next invocation: %s"
+              % (len(unrun), " (interrupted)" if interrupted else "", ", ".join(unrun)),
+              file=sys.stderr)
     if failed:
         code = 1
         print("sweep: %d member(s) failed:" % len(failed), file=sys.stderr)
@@ -939,7 +951,12 @@ def main(argv):
     return code
 
 
+def stop_on_sigterm(signum, frame):
+    raise KeyboardInterrupt          # the same orderly stop as Ctrl-C: workers closed
+
+
 if __name__ == "__main__":
+    signal.signal(signal.SIGTERM, stop_on_sigterm)
     try:
         sys.exit(main(sys.argv[1:]))
     except SweepError as e:
