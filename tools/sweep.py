@@ -196,10 +196,10 @@ def load_sweep(path, out_override=None):
                          "[[member]] tables of scene keys and values" % where)
     common_keys = {k for k, _ in common_set}
     if listed is not None:
-        members, params = expand_members(listed, where)
+        members, params, short = expand_members(listed, where)
     else:
-        members, params = expand_grid(grid or {}, axes or {}, where,
-                                      {k: v for k, v in short_names.items()})
+        members, params, short = expand_grid(grid or {}, axes or {}, where,
+                                             {k: v for k, v in short_names.items()})
     for m in members:
         for k, _ in m["sets"]:
             if k in common_keys:
@@ -207,7 +207,7 @@ def load_sweep(path, out_override=None):
                                  "two)" % (where, k))
     return {"file": os.path.abspath(path), "scene": scene, "out": out,
             "set": [[k, toml_value(v)] for k, v in common_set], "unset": common_unset,
-            "options": options, "params": params, "members": members}
+            "options": options, "params": params, "short": short, "members": members}
 
 
 def check_value(v, where, key):
@@ -303,7 +303,7 @@ def expand_grid(grid, axes, where, short_names):
                              "once per member)" % (where, sorted(dup)[0]))
         members.append({"name": member_name(i, width, parts), "index": i, "params": params,
                         "sets": [[k, toml_value(v)] for k, v in sets], "unset": unset})
-    return members, names
+    return members, names, short
 
 
 def expand_members(listed, where):
@@ -352,7 +352,7 @@ def expand_members(listed, where):
         seen.add(name)
         members.append({"name": name, "index": i, "params": p,
                         "sets": [[k, toml_value(v)] for k, v in sets], "unset": unset})
-    return members, params
+    return members, params, short
 
 
 # ----------------------------------------------------------------------------------------------
@@ -590,15 +590,17 @@ def plot(path, sweep, rows, outputs, x, title):
     import matplotlib.pyplot as plt
 
     params = sweep["params"]
-    done = [r for r in rows if r["status"] == "completed"]
+    # a member of a [[member]] list that does not set x has no place on the axis
+    done = [r for r in rows if r["status"] == "completed" and r.get(x, "") != ""]
     others = [p for p in params if p != x]
     xs_text = []
     for m in sweep["members"]:
-        if m["params"].get(x, "") not in xs_text:
-            xs_text.append(m["params"].get(x, ""))
+        t = m["params"].get(x, "")
+        if t != "" and t not in xs_text:
+            xs_text.append(t)
     numeric = all(as_number(t) is not None for t in xs_text)
     position = {t: (as_number(t) if numeric else i) for i, t in enumerate(xs_text)}
-    short = shortest_suffixes(params)
+    short = dict(shortest_suffixes(params), **sweep["short"])
     n = len(outputs)
     cols = 1 if n < 3 else 2
     nrows = (n + cols - 1) // cols
@@ -606,27 +608,32 @@ def plot(path, sweep, rows, outputs, x, title):
     groups = {}
     for r in done:
         groups.setdefault(tuple(r.get(o, "") for o in others), []).append(r)
+    colours = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
     for i, out in enumerate(outputs):
         ax = axes[i // cols][i % cols]
-        for g, members in groups.items():
+        for j, (g, members) in enumerate(groups.items()):
             pts = sorted((position[r.get(x, "")], as_number(r.get(out))) for r in members
                          if as_number(r.get(out)) is not None)
             if not pts:
                 continue
-            label = ", ".join("%s = %s" % (short[o], v) for o, v in zip(others, g)) or None
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
+            label = ", ".join("%s = %s" % (short[o], v) for o, v in zip(others, g) if v != "")
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-",
+                    color=colours[j % len(colours)], label=label or "base values")
         ax.set_ylabel(out)
         ax.set_xlabel(x)
         if numeric and len(xs_text) > 8:
             pass                          # many values: matplotlib's own ticks read better
         else:
-            ax.set_xticks([position[t] for t in xs_text], xs_text)
+            ax.set_xticks([position[t] for t in xs_text],
+                          ["%g" % as_number(t) for t in xs_text] if numeric else xs_text)
         ax.grid(True, alpha=0.3)
         if i == 0 and others:
             ax.legend(fontsize="small")
     for j in range(n, nrows * cols):
         axes[j // cols][j % cols].axis("off")
-    fig.suptitle(title, fontsize="medium")
+    import textwrap
+
+    fig.suptitle("\n".join(textwrap.wrap(title, 60 * cols)), fontsize="medium")
     fig.tight_layout()
     tmp = path + ".tmp.png"
     fig.savefig(tmp, dpi=110)
