@@ -107,7 +107,7 @@ def name_value(v):
     return plain_value(v)
 
 
-def flatten(table, prefix, where, leaf_is_table=False):
+def flatten(table, prefix, where):
     """The dotted keys of a TOML table down to its values: [(key, value)], in file order.
 
     TOML cannot tell `a.b = 1` from `a = { b = 1 }`, so a table is always keys below it.
@@ -115,7 +115,7 @@ def flatten(table, prefix, where, leaf_is_table=False):
     out = []
     for k, v in table.items():
         key = prefix + k if not prefix else prefix + "." + k
-        if isinstance(v, dict) and not leaf_is_table:
+        if isinstance(v, dict):
             if not v:
                 raise SweepError("%s: %s: expected a value or keys below it, got an empty table"
                                  % (where, key))
@@ -790,7 +790,8 @@ def main(argv):
     names = {m["name"] for m in sweep["members"]}
     stale = sorted(set(old_members) - names)
 
-    retried = sum(1 for m in to_run if records[m["name"]].get("status") is not None)
+    retried = sum(1 for m in to_run
+                  if records[m["name"]].get("status") not in (None, "completed"))
     print("sweep: %s: %d members: %d finished, %d to run%s%s; base scene %s, into %s"
           % (args.sweep, len(sweep["members"]), len(sweep["members"]) - len(to_run) - len(held),
              len(to_run), " (%d of them failed before: --retry)" % retried if retried else "",
