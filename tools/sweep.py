@@ -736,6 +736,20 @@ def parse_args(argv):
     return args
 
 
+def take_lock(out):
+    """An exclusive lock on OUT/.sweep.lock (released by the system however sweep.py ends)."""
+    import fcntl
+
+    os.makedirs(os.path.join(out, "members"), exist_ok=True)
+    f = open(os.path.join(out, ".sweep.lock"), "a")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        raise SweepError("%s: in use by another sweep.py (expected one at a time per output "
+                         "folder; its members would meet in the same run folders)" % out)
+    return f
+
+
 def save_meta(path, meta):
     tmp = path + ".tmp"
     with open(tmp, "w") as f:
@@ -830,6 +844,7 @@ def main(argv):
         os.makedirs(os.path.join(out, "members"), exist_ok=True)
         save_meta(meta_path, meta)
 
+    lock = take_lock(out)              # held to the end: one sweep process per folder
     wall_start = time.monotonic()
     interrupted = False
     ran = 0
