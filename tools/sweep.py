@@ -687,8 +687,14 @@ def start_engine(args, fdemcl, pin_devices, members):
     pin = gpus if pin_devices and len(gpus) > 1 else None
     # a worker lost with its member fails the member (reported, --retry), not a silent rerun
     dask.config.set({"distributed.scheduler.allowed-failures": 0})
+    # the scheduler's and workers' HTTP routes start even without a dashboard, the scheduler's
+    # on 0.0.0.0:8787, the workers' on 0.0.0.0: loopback and free ports instead, so that
+    # nothing listens beyond this machine and sweeps side by side never meet
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, memory_limit=0, silence_logs=logging.CRITICAL)
+                           dashboard_address=None, worker_dashboard_address="127.0.0.1:0",
+                           memory_limit=0, silence_logs=logging.CRITICAL,
+                           scheduler_kwargs={"dashboard": False,
+                                             "dashboard_address": "127.0.0.1:0"})
     client = Client(cluster)
     if args.workers:
         why = "--workers %d" % args.workers
