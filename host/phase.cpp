@@ -1,8 +1,20 @@
 #include "phase.hpp"
 
 #include <algorithm>
+#include <string_view>
 
 namespace fdemcl {
+
+namespace {
+
+// A step kernel's sampled twin (NAME_sampled, at history samples) counts as the kernel itself:
+// the step's kernels keep their names in the summary whichever ran on the profiled steps.
+std::string step_kernel(const std::string& name) {
+  constexpr std::string_view twin = "_sampled";
+  return name.ends_with(twin) ? name.substr(0, name.size() - twin.size()) : name;
+}
+
+} // namespace
 
 void PhaseTimer::note(const char* phase) {
   if (std::find(order_.begin(), order_.end(), phase) == order_.end()) order_.push_back(phase);
@@ -64,7 +76,7 @@ void PhaseTimer::collect() {
       break;
     }
     case Timing::profiled_step:
-      kernel_seconds_[p.kernel->name()] += s;
+      kernel_seconds_[step_kernel(p.kernel->name())] += s;
       phase_device_[p.phase] += s;
       break;
     }

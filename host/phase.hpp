@@ -42,7 +42,8 @@ public:
   // Adds host seconds to a phase.
   void add_host(const std::string& phase, double seconds) { host_[phase] += seconds; }
 
-  // Device seconds of each step kernel over the profiled steps, by kernel name.
+  // Device seconds of each step kernel over the profiled steps, by kernel name (a sampled twin
+  // under its kernel's).
   const std::map<std::string, double>& kernel_seconds() const { return kernel_seconds_; }
   // Seconds of each phase over the run: its device time scaled from the profiled steps to all
   // `steps`, and its host time; keys in order of first use.
