@@ -40,6 +40,7 @@ fdemcl_test(test_joint_set_mesh validation test_joint_set_mesh.cpp)
 fdemcl_test(test_rock_mass unit test_rock_mass.cpp)
 fdemcl_test(test_fracture_origin validation test_fracture_origin.cpp)
 fdemcl_test(test_jointed_bar validation test_jointed_bar.cpp)
+fdemcl_test(test_bench_blast validation test_bench_blast.cpp)
 fdemcl_test(test_checkpoint validation test_checkpoint.cpp)
 fdemcl_test(test_fuzz unit test_fuzz.cpp)
 
