@@ -2,18 +2,22 @@
 """Throw, muck-pile profile and PPV of a bench_blast run (cases/bench_blast/README.md).
 
 Reads a run folder (docs/outputs.md): fragments.csv (final fragments: area, centroid,
-velocity), the first and last triangle frames of frames.pvd (positions, displacement, the
-`fragment` id of each triangle), histories.csv (monitor velocities) and summary.json (the scene,
-for the holes and the bench geometry). Writes into --out (default DIR/figures):
+velocity), state.h5 (the final node positions, triangles and joint states; written also by a
+run that was interrupted, which writes no last frame), the first triangle frame of frames.pvd
+(the reference positions, for each node's displacement), histories.csv (monitor velocities) and
+summary.json (the scene, for the holes). Writes into --out (default DIR/figures):
 
-- profile.png: the section before (first frame) and at the end (last frame), the rock's upper
+- profile.png: the section before (first frame) and at the end (state.h5), the rock's upper
   outline along x (the highest rock point in each x bin: the muck pile's profile once the
   rock has landed), the fragments' centroids coloured by their speed, and, for fragments still
   in flight above the floor, where each would land on the floor flying on ballistically (no
-  drag, no collisions; an estimate of the pile's reach, marked as such);
+  drag, no collisions; an estimate of the pile's reach, marked as such; in flight: faster than
+  --min-speed with the centroid above the section's first outline);
 - throw.png: the throw distance histogram, area-weighted: each fragment's horizontal
   displacement (area-weighted mean of its triangles' nodes' displacement x; + is out of the
-  face), and the projected landing distance from the toe;
+  face; the fragments are found again from state.h5 as fdemcl does, triangles joined by intact
+  joints and shared nodes, and their count checked against fragments.csv), and the projected
+  landing distance from the toe;
 - ppv.png: velocity magnitude at each monitor against time, and the PPV (peak |v|) of the
   monitors behind the last hole against their distance from it.
 
@@ -71,8 +75,8 @@ def triangle_frames(run):
 
 
 def read_frame(path):
-    """Current node positions (n x 2), displacement (n x 2), triangles (t x 3) and the
-    triangles' fragment ids (or None) of one triangles_NNNN.vtu."""
+    """Node positions (n x 2), displacement (n x 2), triangles (t x 3) and the triangles'
+    fragment ids (or None) of one triangles_NNNN.vtu."""
     import vtk  # python3-vtk9
     from vtk.util.numpy_support import vtk_to_numpy
 
@@ -86,6 +90,38 @@ def read_frame(path):
     frag = g.GetCellData().GetArray("fragment")
     frag = vtk_to_numpy(frag).astype(int) if frag is not None else None
     return x, u, tri, frag
+
+
+def read_state(run):
+    """Final positions (n x 2), triangles (t x 3), joint nodes (j x 4) and joint flags of
+    run/state.h5, and its time."""
+    import h5py
+
+    with h5py.File(run / "state.h5", "r") as f:
+        return (np.asarray(f["x"]), np.asarray(f["triangles"]), np.asarray(f["joint_nodes"]),
+                np.asarray(f["joint_flags"]), float(f.attrs["time"]))
+
+
+def fragment_labels(n_nodes, tri, joint_nodes, joint_flags):
+    """Each triangle's fragment (docs/outputs.md fragments.csv): triangles connected through
+    intact joints (flag bit 3, value 8, unset) and shared nodes; labels by area rank are left
+    to the caller."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    nt = len(tri)
+    node_tri = np.full(n_nodes, -1)
+    node_tri[tri.ravel()] = np.repeat(np.arange(nt), 3)
+    rows = [np.repeat(np.arange(nt), 3)]  # triangle -> its nodes (vertices nt + node)
+    cols = [nt + tri.ravel()]
+    intact = (joint_flags & 8) == 0
+    if len(joint_nodes):
+        rows.append(node_tri[joint_nodes[intact, 0]])
+        cols.append(node_tri[joint_nodes[intact, 2]])
+    r, c = np.concatenate(rows), np.concatenate(cols)
+    g = coo_matrix((np.ones(len(r)), (r, c)), shape=(nt + n_nodes, nt + n_nodes))
+    _, labels = connected_components(g, directed=False)
+    return labels[:nt]
 
 
 def triangle_areas(x, tri):
@@ -130,6 +166,8 @@ def main():
     ap.add_argument("--bin", type=float, default=0.5, help="x bin of the profile, m")
     ap.add_argument("--floor-y", type=float, default=0.0, help="floor level, m")
     ap.add_argument("--toe-x", type=float, default=0.0, help="x of the toe, m")
+    ap.add_argument("--reach", type=float, default=20.0,
+                    help="the profile figure shows this far beyond the section's front, m")
     ap.add_argument("--min-speed", type=float, default=0.5,
                     help="fragments faster than this (m/s) count as thrown in the landing "
                          "projection")
@@ -144,8 +182,11 @@ def main():
     # fragments and the frames
     fr = read_csv_columns(run / "fragments.csv")
     frames = triangle_frames(run)
-    x0, _, tri0, _ = read_frame(frames[0][1])
-    x1, u1, tri1, frag = read_frame(frames[-1][1])
+    x0, u0, tri0, _ = read_frame(frames[0][1])
+    x1, tri1, joint_nodes, joint_flags, t_state = read_state(run)
+    if len(x1) != len(x0):
+        raise SystemExit(f"{run}: state.h5 has {len(x1)} nodes, {frames[0][1]} {len(x0)}")
+    u1 = x1 - (x0 - u0)  # displacement from the reference positions
     lo = min(x0[:, 0].min(), x1[:, 0].min())
     hi = max(x0[:, 0].max(), x1[:, 0].max())
     edges = np.arange(math.floor(lo / a.bin) * a.bin, hi + a.bin, a.bin)
@@ -153,18 +194,25 @@ def main():
     before = outline(x0, tri0, edges)
     after = outline(x1, tri1, edges)
 
-    # throw of each fragment: area-weighted mean horizontal displacement of its triangles
+    # throw of each fragment: area-weighted mean horizontal displacement of its triangles, the
+    # fragments ranked by area (0 = the largest, the rock mass left behind)
     area1 = triangle_areas(x1, tri1)
     n_frag = len(fr["id"])
-    throw = np.zeros(n_frag)
-    if frag is not None and n_frag:
-        ux_tri = u1[tri1, 0].mean(axis=1)
-        ok = (frag >= 0) & (frag < n_frag)
-        w = np.bincount(frag[ok], weights=area1[ok], minlength=n_frag)
-        s = np.bincount(frag[ok], weights=(area1 * ux_tri)[ok], minlength=n_frag)
-        throw = np.where(w > 0, s / np.maximum(w, 1e-300), 0.0)
+    labels = fragment_labels(len(x1), tri1, joint_nodes, joint_flags)
+    n_found = labels.max() + 1
+    w = np.bincount(labels, weights=area1, minlength=n_found)
+    s = np.bincount(labels, weights=area1 * u1[tri1, 0].mean(axis=1), minlength=n_found)
+    rank = np.argsort(-w, kind="stable")
+    frag_area = w[rank]
+    throw = (s / np.maximum(w, 1e-300))[rank]
+    if n_found != n_frag:
+        print(f"warning: {n_found} fragments in state.h5, {n_frag} in fragments.csv",
+              file=sys.stderr)
     speed = np.hypot(fr["velocity_x"], fr["velocity_y"])
-    flying = (speed > a.min_speed) & (fr["centroid_y"] > a.floor_y)
+    # in flight: moving, and out of the section as it was (above the first frame's outline)
+    ground = np.interp(fr["centroid_x"], centres[np.isfinite(before)],
+                       before[np.isfinite(before)])
+    flying = (speed > a.min_speed) & (fr["centroid_y"] > ground + a.bin)
     land = landing_x(fr["centroid_x"], fr["centroid_y"], fr["velocity_x"], fr["velocity_y"],
                      a.floor_y)
     pile = np.bincount(np.clip(np.digitize(fr["centroid_x"], edges) - 1, 0, len(centres) - 1),
@@ -179,7 +227,7 @@ def main():
     # profile.png
     fig, ax = plt.subplots(figsize=(11, 5))
     ax.plot(centres, before, color="0.6", lw=1.2, label="outline before (first frame)")
-    ax.plot(centres, after, color="k", lw=1.5, label=f"outline at t = {frames[-1][0]:.3g} s")
+    ax.plot(centres, after, color="k", lw=1.5, label=f"outline at t = {t_state:.4g} s")
     small = fr["area"] < 0.5 * fr["area"].max() if n_frag else np.zeros(0, bool)
     sc = ax.scatter(fr["centroid_x"][small], fr["centroid_y"][small],
                     s=np.clip(fr["area"][small] * 40, 2, 60), c=speed[small], cmap="viridis",
@@ -194,7 +242,9 @@ def main():
             ax.plot(*b["center"], "r*", ms=9)
     ax.set_xlabel("x, m (toe at %.3g)" % a.toe_x)
     ax.set_ylabel("y, m (floor at %.3g)" % a.floor_y)
-    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_aspect("equal")
+    ax.set_xlim(lo - 1.0, hi + a.reach)
+    ax.set_ylim(np.nanmin(before) - 1.0, np.nanmax(before) + 6.0)
     ax.legend(loc="upper left", fontsize=7)
     ax.set_title(f"{run.name}: section and muck-pile outline, t = {t_end:.4g} s")
     fig.tight_layout()
@@ -203,9 +253,9 @@ def main():
 
     # throw.png (the largest fragment, the rock mass behind, left out)
     fig, axs = plt.subplots(1, 2, figsize=(11, 4))
-    moved = np.arange(n_frag) > 0
+    moved = np.arange(n_found) > 0
     if moved.any():
-        axs[0].hist(throw[moved], bins=40, weights=fr["area"][moved])
+        axs[0].hist(throw[moved], bins=40, weights=frag_area[moved])
     axs[0].set_xlabel("horizontal throw (displacement x of the fragment), m")
     axs[0].set_ylabel("fragment area, m^2")
     axs[0].set_title(f"throw at t = {t_end:.4g} s (all fragments but the largest)")
@@ -267,10 +317,11 @@ def main():
 
     print(f"{run}: t = {t_end:.6g} s, {n_frag} fragments, "
           f"{int(flying.sum())} in flight above {a.min_speed:g} m/s")
-    if n_frag > 1:
+    if n_found > 1:
         m = moved
         print(f"  throw of the fragments but the largest (area-weighted): mean "
-              f"{np.average(throw[m], weights=fr['area'][m]):.4g} m, max {throw[m].max():.4g} m")
+              f"{np.average(throw[m], weights=frag_area[m]):.4g} m, max {throw[m].max():.4g} m,"
+              f" {frag_area[m].sum():.4g} m^2 broken loose")
     if flying.any():
         print(f"  projected landing from the toe: mean "
               f"{np.average(land[flying] - a.toe_x, weights=fr['area'][flying]):.4g} m, "
