@@ -432,14 +432,18 @@ Buffer Device::buffer(std::size_t bytes, const void* data) {
   return b;
 }
 
-void Device::write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset) {
-  check_cl(clEnqueueWriteBuffer(queue_, b.get(), CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),
+void Device::write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset,
+                   bool blocking) {
+  check_cl(clEnqueueWriteBuffer(queue_, b.get(), blocking ? CL_TRUE : CL_FALSE, offset, bytes, data,
+                                0, nullptr, nullptr),
            "clEnqueueWriteBuffer");
 }
 
-void Device::read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset) {
+void Device::read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset,
+                  bool blocking) {
   if (bytes == 0) return;
-  check_cl(clEnqueueReadBuffer(queue_, b.get(), CL_TRUE, offset, bytes, data, 0, nullptr, nullptr),
+  check_cl(clEnqueueReadBuffer(queue_, b.get(), blocking ? CL_TRUE : CL_FALSE, offset, bytes, data,
+                               0, nullptr, nullptr),
            "clEnqueueReadBuffer");
 }
 

@@ -149,8 +149,13 @@ public:
   template <class T> Buffer buffer(const std::vector<T>& data) {
     return buffer(data.size() * sizeof(T), data.empty() ? nullptr : data.data());
   }
-  void write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset = 0);
-  void read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset = 0);
+  // A blocking write returns once the data is on the device; a non-blocking one once it is
+  // enqueued, and `data` must then stay as it is until the queue has run it.
+  void write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset = 0,
+             bool blocking = true);
+  // A non-blocking read has filled `data` once the queue has run it (the next finish()).
+  void read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset = 0,
+            bool blocking = true);
   template <class T> void read(const Buffer& b, std::vector<T>& out) {
     read(b, out.data(), out.size() * sizeof(T));
   }
@@ -198,9 +203,22 @@ public:
     return host_;
   }
   const std::vector<T>& read() { return read(0, count_); }
+  // Enqueues the read of every element into the host mirror without waiting: host() holds them
+  // after the next finish(), so that several reads share one wait.
+  void enqueue_read() {
+    host_.resize(count_);
+    if (count_) device_->read(buffer_, host_.data(), count_ * sizeof(T), 0, false);
+  }
+  const std::vector<T>& host() const { return host_; }
   void write(const std::vector<T>& values, std::size_t first = 0) {
     if (!values.empty())
       device_->write(buffer_, values.data(), values.size() * sizeof(T), first * sizeof(T));
+  }
+  // Enqueues the write of `values` from element 0 without waiting for it: `values` must stay as
+  // they are until the queue has run it (the next finish() or blocking read).
+  void enqueue_write(const std::vector<T>& values) {
+    if (!values.empty())
+      device_->write(buffer_, values.data(), values.size() * sizeof(T), 0, false);
   }
   void fill_zero() { device_->fill_zero(buffer_); }
   // Enqueues a copy of this array's first n elements into `to` from element `at` on.

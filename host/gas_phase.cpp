@@ -64,14 +64,19 @@ void GasPhase<Real, Acc>::refresh(double t, const std::vector<std::array<double,
   upload();
 }
 
-// The refreshed chambers onto the device.
+// The refreshed chambers onto the device, without waiting: each blocking write would wait for
+// the queue's round trip (about 0.1 ms on a CPU device). The data stays as it is until the next
+// refresh, which starts with the queue drained (Simulation::refresh_gas).
 template <class Real, class Acc> void GasPhase<Real, Acc>::upload() {
-  face_chamber_.write(blast_.face_chamber());
+  face_chamber_.enqueue_write(blast_.face_chamber());
   // the chambers' loops and constants, from which update_chambers recomputes area and pressure
   // every step until the next refresh
-  std::vector<int> offset{0};
-  std::vector<std::array<int, 2>> segments;
-  std::vector<Real> constants;
+  std::vector<int>& offset = upload_offset_;
+  std::vector<std::array<int, 2>>& segments = upload_segments_;
+  std::vector<Real>& constants = upload_constants_;
+  offset.assign(1, 0);
+  segments.clear();
+  constants.clear();
   for (const auto& c : blast_.chambers()) {
     segments.insert(segments.end(), c.segments.begin(), c.segments.end());
     offset.push_back(static_cast<int>(segments.size()));
@@ -85,9 +90,9 @@ template <class Real, class Acc> void GasPhase<Real, Acc>::upload() {
     segments_ = {device_, segment_capacity_};
     chambers_kernel_.set("segments", segments_);
   }
-  segment_offset_.write(offset);
-  segments_.write(segments);
-  chamber_real_.write(constants);
+  segment_offset_.enqueue_write(offset);
+  segments_.enqueue_write(segments);
+  chamber_real_.enqueue_write(constants);
 }
 
 template <class Real, class Acc>

@@ -52,6 +52,10 @@ private:
   Kernel chambers_kernel_, faces_kernel_, reduce_;
   std::vector<std::vector<HoleState>> pending_holes_; // the holes' state at each pending sample
   void upload();
+  // what the last upload wrote, kept until the queue has run it
+  std::vector<int> upload_offset_;
+  std::vector<std::array<int, 2>> upload_segments_;
+  std::vector<Real> upload_constants_;
 };
 
 } // namespace fdemcl

@@ -202,6 +202,7 @@ private:
   void refresh_gas(double t);
   void rebuild_overlap_pairs();
   void wait_for_device();
+  void read_back(bool flags);
   std::vector<std::array<double, 2>> positions();
   std::vector<int> joint_flags();
   Real2 gravity_at(double t) const;
@@ -487,36 +488,46 @@ template <class Real, class Acc> void Simulation<Real, Acc>::wait_for_device() {
   device_.finish();
 }
 
-// Current positions x = X + u, read back for the host's broad phase and chambers.
+// The host work below reads u (and the joints' flags) back behind the queued kernels: the reads
+// are enqueued first and share the one wait for the device, each blocking read being a round
+// trip of its own (about 0.1 ms on a CPU device).
+template <class Real, class Acc> void Simulation<Real, Acc>::read_back(bool flags) {
+  dm_.u.enqueue_read();
+  if (flags && joints_) joints_->flags.enqueue_read();
+  wait_for_device();
+}
+
+// Current positions x = X + u from the last read_back, for the host's broad phase and chambers.
 template <class Real, class Acc>
 std::vector<std::array<double, 2>> Simulation<Real, Acc>::positions() {
-  const std::vector<Real2>& u = dm_.u.read();
+  const std::vector<Real2>& u = dm_.u.host();
   std::vector<std::array<double, 2>> x(model_.n_nodes());
   for (std::size_t i = 0; i < x.size(); ++i)
     x[i] = {model_.X[i][0] + u[i][0], model_.X[i][1] + u[i][1]};
   return x;
 }
 
+// The joints' flags from the last read_back(true).
 template <class Real, class Acc> std::vector<int> Simulation<Real, Acc>::joint_flags() {
-  return joints_ ? joints_->flags.read() : std::vector<int>{};
+  return joints_ ? joints_->flags.host() : std::vector<int>{};
 }
 
 template <class Real, class Acc> void Simulation<Real, Acc>::rebuild_contacts(int fractures) {
-  wait_for_device();
+  read_back(true);
   const HostTime host(timer_, ContactPhase<Real, Acc>::broad_phase);
   contact_->rebuild(positions(), joint_flags(), fractures);
   elements_.use_contact_forces(contact_->node_offset(), contact_->node_index(), contact_->force());
 }
 
 template <class Real, class Acc> void Simulation<Real, Acc>::rebuild_overlap_pairs() {
-  wait_for_device();
+  read_back(false);
   const HostTime host(timer_, OverlapCheck<Real, Acc>::phase);
   overlap_->rebuild(positions());
 }
 
 // Crack coalescence (SPEC 7): the chambers from positions and joint states pulled back.
 template <class Real, class Acc> void Simulation<Real, Acc>::refresh_gas(double t) {
-  wait_for_device();
+  read_back(true);
   const HostTime host(timer_, GasPhase<Real, Acc>::refresh_phase);
   gas_->refresh(t, positions(), joint_flags());
 }
