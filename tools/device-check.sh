@@ -13,12 +13,15 @@
 #   bench.txt      the bench's table and progress lines
 #   bench.json     the bench's results; bench.png their plot (tools/bench_plot.py)
 #   work_group_N.{txt,json}  the joints case at 3e5 triangles, float, work groups of N = 64, 128, 256
+#   bench_blast.txt  cases/bench_blast (about 2e5 triangles) to 0.05 s or as far as 150 s take it
+#                  (the time limit's SIGTERM stops it at a status read, its summary in
+#                  bench_blast.partial/): steps, wall, the whole run's updates/s and phase shares
 #   status.txt     one line per stage: its exit code and seconds
 # Sized for under 8 minutes on 16 cores: build ~2 min from scratch, kernel builds and their
 # short runs < 1 min, tests < 1 min, bench ~3-4 min (mostly the host's set-up of the
 # 1e6-triangle meshes: meshing, node splitting, broad phase), work-group sweep ~1 min (its
-# set-up is the host's too). Each stage has its own time limit, so a slow stage leaves the
-# others their time.
+# set-up is the host's too), bench_blast 2.5 min (its meshing about 30 s). Each stage has its own
+# time limit, so a slow stage leaves the others their time.
 # Usage: tools/device-check.sh [extra fdemcl bench options, e.g. --kinds elastic]
 # FDEMCL_CHECK_DEVICE (default gpu) and FDEMCL_CHECK_MAX_TRIANGLES (default 1000000) change the
 # device of the kernel builds and benches, and the bench's largest mesh (a dry run on a CPU:
@@ -89,6 +92,21 @@ done
 # Debian's interpreter has numpy and matplotlib; elsewhere the first python3 that does
 py=/usr/bin/python3
 "$py" -c "import matplotlib, numpy" 2>/dev/null || py=python3
+
+# the whole run of a production-sized case beside the bench's rates (issue 15)
+stage bench_blast 150 build/host/fdemcl run cases/bench_blast/scene.toml --device "$device" \
+  --set run.end_time=0.05 --set output.frame_interval=0.0 --quiet \
+  --out "$out/bench_blast" >"$out/bench_blast.txt" 2>&1
+summary=$out/bench_blast/summary.json
+[ -f "$summary" ] || summary=$out/bench_blast.partial/summary.json
+[ -f "$summary" ] && "$py" -c "
+import json, sys
+s = json.load(open(sys.argv[1]))
+print(f\"bench_blast: {s['triangles']} triangles + {s['joints']} joints, {s['steps']} steps \"
+      f\"({s['simulated_time']:.3g} s) in {s['wall_time']:.1f} s: {s['element_updates_per_second']:.3g} \"
+      f\"updates/s, {s['status']}\")
+for phase, share in s['phase_time_share'].items():
+    print(f'  {phase}: {100 * share:.1f} %')" "$summary" | tee -a "$out/bench_blast.txt"
 [ -f "$out/bench.json" ] && stage plot 60 "$py" tools/bench_plot.py "$out/bench.json" \
   -o "$out/bench.png" >>"$out/bench.txt" 2>&1
 cat "$out/status.txt"
