@@ -37,40 +37,9 @@ const std::string sweep_py = std::string(FDEMCL_SOURCE_DIR) + "/tools/sweep.py";
 // The CLI tests' bar (40 triangles, viscous ends) with a 200 Hz, 1 m/s P-wave half sine: 60
 // steps to 6 ms at 20 GPa, the peak passing the monitor at 10 m by then.
 std::string bar_scene(const std::string& dt) {
-  return R"([run]
-name = "bar"
-end_time = 6e-3
-dt = )" + dt +
-         R"(
-
-[mesh]
-file = "bar.geo"
-size = 1.0
-parameters = { L = 20.0, W = 1.0 }
-
-[[material]]
-region = "rock"
-density = 2650.0
-young = 20.008e9
-poisson = 0.25
-
-[[boundary]]
-curve = "left"
-type = "viscous"
-wave = { kind = "P", shape = "half_sine", frequency = 200.0, amplitude = 1.0 }
-
-[[boundary]]
-curve = "right"
-type = "viscous"
-
-[[monitor]]
-name = "A"
-point = [10.0, 0.5]
-
-[output]
-history_interval = 1.0e-5
-frame_interval = 0.0
-)";
+  const std::string bar = edit(fdemcl::testing::small_bar_scene("bar"), "end_time = 1e-3\n",
+                               "end_time = 6e-3\ndt = " + dt + "\n");
+  return edit(bar, "frequency = 1000.0", "frequency = 200.0");
 }
 
 // One CSV file as rows of column -> text (RFC 4180 quoting: the device string has commas).
