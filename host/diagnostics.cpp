@@ -2,10 +2,20 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
 namespace fdemcl {
+
+int sample_ring_rows(const Scene& scene, double dt) {
+  const int steps = scene.run.status_interval;
+  const double interval = scene.output.history_interval;
+  // samples are at least interval - 1e-9 dt apart (sample_due)
+  const double samples =
+      interval > dt ? std::floor(steps * dt / (interval - 1e-9 * dt)) + 2 : double(steps);
+  return static_cast<int>(std::min(double(steps), samples)) + 2;
+}
 
 template <class Real, class Acc>
 Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Scene& scene,
@@ -17,8 +27,8 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
   const std::size_t wg = device.work_group_size();
   node_groups_ = (m.n_nodes() + wg - 1) / wg;
   tri_groups_ = (m.n_triangles() + wg - 1) / wg;
-  // history samples kept on the device between status reads, + the status row
-  const int ring_rows = scene.run.status_interval + 2;
+  // history samples kept on the device between status reads, + the status row (sample_ring_rows)
+  const int ring_rows = sample_ring_rows(scene, dt);
   status_row_ = ring_rows - 1;
 
   std::vector<int> triangle;

@@ -16,6 +16,13 @@
 
 namespace fdemcl {
 
+// The rows of the sampling rings (every phase's and Diagnostics'): the most history samples that
+// can fall between two status reads (run.status_interval steps apart; a sample every step when
+// output.history_interval <= dt), one for the last step, one for rounding of the sample times,
+// and the status row. Sized by the samples rather than the steps, so that a run sampling every
+// few hundred steps keeps a few rows of per-group sums on the device, not hundreds.
+int sample_ring_rows(const Scene& scene, double dt);
+
 // The optional phases whose sums a sample includes (null when the plan leaves them out).
 template <class Real, class Acc> struct SampledPhases {
   JointPhase<Real, Acc>* joints = nullptr;

@@ -163,7 +163,7 @@ public:
             device, plan_, std::is_same_v<Real, double> ? Precision::double_ : Precision::single)),
         timer_(device), dm_(device, model_, plan_), elements_(program_, model_, plan_, dm_, dt_),
         progress_(scene.run.end_time, quiet), folder_(folder), out_dir_(folder.work()) {
-    const int ring_rows = status_every_ + 2; // samples between status reads, + the status row
+    const int ring_rows = sample_ring_rows(scene, dt_);
     if (plan_.joints) joints_.emplace(device, program_, model_, plan_, dm_, dt_, ring_rows);
     if (plan_.contact) {
       contact_.emplace(device, program_, model_, dm_, joints_ ? joints_->flags : no_joint_flags_,

@@ -5,6 +5,7 @@
 // pressure curve is smoother than the approx one, a delayed hole starts at its own detonation
 // time, and halving the refresh interval does not change the results materially.
 #include "blast.hpp"
+#include "diagnostics.hpp"
 #include "kernels/fdem_shared.h"
 #include "model.hpp"
 #include "scene.hpp"
@@ -618,4 +619,23 @@ TEST(Sampling, EnergyIntervalSumsLessOftenAndChangesNothingElse) {
   }
   EXPECT_EQ(sums, 9u + 1 + 3 + 3 + 1) << "energy (9, contact), momentum (3), lengths (3), speed";
   EXPECT_GT(a.at("fracture_length").back(), 0) << "the test needs cracks to open";
+}
+
+// The sampling rings hold the samples that can fall between two status reads, not a row per
+// step: with a sample every 20 us and dt a tenth of that, 50 steps between status reads hold
+// at most 5 samples, + one for the last step, one for rounding and the status row; with a
+// sample every step, a row per step as before. The run with the tight rings takes every sample
+// (101 over 2 ms).
+TEST(Sampling, RingsHoldTheSamplesBetweenStatusReadsNotTheSteps) {
+  Settings s;
+  const auto file = fdemcl::testing::write_scene("blast_ring_rows", small_scene(s));
+  const Scene scene = load_scene(file);
+  EXPECT_EQ(fdemcl::sample_ring_rows(scene, 2.0e-6), 5 + 2 + 2);
+  EXPECT_EQ(fdemcl::sample_ring_rows(scene, 4.0e-5), 50 + 2); // a sample every step
+  EXPECT_EQ(fdemcl::sample_ring_rows(scene, 2.0e-5), 50 + 2);
+  const SceneRun& run = cached_run("small_exact", small_scene({}));
+  ASSERT_TRUE(run.completed) << run.message;
+  EXPECT_EQ(run.c.at("time").size(), 101u);
+  const int rows = fdemcl::sample_ring_rows(run.scene, run.dt);
+  EXPECT_LT(rows, 50 + 2) << "dt " << run.dt << " s samples every few steps";
 }
