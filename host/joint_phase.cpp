@@ -6,8 +6,7 @@ template <class Real, class Acc>
 JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Model& m,
                                   const FeaturePlan& plan, DeviceModel<Real, Acc>& dm, double dt,
                                   int ring_rows)
-    : device_(device), n_(m.joints.size()),
-      groups_((n_ + device.work_group_size() - 1) / device.work_group_size()) {
+    : n_(m.joints.size()), groups_((n_ + device.work_group_size() - 1) / device.work_group_size()) {
   std::vector<std::array<int, 4>> nodes;
   std::vector<Real2> ref;
   std::vector<int> model_index, initial_flags;

@@ -38,7 +38,6 @@ public:
   static constexpr const char* phase = "joints";
 
 private:
-  Device& device_;
   std::size_t n_ = 0, groups_ = 0;
   DeviceArray<std::array<int, 4>> nodes_;
   DeviceArray<Real2> ref_;
