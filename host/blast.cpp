@@ -26,11 +26,15 @@ double chamber_pressure(const std::vector<double>& p0_r, const std::vector<doubl
 }
 
 Blast::Blast(const Scene& scene, const Model& model)
-    : scene_(scene), model_(model), geometry_(model), holes_(scene.boreholes.size()) {
+    : scene_(scene), model_(model), geometry_(model) {
+  state_.holes.resize(scene.boreholes.size());
   refresh_interval_ = 1 << 30;
-  for (const auto& b : scene.boreholes)
-    if (b.gas) refresh_interval_ = std::min(refresh_interval_, b.refresh_interval);
-  face_chamber_.assign(model.gas_faces.size(), -1);
+  for (const auto& b : scene.boreholes) {
+    if (!b.gas) continue;
+    refresh_interval_ = std::min(refresh_interval_, b.refresh_interval);
+    refresh_overlapped_ = refresh_overlapped_ || b.refresh_overlap;
+  }
+  state_.face_chamber.assign(model.gas_faces.size(), -1);
   // the free surface (SPEC 7 venting): the sides with no triangle across them that are no hole
   // wall (joint faces have their other face across); marked by mesh vertex, since copies of a
   // vertex share its place
@@ -69,11 +73,11 @@ int Blast::face_index(const GasFace& f) const {
 
 void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
                     const std::vector<int>& joint_flags) {
-  const std::size_t nh = holes_.size();
+  const std::size_t nh = state_.holes.size();
   std::vector<std::vector<int>> reached(nh);
   for (std::size_t i = 0; i < nh; ++i) {
     const auto& b = scene_.boreholes[i];
-    auto& h = holes_[i];
+    auto& h = state_.holes[i];
     h.chamber = -1;
     if (!b.gas || t < b.detonation_time) continue;
     if (!b.gas_in_cracks) { // the chamber is the hole: no front, no crack, no merging
@@ -91,9 +95,9 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
       const auto [it, fresh] = owner.emplace(j, static_cast<int>(i));
       if (!fresh) merged.unite(static_cast<int>(i), it->second);
     }
-  std::fill(face_chamber_.begin(), face_chamber_.end(), -1);
-  chamber_pressure_.clear();
-  chambers_.clear();
+  std::fill(state_.face_chamber.begin(), state_.face_chamber.end(), -1);
+  state_.chamber_pressure.clear();
+  state_.chambers.clear();
   // the detonated holes of each chamber, chambers in order of their first hole
   std::vector<std::vector<int>> groups;
   std::vector<int> group_of_root(nh, -1);
@@ -122,12 +126,13 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
       area = loop_area(load.segments, x);
     } else
       for (int i : members)
-        area += geometry_.approx_area(i, scene_.boreholes[i].center, holes_[i].front_radius, x);
-    const int c = static_cast<int>(chamber_pressure_.size());
+        area +=
+            geometry_.approx_area(i, scene_.boreholes[i].center, state_.holes[i].front_radius, x);
+    const int c = static_cast<int>(state_.chamber_pressure.size());
     std::vector<double> p0_r, v0;
     double vent_time = 0;
     for (int i : members) {
-      auto& h = holes_[i];
+      auto& h = state_.holes[i];
       const auto& b = scene_.boreholes[i];
       if (!h.detonated) { // V0: this hole's chamber at detonation
         h.detonated = true;
@@ -149,13 +154,13 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
         open = open || on_free_surface_[n];
     double vent_start = -1;
     for (int i : members) {
-      auto& h = holes_[i];
+      auto& h = state_.holes[i];
       if (open && h.vent_start < 0) h.vent_start = t;
       if (h.vent_start >= 0 && (vent_start < 0 || h.vent_start < vent_start))
         vent_start = h.vent_start;
     }
     if (vent_time > 0 && vent_start >= 0) p *= std::exp(-(t - vent_start) / vent_time);
-    chamber_pressure_.push_back(p);
+    state_.chamber_pressure.push_back(p);
     load.gamma = gamma;
     load.amount = gas_amount(p0_r, v0, gamma);
     load.vent_start = vent_time > 0 ? vent_start : -1;
@@ -165,15 +170,15 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     for (double v : v0)
       v0_total += v;
     load.floor = 1e-6 * v0_total;
-    chambers_.push_back(std::move(load));
+    state_.chambers.push_back(std::move(load));
     for (int i : members) {
-      holes_[i].chamber = c;
-      holes_[i].pressure = p;
-      holes_[i].area = area;
-      holes_[i].cracks = static_cast<int>(chamber_joints.size());
+      state_.holes[i].chamber = c;
+      state_.holes[i].pressure = p;
+      state_.holes[i].area = area;
+      state_.holes[i].cracks = static_cast<int>(chamber_joints.size());
     }
     for (const auto& f : faces)
-      if (const int k = face_index(f); k >= 0) face_chamber_[k] = c;
+      if (const int k = face_index(f); k >= 0) state_.face_chamber[k] = c;
   }
 }
 
@@ -181,7 +186,7 @@ void Blast::checkpoint(CheckpointIO& io) {
   // holes: one row each of the flags and one of the numbers
   std::vector<std::array<int, 3>> hole_ints;
   std::vector<std::array<double, 5>> hole_reals;
-  for (const auto& h : holes_) {
+  for (const auto& h : state_.holes) {
     hole_ints.push_back({int(h.detonated), h.chamber, h.cracks});
     hole_reals.push_back({h.pressure, h.area, h.front_radius, h.initial_area, h.vent_start});
   }
@@ -189,27 +194,27 @@ void Blast::checkpoint(CheckpointIO& io) {
   std::vector<std::array<double, 6>> loads;
   std::vector<int> offset{0};
   std::vector<std::array<int, 2>> segments;
-  for (const auto& c : chambers_) {
+  for (const auto& c : state_.chambers) {
     loads.push_back({c.amount, c.gamma, c.vent_start, c.vent_time, c.area, c.floor});
     segments.insert(segments.end(), c.segments.begin(), c.segments.end());
     offset.push_back(static_cast<int>(segments.size()));
   }
   io.values("hole_flags", hole_ints);
   io.values("hole_values", hole_reals);
-  io.values("face_chamber", face_chamber_);
-  io.values("chamber_pressure", chamber_pressure_);
+  io.values("face_chamber", state_.face_chamber);
+  io.values("chamber_pressure", state_.chamber_pressure);
   io.values("chamber_constants", loads);
   io.values("chamber_segment_offset", offset);
   io.values("chamber_segments", segments);
   if (!io.loading()) return;
-  if (hole_ints.size() != holes_.size() || hole_reals.size() != holes_.size())
-    io.mismatch("hole_flags", fmt::format("expected {} holes", holes_.size()));
-  if (face_chamber_.size() != model_.gas_faces.size())
+  if (hole_ints.size() != state_.holes.size() || hole_reals.size() != state_.holes.size())
+    io.mismatch("hole_flags", fmt::format("expected {} holes", state_.holes.size()));
+  if (state_.face_chamber.size() != model_.gas_faces.size())
     io.mismatch("face_chamber", fmt::format("expected {} gas faces", model_.gas_faces.size()));
   if (offset.size() != loads.size() + 1 || offset.back() != static_cast<int>(segments.size()))
     io.mismatch("chamber_segment_offset", "does not fit the chambers and their segments");
-  for (std::size_t i = 0; i < holes_.size(); ++i) {
-    auto& h = holes_[i];
+  for (std::size_t i = 0; i < state_.holes.size(); ++i) {
+    auto& h = state_.holes[i];
     h.detonated = hole_ints[i][0] != 0;
     h.chamber = hole_ints[i][1];
     h.cracks = hole_ints[i][2];
@@ -219,7 +224,7 @@ void Blast::checkpoint(CheckpointIO& io) {
     h.initial_area = hole_reals[i][3];
     h.vent_start = hole_reals[i][4];
   }
-  chambers_.clear();
+  state_.chambers.clear();
   for (std::size_t c = 0; c < loads.size(); ++c) {
     ChamberLoad load;
     load.amount = loads[c][0];
@@ -229,7 +234,7 @@ void Blast::checkpoint(CheckpointIO& io) {
     load.area = loads[c][4];
     load.floor = loads[c][5];
     load.segments.assign(segments.begin() + offset[c], segments.begin() + offset[c + 1]);
-    chambers_.push_back(std::move(load));
+    state_.chambers.push_back(std::move(load));
   }
 }
 

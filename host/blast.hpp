@@ -44,13 +44,25 @@ public:
   void refresh(double t, const std::vector<std::array<double, 2>>& x,
                const std::vector<int>& joint_flags);
 
-  const std::vector<int>& face_chamber() const { return face_chamber_; } // per model.gas_faces
-  const std::vector<double>& chamber_pressure() const { return chamber_pressure_; }
-  const std::vector<ChamberLoad>& chambers() const { return chambers_; }
-  const std::vector<HoleState>& holes() const { return holes_; }
+  const std::vector<int>& face_chamber() const { return state_.face_chamber; } // per gas face
+  const std::vector<double>& chamber_pressure() const { return state_.chamber_pressure; }
+  const std::vector<ChamberLoad>& chambers() const { return state_.chambers; }
+  const std::vector<HoleState>& holes() const { return state_.holes; }
   int refresh_interval() const { return refresh_interval_; }
+  bool refresh_overlapped() const { return refresh_overlapped_; } // any gas hole's refresh_overlap
   // Saves or restores the holes' states and the chambers of the last refresh.
   void checkpoint(CheckpointIO& io);
+
+  // What a refresh changes, and what the next one starts from: an overlapped refresh
+  // (GasPhase) runs on a second Blast that takes the state of the first and hands it back.
+  struct State {
+    std::vector<HoleState> holes;
+    std::vector<int> face_chamber;
+    std::vector<double> chamber_pressure;
+    std::vector<ChamberLoad> chambers;
+  };
+  const State& state() const { return state_; }
+  void set_state(const State& state) { state_ = state; }
 
 private:
   int face_index(const GasFace& f) const;
@@ -58,12 +70,10 @@ private:
   const Scene& scene_;
   const Model& model_;
   ChamberGeometry geometry_;
-  std::vector<HoleState> holes_;
-  std::vector<int> face_chamber_;
-  std::vector<double> chamber_pressure_;
-  std::vector<ChamberLoad> chambers_;
+  State state_;
   std::vector<bool> on_free_surface_; // per mesh vertex (node_origin), outer boundary
   int refresh_interval_ = 10;
+  bool refresh_overlapped_ = false;
 };
 
 // The amount of an adiabatic gas, sum_i (P0_i r_i)^(1/gamma) V0_i, which merging keeps.

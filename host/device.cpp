@@ -439,12 +439,35 @@ void Device::write(const Buffer& b, const void* data, std::size_t bytes, std::si
            "clEnqueueWriteBuffer");
 }
 
-void Device::read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset,
-                  bool blocking) {
+void Device::read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset, bool blocking,
+                  Event* done) {
   if (bytes == 0) return;
   check_cl(clEnqueueReadBuffer(queue_, b.get(), blocking ? CL_TRUE : CL_FALSE, offset, bytes, data,
-                               0, nullptr, nullptr),
+                               0, nullptr, done ? done->receive() : nullptr),
            "clEnqueueReadBuffer");
+}
+
+Event& Event::operator=(Event&& other) noexcept {
+  if (this != &other) {
+    if (event_) clReleaseEvent(event_);
+    event_ = other.event_;
+    other.event_ = nullptr;
+  }
+  return *this;
+}
+
+Event::~Event() {
+  if (event_) clReleaseEvent(event_);
+}
+
+cl_event* Event::receive() {
+  if (event_) clReleaseEvent(event_);
+  event_ = nullptr;
+  return &event_;
+}
+
+void Event::wait() const {
+  if (event_) check_cl(clWaitForEvents(1, &event_), "clWaitForEvents");
 }
 
 void Device::fill_zero(const Buffer& b) {
@@ -475,6 +498,10 @@ void Device::copy(const Buffer& from, const Buffer& to, std::size_t bytes, std::
 
 void Device::finish() {
   check_cl(clFinish(queue_), "clFinish");
+}
+
+void Device::flush() {
+  check_cl(clFlush(queue_), "clFlush");
 }
 
 } // namespace fdemcl

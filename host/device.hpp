@@ -76,6 +76,25 @@ private:
 
 template <class T> class DeviceArray;
 
+// The completion event of one enqueued command, released with it: another host thread can wait
+// for that command alone while the queue runs on (OpenCL calls are thread-safe but for
+// clSetKernelArg).
+class Event {
+public:
+  Event() = default;
+  Event(Event&& other) noexcept : event_(other.event_) { other.event_ = nullptr; }
+  Event& operator=(Event&& other) noexcept;
+  Event(const Event&) = delete;
+  Event& operator=(const Event&) = delete;
+  ~Event();
+
+  cl_event* receive(); // where clEnqueue* writes the event (releasing one held before)
+  void wait() const;   // returns at once for an empty Event
+
+private:
+  cl_event event_ = nullptr;
+};
+
 // A kernel whose arguments are set by the names they have in the .cl source (the programs are
 // built with -cl-kernel-arg-info), so host and kernel cannot silently disagree on positions: an
 // unknown name throws, naming the kernel and its arguments, and a launch with an argument never
@@ -153,9 +172,10 @@ public:
   // enqueued, and `data` must then stay as it is until the queue has run it.
   void write(const Buffer& b, const void* data, std::size_t bytes, std::size_t offset = 0,
              bool blocking = true);
-  // A non-blocking read has filled `data` once the queue has run it (the next finish()).
+  // A non-blocking read has filled `data` once the queue has run it (the next finish(), or
+  // `done`, where given).
   void read(const Buffer& b, void* data, std::size_t bytes, std::size_t offset = 0,
-            bool blocking = true);
+            bool blocking = true, Event* done = nullptr);
   template <class T> void read(const Buffer& b, std::vector<T>& out) {
     read(b, out.data(), out.size() * sizeof(T));
   }
@@ -169,6 +189,7 @@ public:
   void launch(const Kernel& kernel, std::size_t n, cl_event* event = nullptr);
   std::size_t work_group_size() const { return local_size_; }
   void finish();
+  void flush(); // hands the enqueued commands to the device without waiting for them
 
   std::size_t allocated_bytes() const { return allocated_; }
 
@@ -208,6 +229,15 @@ public:
   void enqueue_read() {
     host_.resize(count_);
     if (count_) device_->read(buffer_, host_.data(), count_ * sizeof(T), 0, false);
+  }
+  // Enqueues the read of every element into `out` (resized) without waiting and flushes the
+  // queue: `out` holds them once the returned event has completed.
+  Event enqueue_read_into(std::vector<T>& out) const {
+    Event done;
+    out.resize(count_);
+    if (count_) device_->read(buffer_, out.data(), count_ * sizeof(T), 0, false, &done);
+    device_->flush();
+    return done;
   }
   const std::vector<T>& host() const { return host_; }
   void write(const std::vector<T>& values, std::size_t first = 0) {

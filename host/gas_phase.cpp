@@ -1,11 +1,13 @@
 #include "gas_phase.hpp"
 
+#include <algorithm>
+
 namespace fdemcl {
 
 template <class Real, class Acc>
 GasPhase<Real, Acc>::GasPhase(Device& device, cl_program program, const Scene& scene,
                               const Model& m, DeviceModel<Real, Acc>& dm, double dt, int ring_rows)
-    : device_(device), model_(m), blast_(scene, m), faces_(m.gas_faces.size()),
+    : device_(device), model_(m), blast_(scene, m), u_(dm.u), faces_(m.gas_faces.size()),
       holes_(m.holes.size()),
       groups_((faces_ + device.work_group_size() - 1) / device.work_group_size()) {
   std::vector<std::array<int, 2>> nodes;
@@ -45,6 +47,7 @@ GasPhase<Real, Acc>::GasPhase(Device& device, cl_program program, const Scene& s
       .set("scratch", Kernel::Local{device.work_group_size() * sizeof(Acc)})
       .set("row", 0)
       .set("partial", ring_);
+  if (blast_.refresh_overlapped()) next_.emplace(scene, m);
   chambers_kernel_ = Kernel(program, "update_chambers");
   chambers_kernel_.set("segment_offset", segment_offset_)
       .set("segments", segments_)
@@ -57,11 +60,53 @@ GasPhase<Real, Acc>::GasPhase(Device& device, cl_program program, const Scene& s
       .set("chamber_area", area_);
 }
 
+template <class Real, class Acc> GasPhase<Real, Acc>::~GasPhase() {
+  if (in_flight_.valid()) in_flight_.wait();
+}
+
 template <class Real, class Acc>
 void GasPhase<Real, Acc>::refresh(double t, const std::vector<std::array<double, 2>>& x,
                                   const std::vector<int>& joint_flags) {
   blast_.refresh(t, x, joint_flags);
   upload();
+}
+
+template <class Real, class Acc> void GasPhase<Real, Acc>::finish_refresh(PhaseTimer& timer) {
+  if (in_flight_.valid()) {
+    const auto start = std::chrono::steady_clock::now();
+    in_flight_.get();
+    const auto end = std::chrono::steady_clock::now();
+    const auto read = std::clamp(read_at_, start, end);
+    timer.add_host(PhaseTimer::wait_phase, std::chrono::duration<double>(read - start).count());
+    timer.add_host(refresh_phase, std::chrono::duration<double>(end - read).count());
+  }
+  const HostTime host(timer, refresh_phase);
+  next_ready_ = false;
+  blast_.set_state(next_->state());
+  // The last upload's data may be overwritten now: the thread's read came after its writes in
+  // the in-order queue and has completed.
+  upload();
+}
+
+template <class Real, class Acc>
+void GasPhase<Real, Acc>::start_refresh(double t, const DeviceArray<int>* joint_flags) {
+  next_->set_state(blast_.state());
+  Event u_read = u_.enqueue_read_into(u_read_);
+  Event flags_read;
+  if (joint_flags)
+    flags_read = joint_flags->enqueue_read_into(flags_read_);
+  else
+    flags_read_.clear();
+  in_flight_ = std::async(std::launch::async, [this, t, u_read = std::move(u_read),
+                                               flags_read = std::move(flags_read)] {
+    u_read.wait();
+    flags_read.wait();
+    read_at_ = std::chrono::steady_clock::now();
+    std::vector<std::array<double, 2>> x(model_.n_nodes()); // as Simulation::positions()
+    for (std::size_t i = 0; i < x.size(); ++i)
+      x[i] = {model_.X[i][0] + u_read_[i][0], model_.X[i][1] + u_read_[i][1]};
+    next_->refresh(t, x, flags_read_);
+  });
 }
 
 // The refreshed chambers onto the device, without waiting: each blocking write would wait for
@@ -137,6 +182,20 @@ std::vector<typename GasPhase<Real, Acc>::Sample> GasPhase<Real, Acc>::read_samp
 template <class Real, class Acc> void GasPhase<Real, Acc>::checkpoint(CheckpointIO& io) {
   CheckpointIO blast = io.group("blast");
   blast_.checkpoint(blast);
+  if (blast_.refresh_overlapped()) {
+    // the refresh in flight, finished here: its chambers take effect at the next refresh
+    if (in_flight_.valid()) {
+      in_flight_.get();
+      next_ready_ = true;
+    }
+    int pending = next_ready_;
+    io.value("refresh_pending", pending);
+    if (pending) {
+      CheckpointIO next = io.group("blast_next");
+      next_->checkpoint(next);
+    }
+    next_ready_ = pending != 0;
+  }
   io.array("pressure", pressure_);
   io.array("area", area_);
   io.array("work", work_);

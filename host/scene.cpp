@@ -585,6 +585,7 @@ Borehole read_borehole(const Reader& r) {
     r.fail("chamber_area", "expected \"exact\" with gas_in_cracks = false (the approximate area "
                            "is that within the gas front, and the gas enters no crack)");
   b.refresh_interval = r.integer_or("refresh_interval", b.refresh_interval, 1);
+  b.refresh_overlap = r.boolean_or("refresh_overlap", b.refresh_overlap);
   b.vent = r.boolean_or("vent", b.vent);
   b.vent_time = r.number_or("vent_time", b.vent_time, positive);
   return b;

@@ -156,6 +156,7 @@ struct Borehole {
   double gas_velocity = 200.0;
   enum class AreaMethod { exact, approx } chamber_area = AreaMethod::exact;
   int refresh_interval = 10;
+  bool refresh_overlap = false; // the chambers found on a host thread while the device runs on
   bool vent = false;
   double vent_time = 1.0e-3;
 };

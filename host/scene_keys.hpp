@@ -72,14 +72,15 @@ inline const Keys half_sine_keys = {"shape", "frequency", "amplitude", "start"};
 inline const Keys ramp_keys = {"shape", "value", "duration", "start"};
 inline const Keys constraint_keys = {"where", "fix"};
 inline const Keys initial_stress_keys = {"type", "sxx", "syy", "sxy", "surface_y", "k0"};
-inline const Keys borehole_keys = {"curve",         "center",
-                                   "radius",        "detonation_time",
-                                   "peak_pressure", "explosive",
-                                   "rise_time",     "decay_time",
-                                   "gamma",         "gas",
-                                   "gas_in_cracks", "gas_velocity",
-                                   "chamber_area",  "refresh_interval",
-                                   "vent",          "vent_time"};
+inline const Keys borehole_keys = {"curve",           "center",
+                                   "radius",          "detonation_time",
+                                   "peak_pressure",   "explosive",
+                                   "rise_time",       "decay_time",
+                                   "gamma",           "gas",
+                                   "gas_in_cracks",   "gas_velocity",
+                                   "chamber_area",    "refresh_interval",
+                                   "refresh_overlap", "vent",
+                                   "vent_time"};
 inline const Keys explosive_keys = {"density", "detonation_velocity", "gamma", "charge_diameter"};
 inline const Keys monitor_keys = {"name", "point"};
 inline const Keys initial_velocity_keys = {"region", "v"};

@@ -199,7 +199,7 @@ private:
   void write_checkpoint(long next_step);
   bool read_status(long k, double t, bool last);
   void rebuild_contacts(int fractures);
-  void refresh_gas(double t);
+  void refresh_gas(long k);
   void rebuild_overlap_pairs();
   void wait_for_device();
   void read_back(bool flags);
@@ -262,7 +262,7 @@ template <class Real, class Acc> bool Simulation<Real, Acc>::step(long k, bool l
   if (joints_) joints_->compute_forces(timer_, sums_row);
   if (contact_) contact_->compute_forces(timer_);
   if (gas_) {
-    if (gas_->refresh_due(k)) refresh_gas(t);
+    if (gas_->refresh_due(k)) refresh_gas(k);
     gas_->apply(timer_, k, t);
   }
   if (loads_) loads_->apply(timer_, t);
@@ -525,11 +525,21 @@ template <class Real, class Acc> void Simulation<Real, Acc>::rebuild_overlap_pai
   overlap_->rebuild(positions());
 }
 
-// Crack coalescence (SPEC 7): the chambers from positions and joint states pulled back.
-template <class Real, class Acc> void Simulation<Real, Acc>::refresh_gas(double t) {
-  read_back(true);
-  const HostTime host(timer_, GasPhase<Real, Acc>::refresh_phase);
-  gas_->refresh(t, positions(), joint_flags());
+// Crack coalescence (SPEC 7): the chambers from positions and joint states pulled back, at
+// step k; overlapped, those of the refresh before, and the next ones found while the device
+// runs on (the phase's time is then the wait for them).
+template <class Real, class Acc> void Simulation<Real, Acc>::refresh_gas(long k) {
+  if (gas_->refresh_pending()) {
+    gas_->finish_refresh(timer_);
+  } else {
+    read_back(true);
+    const HostTime host(timer_, GasPhase<Real, Acc>::refresh_phase);
+    gas_->refresh(k * dt_, positions(), joint_flags());
+  }
+  if (gas_->refresh_overlapped()) {
+    const HostTime host(timer_, GasPhase<Real, Acc>::refresh_phase);
+    gas_->start_refresh((k + gas_->refresh_interval()) * dt_, joints_ ? &joints_->flags : nullptr);
+  }
 }
 
 template <class Real, class Acc>

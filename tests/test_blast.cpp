@@ -77,6 +77,8 @@ constexpr double p0 = 0.2e9, gamma_gas = 1.4, r0 = 0.05, vp = 200.0;
 struct Settings {
   std::string area = "exact"; // chamber_area
   int refresh = 10;           // refresh_interval
+  bool overlap = false;       // refresh_overlap
+  bool in_cracks = true;      // gas_in_cracks
   std::string dt = "\"auto\"";
   double history = 2.0e-5;
   int status = 50; // status_interval (the default)
@@ -104,7 +106,9 @@ std::string borehole(const Settings& s, const std::string& curve, double x, doub
          ", 0.0]\nradius = 0.05\ndetonation_time = " + number(t_d) +
          "\npeak_pressure = " + number(peak) +
          "\ngamma = 1.4\ngas = true\ngas_velocity = 200.0\nchamber_area = \"" + s.area +
-         "\"\nrefresh_interval = " + std::to_string(s.refresh) + "\n";
+         "\"\nrefresh_interval = " + std::to_string(s.refresh) +
+         "\nrefresh_overlap = " + (s.overlap ? "true" : "false") +
+         "\ngas_in_cracks = " + (s.in_cracks ? "true" : "false") + "\n";
 }
 
 // tests/data/blast_small.geo: 3 m x 3 m, one hole of radius 0.05 at the origin, free face 1 m
@@ -519,6 +523,68 @@ TEST(Blast, RefreshIntervalHalvedChangesLittle) {
   EXPECT_LT(relative(k10, k5), 0.1);
   EXPECT_LE(w10, bound);
   EXPECT_LE(w5, bound);
+}
+
+// The overlapped refresh (borehole.refresh_overlap) finds the chambers on a host thread from
+// the positions and joint flags read at the refresh before: only the chambers' topology lags, by
+// one refresh. A hole whose gas enters no crack has a topology that never changes, so the run is
+// bitwise the blocking one: same pressures, areas, fronts and everything they drive.
+TEST(Blast, OverlappedRefreshOfAChamberThatNeverChangesIsTheBlockingRun) {
+  Settings s;
+  s.in_cracks = false;
+  s.refresh = 5;
+  s.end_time = 1.0e-3;
+  const SceneRun blocking = run_scene_text("hole_only_blocking", small_scene(s));
+  s.overlap = true;
+  const SceneRun overlapped = run_scene_text("hole_only_overlapped", small_scene(s));
+  ASSERT_TRUE(blocking.completed) << blocking.message;
+  ASSERT_TRUE(overlapped.completed) << overlapped.message;
+  EXPECT_GT(blocking.c.at("fracture_total").back(), 0); // the rock cracks around the hole
+  ASSERT_EQ(blocking.c.size(), overlapped.c.size());
+  for (const auto& [column, values] : blocking.c) {
+    const auto& other = overlapped.c.at(column);
+    ASSERT_EQ(values.size(), other.size()) << column;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      ASSERT_EQ(std::memcmp(&values[i], &other[i], sizeof(double)), 0)
+          << column << " sample " << i << ": " << values[i] << " vs " << other[i];
+  }
+}
+
+// With gas in the cracks the lag of one refresh delays by refresh_interval steps when a crack's
+// faces take the pressure. At refresh_interval 4 (that of the gas cases) the one-hole run,
+// overlapped and blocking, ends at 2 ms with the fracture count, the chamber pressure and the
+// gas work within 1 % (issue 15).
+TEST(Blast, OverlappedRefreshKeepsFracturesAndPressureWithinOnePercent) {
+  Settings s;
+  s.refresh = 4;
+  const SceneRun blocking = run_scene_text("small_exact_refresh4", small_scene(s));
+  s.overlap = true;
+  const SceneRun overlapped = run_scene_text("small_exact_overlapped", small_scene(s));
+  ASSERT_TRUE(blocking.completed) << blocking.message;
+  ASSERT_TRUE(overlapped.completed) << overlapped.message;
+  for (const char* column : {"fracture_total", "borehole_0_pressure", "energy_gas_work",
+                             "energy_kinetic", "borehole_0_area"}) {
+    const double b = blocking.c.at(column).back(), o = overlapped.c.at(column).back();
+    std::printf("%-20s at 2 ms: blocking %.6g, overlapped %.6g (%+.2f %%)\n", column, b, o,
+                100 * (o - b) / b);
+  }
+  for (const char* column : {"fracture_total", "borehole_0_pressure", "energy_gas_work"})
+    EXPECT_LT(relative(overlapped.c.at(column).back(), blocking.c.at(column).back()), 0.01)
+        << column;
+  // Reported, not held to 1 %: the pressure's impulse, sum P dt over the samples. The cracks
+  // join the chamber a refresh later, which keeps it smaller and its pressure higher for
+  // longer (+1.3 % at interval 4, +0.4 % at 2 on this machine); compared sample by sample the
+  // curves differ by tens of percent where the joining jumps come at other steps.
+  const auto impulse = [](const SceneRun& r) {
+    const auto& t = r.c.at("time");
+    const auto& p = r.c.at("borehole_0_pressure");
+    double sum = 0;
+    for (std::size_t i = 1; i < t.size(); ++i)
+      sum += 0.5 * (p[i] + p[i - 1]) * (t[i] - t[i - 1]);
+    return sum;
+  };
+  std::printf("pressure impulse: blocking %.6g, overlapped %.6g Pa s\n", impulse(blocking),
+              impulse(overlapped));
 }
 
 // The fused update of a fully discrete mesh (discrete.cl: each triangle advances its own
