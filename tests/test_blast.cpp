@@ -525,6 +525,18 @@ TEST(Blast, RefreshIntervalHalvedChangesLittle) {
   EXPECT_LE(w5, bound);
 }
 
+// Every history of `b` is bitwise that of `a`, sample by sample.
+void expect_bitwise_same(const SceneRun& a, const SceneRun& b, const std::string& what) {
+  ASSERT_EQ(a.c.size(), b.c.size()) << what;
+  for (const auto& [column, values] : a.c) {
+    const auto& other = b.c.at(column);
+    ASSERT_EQ(values.size(), other.size()) << what << ": " << column;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      ASSERT_EQ(std::memcmp(&values[i], &other[i], sizeof(double)), 0)
+          << what << ": " << column << " sample " << i << ": " << values[i] << " vs " << other[i];
+  }
+}
+
 // The overlapped refresh (borehole.refresh_overlap) finds the chambers on a host thread from
 // the positions and joint flags read at the refresh before: only the chambers' topology lags, by
 // one refresh. A hole whose gas enters no crack has a topology that never changes, so the run is
@@ -540,14 +552,7 @@ TEST(Blast, OverlappedRefreshOfAChamberThatNeverChangesIsTheBlockingRun) {
   ASSERT_TRUE(blocking.completed) << blocking.message;
   ASSERT_TRUE(overlapped.completed) << overlapped.message;
   EXPECT_GT(blocking.c.at("fracture_total").back(), 0); // the rock cracks around the hole
-  ASSERT_EQ(blocking.c.size(), overlapped.c.size());
-  for (const auto& [column, values] : blocking.c) {
-    const auto& other = overlapped.c.at(column);
-    ASSERT_EQ(values.size(), other.size()) << column;
-    for (std::size_t i = 0; i < values.size(); ++i)
-      ASSERT_EQ(std::memcmp(&values[i], &other[i], sizeof(double)), 0)
-          << column << " sample " << i << ": " << values[i] << " vs " << other[i];
-  }
+  expect_bitwise_same(blocking, overlapped, "hole only");
 }
 
 // With gas in the cracks the lag of one refresh delays by refresh_interval steps when a crack's
@@ -600,14 +605,7 @@ void expect_same_histories_both_ways(const std::string& name, const std::string&
   ASSERT_TRUE(fused.completed) << fused.message;
   ASSERT_TRUE(separate.completed) << separate.message;
   EXPECT_GT(fused.c.at("fracture_total").back(), 0); // the fracture and contact paths ran
-  ASSERT_EQ(fused.c.size(), separate.c.size());
-  for (const auto& [column, values] : fused.c) {
-    const auto& other = separate.c.at(column);
-    ASSERT_EQ(values.size(), other.size()) << column;
-    for (std::size_t i = 0; i < values.size(); ++i)
-      ASSERT_EQ(std::memcmp(&values[i], &other[i], sizeof(double)), 0)
-          << name << ": " << column << " sample " << i << ": " << values[i] << " vs " << other[i];
-  }
+  expect_bitwise_same(fused, separate, name);
 }
 
 TEST(FusedUpdate, SameHistoriesAsSeparateKernels) {

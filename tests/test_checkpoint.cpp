@@ -441,8 +441,10 @@ checkpoint_interval = 4.0e-4
 // The fact: continued from its older kept checkpoint, a run with damping, cohesive joints,
 // dashpots with an incoming wave, prescribed velocities, tractions and gravity ends bitwise as
 // the uninterrupted run.
-TEST(CheckpointPhases, DampingCohesiveWavesAndLoadsContinueBitwise) {
-  const fs::path scene = testing::write_scene("scene", phases_scene());
+// Runs `text` to its end, then again from the older of its two kept checkpoints in a copy of
+// the folder, and checks that the continuation's outputs are bitwise the uninterrupted run's.
+void expect_continuation_bitwise(const std::string& text) {
+  const fs::path scene = testing::write_scene("scene", text);
   const fs::path dir = scene.parent_path(), ref = dir / "reference", again = dir / "again";
   const Ran r =
       run_fdemcl({"run", scene.string(), "--out", ref.string(), "--quiet"}, dir / "reference.txt");
@@ -460,6 +462,10 @@ TEST(CheckpointPhases, DampingCohesiveWavesAndLoadsContinueBitwise) {
   EXPECT_TRUE(differs.empty()) << joined(differs);
 }
 
+TEST(CheckpointPhases, DampingCohesiveWavesAndLoadsContinueBitwise) {
+  expect_continuation_bitwise(phases_scene());
+}
+
 // The fact: with the overlapped chamber refresh (borehole.refresh_overlap) the blast continued
 // from its older kept checkpoint ends bitwise as the uninterrupted run (the checkpoint holds the
 // refresh in flight, whose chambers take effect at the next refresh).
@@ -470,20 +476,7 @@ TEST(CheckpointPhases, OverlappedChamberRefreshContinuesBitwise) {
   // to 1.2 ms: the continuation starts at 0.4 ms, while the rock cracks around the chamber
   const std::string end = "end_time = 4.0e-3";
   text.replace(text.find(end), end.size(), "end_time = 1.2e-3");
-  const fs::path scene = testing::write_scene("scene", text);
-  const fs::path dir = scene.parent_path(), ref = dir / "reference", again = dir / "again";
-  const Ran r =
-      run_fdemcl({"run", scene.string(), "--out", ref.string(), "--quiet"}, dir / "reference.txt");
-  ASSERT_EQ(r.code, 0) << r.output;
-  fs::copy(ref, again, fs::copy_options::recursive);
-  const auto kept = list_checkpoints(again);
-  ASSERT_EQ(kept.size(), 2u);
-  const Ran c = run_fdemcl({"run", scene.string(), "--restart", kept[0].second.string(), "--out",
-                            again.string(), "--quiet"},
-                           dir / "again.txt");
-  ASSERT_EQ(c.code, 0) << c.output;
-  const auto differs = differences(ref, again);
-  EXPECT_TRUE(differs.empty()) << joined(differs);
+  expect_continuation_bitwise(text);
 }
 
 class CheckpointRefusal : public ::testing::Test {
