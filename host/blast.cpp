@@ -110,19 +110,22 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
       }
       groups[g].push_back(static_cast<int>(i));
     }
+  std::vector<ChamberTopology> topologies;
   for (const auto& members : groups) {
     std::set<int> joints;
     for (int i : members)
       joints.insert(reached[i].begin(), reached[i].end());
     const std::vector<int> chamber_joints(joints.begin(), joints.end());
-    const auto faces = geometry_.faces(members, chamber_joints);
     const bool exact = std::any_of(members.begin(), members.end(), [&](int i) {
       return scene_.boreholes[i].chamber_area == Borehole::AreaMethod::exact;
     });
+    const ChamberTopology& topology =
+        topologies.emplace_back(chamber_topology(members, chamber_joints, exact));
+    const auto& faces = topology.faces;
     double area = 0;
     ChamberLoad load;
     if (exact) {
-      load.segments = geometry_.loop_segments(faces, chamber_joints);
+      load.segments = topology.segments;
       area = loop_area(load.segments, x);
     } else
       for (int i : members)
@@ -180,6 +183,20 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     for (const auto& f : faces)
       if (const int k = face_index(f); k >= 0) state_.face_chamber[k] = c;
   }
+  last_topologies_ = std::move(topologies);
+}
+
+// Faces and loop depend on the chamber's holes and joints alone: a chamber that has not changed
+// since the last refresh (most refreshes: its cracks grow every few hundred steps) takes them
+// from there.
+Blast::ChamberTopology Blast::chamber_topology(const std::vector<int>& members,
+                                               const std::vector<int>& chamber_joints,
+                                               bool exact) const {
+  for (const auto& t : last_topologies_)
+    if (t.members == members && t.joints == chamber_joints && t.exact == exact) return t;
+  ChamberTopology t{members, chamber_joints, exact, geometry_.faces(members, chamber_joints), {}};
+  if (exact) t.segments = geometry_.loop_segments(t.faces, chamber_joints);
+  return t;
 }
 
 void Blast::checkpoint(CheckpointIO& io) {

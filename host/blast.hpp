@@ -66,12 +66,22 @@ public:
 
 private:
   int face_index(const GasFace& f) const;
+  // A chamber's faces and (exact method) loop segments, for its holes and joints.
+  struct ChamberTopology {
+    std::vector<int> members, joints;
+    bool exact = false;
+    std::vector<GasFace> faces;
+    std::vector<std::array<int, 2>> segments;
+  };
+  ChamberTopology chamber_topology(const std::vector<int>& members,
+                                   const std::vector<int>& chamber_joints, bool exact) const;
 
   const Scene& scene_;
   const Model& model_;
   ChamberGeometry geometry_;
   State state_;
-  std::vector<bool> on_free_surface_; // per mesh vertex (node_origin), outer boundary
+  std::vector<ChamberTopology> last_topologies_; // of the last refresh's chambers
+  std::vector<bool> on_free_surface_;            // per mesh vertex (node_origin), outer boundary
   int refresh_interval_ = 10;
   bool refresh_overlapped_ = false;
 };

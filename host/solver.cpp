@@ -203,8 +203,8 @@ private:
   void rebuild_overlap_pairs();
   void wait_for_device();
   void read_back(bool flags);
-  std::vector<std::array<double, 2>> positions();
-  std::vector<int> joint_flags();
+  const std::vector<std::array<double, 2>>& positions();
+  const std::vector<int>& joint_flags();
   Real2 gravity_at(double t) const;
   template <class P> static P* opt(std::optional<P>& p) { return p ? &*p : nullptr; }
 
@@ -231,6 +231,7 @@ private:
   Progress progress_;
   const OutputFolder& folder_;
   const std::filesystem::path out_dir_; // where the run writes: the folder's working folder
+  std::vector<std::array<double, 2>> positions_; // what positions() returns
   Clock::time_point start_ = Clock::now();
   long last_status_step_ = 0;
   double last_status_time_ = 0;
@@ -497,19 +498,21 @@ template <class Real, class Acc> void Simulation<Real, Acc>::read_back(bool flag
   wait_for_device();
 }
 
-// Current positions x = X + u from the last read_back, for the host's broad phase and chambers.
+// Current positions x = X + u from the last read_back, for the host's broad phase and chambers
+// (into one buffer kept between calls: a fresh one every refresh cost a page fault per 4 KB).
 template <class Real, class Acc>
-std::vector<std::array<double, 2>> Simulation<Real, Acc>::positions() {
+const std::vector<std::array<double, 2>>& Simulation<Real, Acc>::positions() {
   const std::vector<Real2>& u = dm_.u.host();
-  std::vector<std::array<double, 2>> x(model_.n_nodes());
-  for (std::size_t i = 0; i < x.size(); ++i)
-    x[i] = {model_.X[i][0] + u[i][0], model_.X[i][1] + u[i][1]};
-  return x;
+  positions_.resize(model_.n_nodes());
+  for (std::size_t i = 0; i < positions_.size(); ++i)
+    positions_[i] = {model_.X[i][0] + u[i][0], model_.X[i][1] + u[i][1]};
+  return positions_;
 }
 
 // The joints' flags from the last read_back(true).
-template <class Real, class Acc> std::vector<int> Simulation<Real, Acc>::joint_flags() {
-  return joints_ ? joints_->flags.host() : std::vector<int>{};
+template <class Real, class Acc> const std::vector<int>& Simulation<Real, Acc>::joint_flags() {
+  static const std::vector<int> none;
+  return joints_ ? joints_->flags.host() : none;
 }
 
 template <class Real, class Acc> void Simulation<Real, Acc>::rebuild_contacts(int fractures) {
