@@ -33,18 +33,41 @@ cases/pwave_joint/README.md, figures in cases/pwave_joint/):
   stiff        kn = 1e5, 1e7, 1e9, 1e11, 1e13, 1e14 Pa/m, h = 0.5 m, float and double: stiff.png
   all          the three
 
+Y-Geo on the convergence study (--peer DIR): Y-Geo, the open serial C FDEM code, is built and
+kept outside the project (its licence forbids copying it in; ../shared/peer/README.md says how);
+DIR holds its binary (bin/ygeo) and the peer's scripts, of which this script only calls
+`PEER_DIR=DIR bash DIR/run_ygeo.sh KN H OUTDIR --dt DT --t-end T` (it writes the peer's deck for
+the bar at mesh size h, with a joint element on every edge, and runs Y-Geo in OUTDIR). For each
+h the runs alternate, so the two codes are timed back to back: fdemcl double, fdemcl float, then
+Y-Geo, at dt = PEER_DT_PER_H * h (its stable step, set by the penalty joints: 5 us at h = 0.5 m)
+and to fdemcl's end time. This script reads what Y-Geo writes: OUTDIR/wall.json (its wall time,
+exit status and load) and the monitor histories OUTDIR/bar.yh0 (A) and bar.yh1 (B), and
+measures T and R with the same `measure` as fdemcl's runs. A size whose wall time, predicted
+from the last Y-Geo run (triangles x steps), exceeds --peer-max-wall is not run. The record,
+with its provenance (machine, date, load before and after every run of either code), goes to
+results/pwave_joint_study/convergence_peer.json; without --peer the study draws the points
+recorded there (saying when they were measured), or none if there are none. On a shared machine
+--max-load L makes each convergence run (either code) wait, at most --max-wait s, until the
+1-minute load average is at most L.
+
 Use Debian's /usr/bin/python3 (numpy, matplotlib). Run from anywhere:
     /usr/bin/python3 tools/pwave_joint_study.py {sweep,convergence,stiff,all} [--fdemcl PATH]
-                                                [--no-run]
+                                                [--no-run] [--peer DIR] [--peer-max-wall S]
+                                                [--max-load L] [--max-wait S]
 """
 
 import argparse
 import datetime
+import ast
 import json
 import math
 import os
+import platform
 import re
+import shlex
+import subprocess
 import sys
+import time
 
 import numpy as np
 
@@ -91,9 +114,11 @@ SPEC_R = [.910, .835, .719, .522, .401, .236, .0992]
 
 TOL_T, TOL_R, TOL_E, TOL_T_STIFF = 0.01, 0.02, 0.01, 0.03
 
-# Y-Geo (the open serial C FDEM code) on this case on this machine, from the issue
-YGEO_WALL, YGEO_ERR, YGEO_DT = 12.2, 0.01, 5e-6
-YGEO_LABEL = "Y-Geo (serial C), 0.0-1.0 %, 12.2 s"
+# Y-Geo (the open serial C FDEM code) run through --peer DIR: its step is set by the penalty
+# joints on every edge, 5 microseconds at h = 0.5 m, and scales with h
+PEER_DT_PER_H = 1.0e-5         # s per m of mesh size
+PEER_MAX_WALL = 300.0          # s: default --peer-max-wall
+PEER_RECORD = "convergence_peer.json"
 
 MARKERS = {s: ("<!-- %s start -->" % s, "<!-- %s end -->" % s)
            for s in ("sweep", "convergence", "stiff")}
@@ -178,6 +203,139 @@ def analyse(out_dir, kn, h, precision, with_chain=True):
     if with_chain and s.get("dt") and s.get("steps"):
         res["chain"] = chain(kn, h, float(s["dt"]), int(s["steps"]))
     return res
+
+
+# ---------------------------------------------------------------------------------------------
+# the peer: Y-Geo, run through its own scripts outside the project (--peer DIR)
+
+def peer_dt(h):
+    return PEER_DT_PER_H * h
+
+
+def peer_dir_of(h):
+    """Y-Geo's output directory for mesh size h (relative to ROOT)."""
+    return os.path.join(STUDY, "convergence_peer_kn%s_h%s" % (kn_tag(KN_CONV), h_tag(h)))
+
+
+def peer_record_path():
+    return os.path.join(ROOT, STUDY, PEER_RECORD)
+
+
+def host_description():
+    return {"host": platform.node(), "cpu": provenance.cpu_model(), "cpus": os.cpu_count() or 0,
+            "kernel": platform.release()}
+
+
+def wait_quiet(max_load, max_wait, poll=15.0):
+    """With --max-load: waits (at most max_wait s) until the 1-minute load average is at most
+    max_load, so that a run is not timed while another job holds the CPUs; the seconds waited
+    (None without --max-load)."""
+    if max_load is None:
+        return None
+    t0 = time.time()
+    while os.getloadavg()[0] > max_load and time.time() - t0 < max_wait:
+        print("  (load %.2f > %g: waiting)" % (os.getloadavg()[0], max_load), file=sys.stderr,
+              flush=True)
+        time.sleep(poll)
+    return round(time.time() - t0, 1)
+
+
+def run_peer(peer, h, end_time, args):
+    """Runs Y-Geo on the bar at mesh size h through DIR/run_ygeo.sh; the record of the run.
+
+    run_ygeo.sh writes the deck (its ygeo_deck.py, given --dt and --t-end) into the output
+    directory, runs DIR/bin/ygeo there and writes wall.json ({"rc", "wall", "load"}: Y-Geo exits
+    255 on success, which says "ORDERLY FINISHED" on stderr, kept in err.txt).
+    """
+    out = peer_dir_of(h)
+    dt = peer_dt(h)
+    cmd = ["bash", os.path.join(peer, "run_ygeo.sh"), "%g" % KN_CONV, "%g" % h,
+           os.path.join(ROOT, out), "--dt", "%.10g" % dt, "--t-end", "%.10g" % end_time]
+    waited = wait_quiet(args.max_load, args.max_wait)
+    print("+ PEER_DIR=%s %s" % (shlex.quote(peer), shlex.join(cmd)), file=sys.stderr, flush=True)
+    rec = {"h": h, "dt": dt, "end_time": end_time, "dir": out,
+           "started": datetime.datetime.now().isoformat(timespec="seconds"),
+           "loadavg_before": list(os.getloadavg()), "waited": waited}
+    t0 = time.perf_counter()
+    p = subprocess.run(cmd, cwd=ROOT, env=dict(os.environ, PEER_DIR=peer),
+                       stdin=subprocess.DEVNULL, capture_output=True, text=True)
+    rec["process_wall"] = time.perf_counter() - t0  # the deck's writing included
+    rec["loadavg_after"] = list(os.getloadavg())
+    rec["script_rc"] = p.returncode
+    rec.update(read_peer_run(out))
+    return rec
+
+
+def read_peer_run(out_dir):
+    """wall.json, the deck's counts (deck_info.txt, a Python dict literal) and whether Y-Geo
+    finished (err.txt) of one Y-Geo run."""
+    out = os.path.join(ROOT, out_dir)
+    rec = {"wall": None, "rc": None, "finished": False}
+    try:
+        with open(os.path.join(out, "wall.json")) as f:
+            # the wall time comes from bc, which writes 0.85 as .85: not JSON as it stands
+            w = json.loads(re.sub(r"(:\s*-?)\.(\d)", r"\g<1>0.\2", f.read()))
+        rec.update({"wall": float(w["wall"]), "rc": w.get("rc"), "wall_load": w.get("load")})
+    except (OSError, ValueError, KeyError, TypeError):
+        pass
+    try:
+        with open(os.path.join(out, "deck_info.txt")) as f:
+            info = ast.literal_eval(f.read().strip())
+        rec.update({k: info.get(k) for k in ("nodes", "triangles", "steps")})
+    except (OSError, ValueError, SyntaxError, AttributeError):
+        pass
+    try:
+        with open(os.path.join(out, "err.txt"), errors="replace") as f:
+            rec["finished"] = "ORDERLY FINISHED" in f.read()
+    except OSError:
+        pass
+    return rec
+
+
+def read_peer_histories(out_dir, dt):
+    """Y-Geo's monitor histories: t, v_A, v_B.
+
+    bar.yh0 (A) and bar.yh1 (B) hold one line per step from step 0, two tab-separated numbers:
+    the time and the monitor value (here the x-velocity averaged over the triangle holding the
+    point). The time is printed to 4 digits, too coarse for the step, so t = line number x dt;
+    the printed times are checked against it to half a printed digit.
+    """
+    a = np.loadtxt(os.path.join(out_dir, "bar.yh0"), ndmin=2)
+    b = np.loadtxt(os.path.join(out_dir, "bar.yh1"), ndmin=2)
+    n = min(len(a), len(b))
+    t = np.arange(n) * dt
+    printed = a[:n, 0]
+    if np.any(np.abs(printed - t) > 5e-4 * np.maximum(np.abs(t), dt) + 1e-12):
+        raise ValueError("%s: printed times are not line x dt (dt = %g)" % (out_dir, dt))
+    return t, a[:n, 1], b[:n, 1]
+
+
+def analyse_peer(rec):
+    """T and R of a Y-Geo run, measured as fdemcl's; num None where it did not finish."""
+    res = {"num": None, "finite": False, "exact": exact_td(KN_CONV)}
+    if not rec.get("finished"):
+        return res
+    try:
+        t, va, vb = read_peer_histories(os.path.join(ROOT, rec["dir"]), rec["dt"])
+    except (OSError, ValueError) as e:
+        res["error"] = str(e)
+        return res
+    res["lines"] = len(t)
+    res["finite"] = bool(np.all(np.isfinite(va)) and np.all(np.isfinite(vb)))
+    if res["finite"] and np.any(t >= T_SPLIT):
+        res["num"] = measure(t, va, vb)
+    return res
+
+
+def predicted_peer_wall(last, h, results):
+    """Y-Geo's wall time at h from its last run (wall, h, triangles): x triangles x steps (the
+    steps go as 1 / h); the triangles are fdemcl's at h (the same structured mesh sizes)."""
+    if not last:
+        return None
+    wall, h0, tri0 = last
+    tri = (results.get((h, "double")) or {}).get("summary", {}).get("triangles")
+    ratio = (tri / tri0 if tri and tri0 else (h0 / h) ** 2) * (h0 / h)
+    return wall * ratio
 
 
 # ---------------------------------------------------------------------------------------------
@@ -395,7 +553,7 @@ def order(e1, e2, h1, h2):
     return math.log(abs(e1) / abs(e2)) / math.log(h1 / h2)
 
 
-def conv_table(results, meta):
+def conv_table(results, meta, peer):
     lines = [header(list(results.values()), meta,
                     "Convergence (kn = %.0e Pa/m, Kn = %.3f)" % (KN_CONV, KN_CONV / (OMEGA * Z))),
              ""]
@@ -438,18 +596,94 @@ def conv_table(results, meta):
                             pct(ch and rel(ch["R"], ex["R"])), dtf, drf))
             prev = (et, er, h)
     lines.append("")
-    lines.append("Y-Geo (the open serial C FDEM code) on this case on this machine: 0.0-1.0 %% "
-                 "in %.1f s (2,400 triangles, 30,001 steps of 5 microseconds); plotted at "
-                 "%.1f %% in error_vs_time.png." % (YGEO_WALL, 100 * YGEO_ERR))
+    lines.extend(peer_table(results, meta, peer))
     d05 = results.get((0.5, "double"))
     if d05 and d05["num"]:
-        lines.append("fdemcl at h = 0.5 m (the same 2,400 triangles), double: err T %s, err R %s "
-                     "in %.2f s." % (pct(rel(d05["num"]["T"], ex["T"])),
-                                     pct(rel(d05["num"]["R"], ex["R"])),
-                                     d05["summary"]["wall_time"]))
         lines.append("")
         lines.extend(chain_refinement(d05["summary"]["dt"]))
     return "\n".join(lines)
+
+
+def fdemcl_runs(meta):
+    """{(h, precision): the study's record of that run (load, process wall time)}."""
+    return {(r["h"], r["precision"]): r for r in (meta or {}).get("runs", [])}
+
+
+def peer_table(results, meta, peer):
+    """Y-Geo's points beside fdemcl's at each h, with where and when they were measured."""
+    if not peer:
+        return ["No Y-Geo points: none recorded in `%s/%s` (`--peer DIR` runs Y-Geo after "
+                "fdemcl at each h)." % (STUDY, PEER_RECORD)]
+    ex = exact_td(KN_CONV)
+    m = peer["machine"]
+    same = bool(meta) and peer.get("fdemcl_runs_date") == meta.get("date")
+    runs = fdemcl_runs(meta) if same else {}
+    lines = ["Y-Geo (the open serial C FDEM code, built and run outside the project: `--peer "
+             "DIR` calls DIR/run_ygeo.sh, which writes the peer's deck for the bar at mesh size h "
+             "and runs DIR/bin/ygeo) beside fdemcl: runs of %s by `%s` (Y-Geo `%s`, %s) on %s, "
+             "%s (%d logical CPUs, Linux %s); load average %.2f before the runs, %s after%s. %s"
+             % (peer["date"].replace("T", " "), peer["command"], peer["ygeo"], peer["ygeo_id"],
+                m["host"], m["cpu"], m["cpus"], m["kernel"], peer["loadavg_before"][0],
+                "%.2f" % peer["loadavg_after"][0] if "loadavg_after" in peer else "?",
+                "" if peer.get("max_load") is None else
+                "; each run, of either code, waited until the 1-minute load average was at "
+                "most %g, for at most %g s" % (peer["max_load"], peer["max_wait"]),
+                ("The runs alternated, %s, so the two codes were timed back to back under the "
+                 "same load." % peer["order"]) if same else
+                ("These Y-Geo points are from that earlier session (alternating with the fdemcl "
+                 "runs of %s), not from the fdemcl runs above." % peer["fdemcl_runs_date"]))]
+    lines.append("")
+    lines.append("Y-Geo's deck: the same structured triangles of size h, a joint element on every "
+                 "edge (penalty 100 E on the intact ones, kn times the edge length on the "
+                 "x = 150 m ones), contact off, absorbing ends with the 2 Z v_in input; dt = %g s "
+                 "per m of h (%g us at h = 0.5 m, its stable step, set by the penalty joints), "
+                 "to t = %g s (fdemcl: %g s). Its monitors are the x-velocities averaged over the "
+                 "triangles holding A and B (fdemcl interpolates at the points); T and R are "
+                 "measured by the same function as fdemcl's. Wall time: Y-Geo's process "
+                 "(wall.json); fdemcl's step loop (summary.json, the figure's) and its whole "
+                 "process (mesh, OpenCL set-up, outputs). Load: the 1-minute load average before "
+                 "each run." % (peer["dt_per_h"], 0.5e6 * peer["dt_per_h"], peer["end_time"],
+                                END_TIME))
+    lines.append("")
+    lines.append("| h (m) | triangles | Y-Geo steps | Y-Geo dt (s) | Y-Geo wall (s) | Y-Geo err T "
+                 "| Y-Geo err R | load | " + " | ".join(
+                     "fdemcl %s wall loop / process (s) | err T | err R | load" % p
+                     for p in PRECISIONS) + " |")
+    lines.append("|---|---|---|---|---|---|---|---|" + "---|---|---|---|" * len(PRECISIONS))
+    by_h = {r["h"]: r for r in peer["runs"]}
+    skipped = {r["h"]: r for r in peer.get("not_run", [])}
+    for h in SIZES_CONV:
+        cells = ["%g" % h]
+        r = by_h.get(h)
+        if r:
+            num = r.get("num")
+            cells += [fmt_or_dash("%d", r.get("triangles")), fmt_or_dash("%d", r.get("steps")),
+                      "%.3e" % r["dt"], fmt_or_dash("%.2f", r.get("wall")),
+                      pct(num and rel(num["T"], ex["T"])), pct(num and rel(num["R"], ex["R"])),
+                      "%.2f" % r["loadavg_before"][0]]
+            if not r.get("finished"):
+                cells[5] = "did not finish (rc %s)" % r.get("rc")
+        elif h in skipped:
+            cells += ["-", "-", "%.3e" % peer_dt(h), "not run (about %.0f s predicted)"
+                      % skipped[h]["predicted_wall"], "-", "-", "-"]
+        else:
+            cells += ["-"] * 7
+        for p in PRECISIONS:
+            f = results.get((h, p))
+            num = f and f["num"]
+            run = runs.get((h, p))
+            cells += ["%s / %s" % (fmt_or_dash("%.2f", f and f["summary"].get("wall_time")),
+                                   fmt_or_dash("%.2f", run and run.get("process_wall"))),
+                      pct(num and rel(num["T"], ex["T"])), pct(num and rel(num["R"], ex["R"])),
+                      "%.2f" % run["loadavg_before"][0] if run else "-"]
+        lines.append("| " + " | ".join(cells) + " |")
+    if skipped:
+        lines.append("")
+        lines.append("Y-Geo sizes not run: %s, their wall time predicted from the last Y-Geo run "
+                     "(x triangles x steps) over the limit of %g s a run (`--peer-max-wall`)."
+                     % (", ".join("h = %g m" % h for h in sorted(skipped, reverse=True)),
+                        peer["max_wall"]))
+    return lines
 
 
 CHAIN_KN = [5e8, 1e9, 2e9, 5e9]
@@ -468,7 +702,7 @@ def chain_refinement(dt05):
             c = chain(kn, h, dt, int(math.ceil(END_TIME / dt)))
             errs.append(rel(c["R"], ex["R"]))
             worst_t = max(worst_t, abs(rel(c["T"], ex["T"])))
-        c = chain(kn, 0.5, YGEO_DT, int(math.ceil(END_TIME / YGEO_DT)))
+        c = chain(kn, 0.5, peer_dt(0.5), int(math.ceil(END_TIME / peer_dt(0.5))))
         small_dt = rel(c["R"], ex["R"])
         rows.append("| %.0e | %.3f | %s | %s | %s |"
                      % (kn, kn / (OMEGA * Z), " | ".join(pct(e) for e in errs),
@@ -478,9 +712,9 @@ def chain_refinement(dt05):
              "h / 0.5 m, the same Courant number): err R against the exact value, and the "
              "order between the two finest h; |err T| of these chains is at most %.3f %%. "
              "Last column: h = 0.5 m with Y-Geo's step of %g microseconds."
-             % (dt05, 100 * worst_t, 1e6 * YGEO_DT), "",
+             % (dt05, 100 * worst_t, 1e6 * peer_dt(0.5)), "",
              "| kn (Pa/m) | Kn | " + " | ".join("h = %g" % h for h in CHAIN_H)
-             + " | order | h = 0.5, dt = %g us |" % (1e6 * YGEO_DT),
+             + " | order | h = 0.5, dt = %g us |" % (1e6 * peer_dt(0.5)),
              "|---|---|" + "---|" * len(CHAIN_H) + "---|---|"] + rows)
 
 
@@ -581,10 +815,10 @@ def plot_sweep(results):
     plt.close(fig)
 
 
-def plot_conv(results):
+def plot_conv(results, peer):
     plt = pyplot()
     ex = exact_td(KN_CONV)
-    fig, ax = plt.subplots(figsize=(7.5, 5.0))
+    fig, ax = plt.subplots(figsize=(8.0, 5.6))
     style = {("T", "double"): ("tab:blue", "o", "-"), ("R", "double"): ("tab:red", "s", "-"),
              ("T", "float"): ("tab:cyan", "^", "--"), ("R", "float"): ("tab:orange", "v", "--")}
     floor = 1e-4  # % (errors of exactly 0 on a log axis)
@@ -595,17 +829,29 @@ def plot_conv(results):
         if not pts:
             continue
         ax.plot([x for x, _, _ in pts], [y for _, y, _ in pts], color=c, marker=m, ls=ls,
-                label="|%s| error, %s" % (q, p))
+                label="|%s| error, fdemcl %s" % (q, p))
         if p == "double":
             for x, y, h in pts:
                 ax.annotate("h = %g" % h, (x, y), textcoords="offset points", xytext=(5, 4),
                             fontsize=7, color=c)
-    ax.plot([YGEO_WALL], [100 * YGEO_ERR], "*", color="k", ms=14, label=YGEO_LABEL)
+    ygeo = [r for r in (peer or {}).get("runs", []) if r.get("num") and r.get("wall")]
+    for q, m, mfc in (("T", "D", "none"), ("R", "*", "k")):
+        pts = [(r["wall"], max(100.0 * abs(rel(r["num"][q], ex[q])), floor), r["h"])
+               for r in ygeo]
+        if not pts:
+            continue
+        ax.plot([x for x, _, _ in pts], [y for _, y, _ in pts], color="k", marker=m, mfc=mfc,
+                ms=9 if m == "*" else 6, ls=":", lw=1.0,
+                label="|%s| error, Y-Geo (serial C, %s)" % (q, peer["date"][:10]))
+        for x, y, h in pts:
+            ax.annotate("h = %g" % h, (x, y), textcoords="offset points",
+                        xytext=(6, -10) if q == "T" else (6, 4), fontsize=7, color="k")
     ax.axhline(100 * TOL_T, color="tab:blue", lw=0.7, ls=":", label="T tolerance 1 %")
     ax.axhline(100 * TOL_R, color="tab:red", lw=0.7, ls=":", label="R tolerance 2 %")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel("wall time (s)")
+    ax.margins(x=0.12, y=0.1)  # room for the labels of the outermost points
+    ax.set_xlabel("wall time (s): fdemcl's step loop, Y-Geo's whole process")
     ax.set_ylabel("error against the exact time-domain value (%)")
     ax.set_title("pwave_joint, kn = %.0e Pa/m (Kn = %.2f): error against run time"
                  % (KN_CONV, KN_CONV / (OMEGA * Z)))
@@ -669,13 +915,78 @@ def do_sweep(args):
     return text
 
 
+def timed_run(args, kn, h, precision):
+    """run_case with the load average before and after and the process's wall time."""
+    waited = wait_quiet(args.max_load, args.max_wait)
+    rec = {"h": h, "precision": precision, "dir": os.path.join(STUDY, tag("convergence", kn, h,
+                                                                        precision)),
+           "started": datetime.datetime.now().isoformat(timespec="seconds"),
+           "loadavg_before": list(os.getloadavg()), "waited": waited}
+    fdemcl = args.fdemcl
+    t0 = time.perf_counter()
+    run_case(fdemcl, "convergence", kn, h, precision)
+    rec["process_wall"] = time.perf_counter() - t0
+    rec["loadavg_after"] = list(os.getloadavg())
+    return rec
+
+
+def new_peer_record(args, meta):
+    peer = args.peer
+    return {"date": datetime.datetime.now().isoformat(timespec="seconds"),
+            "command": provenance.this_command(), "revision": provenance.revision(),
+            "peer_dir": peer, "ygeo": os.path.join(peer, "bin", "ygeo"),
+            "ygeo_id": provenance.binary_id(os.path.join(peer, "bin", "ygeo")),
+            "machine": host_description(), "kn": KN_CONV, "dt_per_h": PEER_DT_PER_H,
+            "end_time": args.peer_end_time, "max_wall": args.peer_max_wall,
+            "max_load": args.max_load, "max_wait": args.max_wait,
+            "fdemcl_runs_date": meta["date"], "order": "for each h: fdemcl " + ", fdemcl ".join(
+                PRECISIONS) + ", then Y-Geo", "loadavg_before": list(os.getloadavg()),
+            "runs": [], "not_run": []}
+
+
 def do_convergence(args):
-    configs = [(KN_CONV, h, p) for p in PRECISIONS for h in SIZES_CONV]
-    results, meta = study_runs("convergence", configs, args)
-    res = {(r["h"], r["precision"]): r for r in results}
-    text = conv_table(res, meta)
+    """fdemcl at each h in both precisions and, with --peer, Y-Geo right after them."""
+    meta = None if args.no_run else save_meta("convergence", args.fdemcl)
+    peer = new_peer_record(args, meta) if (args.peer and meta) else None
+    if meta:
+        meta["runs"] = []
+    res = {}
+    last = None  # (wall, h, triangles) of the last Y-Geo run
+    for h in SIZES_CONV:
+        for p in PRECISIONS:
+            out = os.path.join(STUDY, tag("convergence", KN_CONV, h, p))
+            if meta:
+                meta["runs"].append(timed_run(args, KN_CONV, h, p))
+                provenance.save_json(meta_path("convergence"), meta)
+            res[(h, p)] = analyse(out, KN_CONV, h, p)
+        if not peer:
+            continue
+        guess = predicted_peer_wall(last, h, res)
+        if guess is not None and guess > args.peer_max_wall:
+            print("  (Y-Geo at h = %g m not run: about %.0f s predicted, over --peer-max-wall "
+                  "%g s)" % (h, guess, args.peer_max_wall), file=sys.stderr, flush=True)
+            peer["not_run"].append({"h": h, "predicted_wall": guess})
+        else:
+            rec = run_peer(args.peer, h, args.peer_end_time, args)
+            rec.update(analyse_peer(rec))
+            peer["runs"].append(rec)
+            if rec["wall"] is not None and rec.get("triangles"):
+                last = (rec["wall"], h, rec["triangles"])
+            print("  Y-Geo h = %g m: %s s, %s" % (h, rec["wall"], "finished" if rec["finished"]
+                                                  else "did not finish"),
+                  file=sys.stderr, flush=True)
+        peer["loadavg_after"] = list(os.getloadavg())
+        provenance.save_json(peer_record_path(), peer)
+    if meta:
+        meta["loadavg_after"] = list(os.getloadavg())
+        provenance.save_json(meta_path("convergence"), meta)
+    else:
+        meta = load_meta("convergence")
+    if not peer:
+        peer = provenance.load_json(peer_record_path())
+    text = conv_table(res, meta, peer)
     write_readme("convergence", text)
-    plot_conv(res)
+    plot_conv(res, peer)
     return text
 
 
@@ -696,8 +1007,28 @@ def main():
                     help="fdemcl binary (default: build/host/fdemcl in the repository)")
     ap.add_argument("--no-run", action="store_true",
                     help="rebuild the tables and figures from the results in %s" % STUDY)
+    ap.add_argument("--peer", metavar="DIR",
+                    help="convergence: also run Y-Geo (DIR/run_ygeo.sh, DIR/bin/ygeo) after "
+                         "fdemcl at each h; without it the last recorded Y-Geo points are drawn")
+    ap.add_argument("--peer-max-wall", type=float, default=PEER_MAX_WALL, metavar="S",
+                    help="skip the Y-Geo sizes predicted to take longer than S seconds "
+                         "(default %g)" % PEER_MAX_WALL)
+    ap.add_argument("--max-load", type=float, metavar="L",
+                    help="convergence: before each run wait until the 1-minute load average "
+                         "is at most L (at most --max-wait s; default: no wait)")
+    ap.add_argument("--max-wait", type=float, default=300.0, metavar="S",
+                    help="the longest wait for --max-load before a run (default 300 s)")
+    ap.add_argument("--peer-end-time", type=float, default=END_TIME, metavar="T",
+                    help="Y-Geo's simulated time (default %g s, fdemcl's end time)" % END_TIME)
     args = ap.parse_args()
     args.fdemcl = os.path.abspath(args.fdemcl)  # runs start in the repository root
+    if args.peer:
+        args.peer = os.path.abspath(args.peer)
+        if not os.path.isfile(os.path.join(args.peer, "run_ygeo.sh")):
+            sys.exit("--peer %s: no run_ygeo.sh there" % args.peer)
+        if args.no_run:
+            print("--peer is ignored with --no-run (the recorded Y-Geo points are drawn)",
+                  file=sys.stderr)
 
     worst = check_spec_list()
     print("exact time-domain T, R reproduce SPEC 9's list (largest difference %.1e)" % worst,
