@@ -609,6 +609,14 @@ def fdemcl_runs(meta):
     return {(r["h"], r["precision"]): r for r in (meta or {}).get("runs", [])}
 
 
+def load_cell(run):
+    """'before / after' 1-minute load averages of a run, '-' without a record."""
+    if not run or "loadavg_before" not in run:
+        return "-"
+    return "%.2f / %s" % (run["loadavg_before"][0], "%.2f" % run["loadavg_after"][0]
+                          if "loadavg_after" in run else "?")
+
+
 def peer_table(results, meta, peer):
     """Y-Geo's points beside fdemcl's at each h, with where and when they were measured."""
     if not peer:
@@ -642,7 +650,9 @@ def peer_table(results, meta, peer):
                  "measured by the same function as fdemcl's. Wall time: Y-Geo's process "
                  "(wall.json); fdemcl's step loop (summary.json, the figure's) and its whole "
                  "process (mesh, OpenCL set-up, outputs). Load: the 1-minute load average before "
-                 "each run." % (peer["dt_per_h"], 0.5e6 * peer["dt_per_h"], peer["end_time"],
+                 "each run and after it (a second job starting during a run shows only in the "
+                 "second). Y-Geo prints the monitor values to 4 digits, so its T and R are "
+                 "resolved to about 0.02 %%." % (peer["dt_per_h"], 0.5e6 * peer["dt_per_h"], peer["end_time"],
                                 END_TIME))
     lines.append("")
     lines.append("| h (m) | triangles | Y-Geo steps | Y-Geo dt (s) | Y-Geo wall (s) | Y-Geo err T "
@@ -660,7 +670,7 @@ def peer_table(results, meta, peer):
             cells += [fmt_or_dash("%d", r.get("triangles")), fmt_or_dash("%d", r.get("steps")),
                       "%.3e" % r["dt"], fmt_or_dash("%.2f", r.get("wall")),
                       pct(num and rel(num["T"], ex["T"])), pct(num and rel(num["R"], ex["R"])),
-                      "%.2f" % r["loadavg_before"][0]]
+                      load_cell(r)]
             if not r.get("finished"):
                 cells[5] = "did not finish (rc %s)" % r.get("rc")
         elif h in skipped:
@@ -675,7 +685,7 @@ def peer_table(results, meta, peer):
             cells += ["%s / %s" % (fmt_or_dash("%.2f", f and f["summary"].get("wall_time")),
                                    fmt_or_dash("%.2f", run and run.get("process_wall"))),
                       pct(num and rel(num["T"], ex["T"])), pct(num and rel(num["R"], ex["R"])),
-                      "%.2f" % run["loadavg_before"][0] if run else "-"]
+                      load_cell(run)]
         lines.append("| " + " | ".join(cells) + " |")
     if skipped:
         lines.append("")
@@ -815,10 +825,13 @@ def plot_sweep(results):
     plt.close(fig)
 
 
+LABEL_BOX = {"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.7}
+
+
 def plot_conv(results, peer):
     plt = pyplot()
     ex = exact_td(KN_CONV)
-    fig, ax = plt.subplots(figsize=(8.0, 5.6))
+    fig, ax = plt.subplots(figsize=(8.0, 6.4))
     style = {("T", "double"): ("tab:blue", "o", "-"), ("R", "double"): ("tab:red", "s", "-"),
              ("T", "float"): ("tab:cyan", "^", "--"), ("R", "float"): ("tab:orange", "v", "--")}
     floor = 1e-4  # % (errors of exactly 0 on a log axis)
@@ -833,7 +846,7 @@ def plot_conv(results, peer):
         if p == "double":
             for x, y, h in pts:
                 ax.annotate("h = %g" % h, (x, y), textcoords="offset points", xytext=(5, 4),
-                            fontsize=7, color=c)
+                            fontsize=7, color=c, bbox=LABEL_BOX)
     ygeo = [r for r in (peer or {}).get("runs", []) if r.get("num") and r.get("wall")]
     for q, m, mfc in (("T", "D", "none"), ("R", "*", "k")):
         pts = [(r["wall"], max(100.0 * abs(rel(r["num"][q], ex[q])), floor), r["h"])
@@ -845,7 +858,8 @@ def plot_conv(results, peer):
                 label="|%s| error, Y-Geo (serial C, %s)" % (q, peer["date"][:10]))
         for x, y, h in pts:
             ax.annotate("h = %g" % h, (x, y), textcoords="offset points",
-                        xytext=(6, -10) if q == "T" else (6, 4), fontsize=7, color="k")
+                        xytext=(6, -10) if q == "T" else (6, 4), fontsize=7, color="k",
+                        bbox=LABEL_BOX)
     ax.axhline(100 * TOL_T, color="tab:blue", lw=0.7, ls=":", label="T tolerance 1 %")
     ax.axhline(100 * TOL_R, color="tab:red", lw=0.7, ls=":", label="R tolerance 2 %")
     ax.set_xscale("log")
@@ -856,7 +870,7 @@ def plot_conv(results, peer):
     ax.set_title("pwave_joint, kn = %.0e Pa/m (Kn = %.2f): error against run time"
                  % (KN_CONV, KN_CONV / (OMEGA * Z)))
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3)
     fig.tight_layout()
     fig.savefig(PNG_CONV, dpi=120)
     plt.close(fig)
