@@ -652,12 +652,12 @@ def peer_table(results, meta, peer):
                  "process (mesh, OpenCL set-up, outputs). Load: the 1-minute load average before "
                  "each run and after it (a second job starting during a run shows only in the "
                  "second). Y-Geo prints the monitor values to 4 digits, so its T and R are "
-                 "resolved to about 0.02 %%." % (peer["dt_per_h"], 0.5e6 * peer["dt_per_h"], peer["end_time"],
-                                END_TIME))
+                 "resolved to about 0.02 %%."
+                 % (peer["dt_per_h"], 0.5e6 * peer["dt_per_h"], peer["end_time"], END_TIME))
     lines.append("")
     lines.append("| h (m) | triangles | Y-Geo steps | Y-Geo dt (s) | Y-Geo wall (s) | Y-Geo err T "
-                 "| Y-Geo err R | load | " + " | ".join(
-                     "fdemcl %s wall loop / process (s) | err T | err R | load" % p
+                 "| Y-Geo err R | load before / after | " + " | ".join(
+                     "fdemcl %s wall loop / process (s) | err T | err R | load before / after" % p
                      for p in PRECISIONS) + " |")
     lines.append("|---|---|---|---|---|---|---|---|" + "---|---|---|---|" * len(PRECISIONS))
     by_h = {r["h"]: r for r in peer["runs"]}
