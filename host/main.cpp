@@ -148,7 +148,9 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
   std::printf("  device: %s\n", device.describe().c_str());
   std::printf("  build options: %s\n",
               build_options(plan, scene.run.precision, device.fp64).c_str());
-  std::printf("  device memory: about %.1f MiB\n",
+  std::printf("  device memory: about %.1f MiB for the model's arrays; the contact and overlap "
+              "pair lists and the sampling rings, sized as the run starts, come on top "
+              "(summary.json's device_memory_bytes: what a run allocated)\n",
               static_cast<double>(model_bytes(model, scene.run.precision)) / (1 << 20));
   const OutputEstimate outputs = estimate_outputs(scene, model, step.dt);
   std::printf("  outputs: about %s (%s)\n", describe_bytes(double(outputs.bytes)).c_str(),
