@@ -467,8 +467,10 @@ TEST(CheckpointPhases, DampingCohesiveWavesAndLoadsContinueBitwise) {
 }
 
 // The fact: with the overlapped chamber refresh (borehole.refresh_overlap) the blast continued
-// from its older kept checkpoint ends bitwise as the uninterrupted run (the checkpoint holds the
-// refresh in flight, whose chambers take effect at the next refresh).
+// from its older kept checkpoint ends bitwise as the uninterrupted run, and the checkpoint holds
+// the refresh in flight, whose chambers take effect at the next refresh. (The histories alone
+// would not tell a checkpoint without it: the continuation's first refresh interval happens to
+// see no crack join the chamber.)
 TEST(CheckpointPhases, OverlappedChamberRefreshContinuesBitwise) {
   std::string text = blast_scene();
   const std::string interval = "refresh_interval = 4\n";
@@ -477,6 +479,12 @@ TEST(CheckpointPhases, OverlappedChamberRefreshContinuesBitwise) {
   const std::string end = "end_time = 4.0e-3";
   text.replace(text.find(end), end.size(), "end_time = 1.2e-3");
   expect_continuation_bitwise(text);
+  // what the continuation started from: the refresh in flight and the chambers it found
+  const auto kept = list_checkpoints(testing::test_folder("scene") / "again");
+  ASSERT_FALSE(kept.empty());
+  const h5::File h5 = open_checkpoint(kept[0].second);
+  EXPECT_EQ(h5.read_vector<int>("gas/refresh_pending"), std::vector<int>{1});
+  EXPECT_TRUE(h5.has("gas/blast_next/face_chamber"));
 }
 
 class CheckpointRefusal : public ::testing::Test {
