@@ -187,8 +187,7 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
 }
 
 // Faces and loop depend on the chamber's holes and joints alone: a chamber that has not changed
-// since the last refresh (most refreshes: its cracks grow every few hundred steps) takes them
-// from there.
+// since the last refresh (no crack joined it, no chambers merged) takes them from there.
 Blast::ChamberTopology Blast::chamber_topology(const std::vector<int>& members,
                                                const std::vector<int>& chamber_joints,
                                                bool exact) const {

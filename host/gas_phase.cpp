@@ -102,16 +102,17 @@ void GasPhase<Real, Acc>::start_refresh(double t, const DeviceArray<int>* joint_
     u_read.wait();
     flags_read.wait();
     read_at_ = std::chrono::steady_clock::now();
-    std::vector<std::array<double, 2>> x(model_.n_nodes()); // as Simulation::positions()
-    for (std::size_t i = 0; i < x.size(); ++i)
-      x[i] = {model_.X[i][0] + u_read_[i][0], model_.X[i][1] + u_read_[i][1]};
-    next_->refresh(t, x, flags_read_);
+    x_read_.resize(model_.n_nodes()); // as Simulation::positions()
+    for (std::size_t i = 0; i < x_read_.size(); ++i)
+      x_read_[i] = {model_.X[i][0] + u_read_[i][0], model_.X[i][1] + u_read_[i][1]};
+    next_->refresh(t, x_read_, flags_read_);
   });
 }
 
 // The refreshed chambers onto the device, without waiting: each blocking write would wait for
 // the queue's round trip (about 0.1 ms on a CPU device). The data stays as it is until the next
-// refresh, which starts with the queue drained (Simulation::refresh_gas).
+// refresh, which starts with the queue drained (Simulation::refresh_gas) or, overlapped, once the
+// thread's read, enqueued after these writes, has completed (finish_refresh).
 template <class Real, class Acc> void GasPhase<Real, Acc>::upload() {
   face_chamber_.enqueue_write(blast_.face_chamber());
   // the chambers' loops and constants, from which update_chambers recomputes area and pressure

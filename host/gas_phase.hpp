@@ -72,6 +72,7 @@ private:
   bool next_ready_ = false;   // next_ refreshed and taken off its thread (or from a checkpoint)
   std::vector<Real2> u_read_; // what the refresh in flight reads
   std::vector<int> flags_read_;
+  std::vector<std::array<double, 2>> x_read_;     // the positions they give
   std::chrono::steady_clock::time_point read_at_; // when its reads had completed
   std::size_t faces_ = 0, holes_ = 0, groups_ = 0;
   std::size_t chambers_ = 0, segment_capacity_ = 0;

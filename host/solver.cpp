@@ -499,7 +499,8 @@ template <class Real, class Acc> void Simulation<Real, Acc>::read_back(bool flag
 }
 
 // Current positions x = X + u from the last read_back, for the host's broad phase and chambers
-// (into one buffer kept between calls: a fresh one every refresh cost a page fault per 4 KB).
+// (into one buffer kept between calls, not a fresh one allocated and faulted in at every refresh
+// and rebuild).
 template <class Real, class Acc>
 const std::vector<std::array<double, 2>>& Simulation<Real, Acc>::positions() {
   const std::vector<Real2>& u = dm_.u.host();
