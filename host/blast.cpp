@@ -121,7 +121,6 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
     });
     const ChamberTopology& topology =
         topologies.emplace_back(chamber_topology(members, chamber_joints, exact));
-    const auto& faces = topology.faces;
     double area = 0;
     ChamberLoad load;
     if (exact) {
@@ -180,8 +179,8 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
       state_.holes[i].area = area;
       state_.holes[i].cracks = static_cast<int>(chamber_joints.size());
     }
-    for (const auto& f : faces)
-      if (const int k = face_index(f); k >= 0) state_.face_chamber[k] = c;
+    for (int k : topology.gas_faces)
+      state_.face_chamber[k] = c;
   }
   last_topologies_ = std::move(topologies);
 }
@@ -193,8 +192,11 @@ Blast::ChamberTopology Blast::chamber_topology(const std::vector<int>& members,
                                                bool exact) const {
   for (const auto& t : last_topologies_)
     if (t.members == members && t.joints == chamber_joints && t.exact == exact) return t;
-  ChamberTopology t{members, chamber_joints, exact, geometry_.faces(members, chamber_joints), {}};
-  if (exact) t.segments = geometry_.loop_segments(t.faces, chamber_joints);
+  ChamberTopology t{members, chamber_joints, exact, {}, {}};
+  const auto faces = geometry_.faces(members, chamber_joints);
+  for (const auto& f : faces)
+    if (const int k = face_index(f); k >= 0) t.gas_faces.push_back(k);
+  if (exact) t.segments = geometry_.loop_segments(faces, chamber_joints);
   return t;
 }
 

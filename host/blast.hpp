@@ -66,11 +66,12 @@ public:
 
 private:
   int face_index(const GasFace& f) const;
-  // A chamber's faces and (exact method) loop segments, for its holes and joints.
+  // A chamber's faces (their indices into model.gas_faces, which face_chamber follows) and
+  // (exact method) loop segments, for its holes and joints.
   struct ChamberTopology {
     std::vector<int> members, joints;
     bool exact = false;
-    std::vector<GasFace> faces;
+    std::vector<int> gas_faces;
     std::vector<std::array<int, 2>> segments;
   };
   ChamberTopology chamber_topology(const std::vector<int>& members,

@@ -68,4 +68,14 @@ template <class Real, class Acc> struct DeviceModel {
   }
 };
 
+// Current positions x = X + u, in double, from a host copy of the nodes' u (read back from the
+// device), into x (resized): what the host's broad phases and gas chambers work on.
+template <class Real2>
+void current_positions(const Model& model, const std::vector<Real2>& u,
+                       std::vector<std::array<double, 2>>& x) {
+  x.resize(model.n_nodes());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    x[i] = {model.X[i][0] + u[i][0], model.X[i][1] + u[i][1]};
+}
+
 } // namespace fdemcl

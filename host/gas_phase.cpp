@@ -102,9 +102,7 @@ void GasPhase<Real, Acc>::start_refresh(double t, const DeviceArray<int>* joint_
     u_read.wait();
     flags_read.wait();
     read_at_ = std::chrono::steady_clock::now();
-    x_read_.resize(model_.n_nodes()); // as Simulation::positions()
-    for (std::size_t i = 0; i < x_read_.size(); ++i)
-      x_read_[i] = {model_.X[i][0] + u_read_[i][0], model_.X[i][1] + u_read_[i][1]};
+    current_positions(model_, u_read_, x_read_); // as Simulation::positions()
     next_->refresh(t, x_read_, flags_read_);
   });
 }

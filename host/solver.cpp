@@ -503,10 +503,7 @@ template <class Real, class Acc> void Simulation<Real, Acc>::read_back(bool flag
 // and rebuild).
 template <class Real, class Acc>
 const std::vector<std::array<double, 2>>& Simulation<Real, Acc>::positions() {
-  const std::vector<Real2>& u = dm_.u.host();
-  positions_.resize(model_.n_nodes());
-  for (std::size_t i = 0; i < positions_.size(); ++i)
-    positions_[i] = {model_.X[i][0] + u[i][0], model_.X[i][1] + u[i][1]};
+  current_positions(model_, dm_.u.host(), positions_);
   return positions_;
 }
 
