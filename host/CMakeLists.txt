@@ -22,7 +22,7 @@ add_library(fdemcl_core STATIC
   mesh.cpp joint_sets.cpp joint_set_mesh.cpp mesh_adjacency.cpp model.cpp model_loads.cpp stable_step.cpp device.cpp topology.cpp
   fragments.cpp rock_mass.cpp chamber.cpp blast.cpp frame_writer.cpp contact.cpp
   solver.cpp phase.cpp device_model.cpp element_update.cpp joint_phase.cpp contact_phase.cpp
-  gas_phase.cpp boundary_loads.cpp overlap_check.cpp diagnostics.cpp snapshots.cpp progress.cpp run_summary.cpp
+  gas_phase.cpp boundary_loads.cpp fused_forces.cpp overlap_check.cpp diagnostics.cpp snapshots.cpp progress.cpp run_summary.cpp
   atomic_file.cpp output_folder.cpp output_estimate.cpp checkpoint.cpp hdf5_file.cpp json.cpp histories.cpp vtk_frames.cpp state_file.cpp output.cpp
   bench.cpp bench_scenes.cpp bench_traffic.cpp
   ${embedded} ${build_info})

@@ -5,7 +5,7 @@ namespace fdemcl {
 template <class Real, class Acc>
 BoundaryLoads<Real, Acc>::BoundaryLoads(Device& device, cl_program program, const Model& m,
                                         DeviceModel<Real, Acc>& dm, double dt, int ring_rows)
-    : n_(m.edges.size()) {
+    : n_(m.edges.size()), slot_base_(m.edge_slot_base) {
   std::vector<int> ei;
   std::vector<Real> er;
   for (const auto& e : m.edges) {
@@ -24,19 +24,24 @@ BoundaryLoads<Real, Acc>::BoundaryLoads(Device& device, cl_program program, cons
   energy_ = {device, n_ * EDGE_ENERGIES};
   ring_ = {device, ring_rows * n_ * EDGE_ENERGIES};
   apply_ = Kernel(program, "apply_boundary_loads");
-  apply_.set("n_edges", static_cast<int>(n_))
-      .set("slot_base", m.edge_slot_base)
+  bind_loads(apply_, dm);
+  apply_.set("u", dm.u)
+      .set("v", dm.v)
+      .set("t", Real(0))
+      .set("dt", Real(dt))
+      .set("slot_force", dm.slot_force);
+}
+
+template <class Real, class Acc>
+void BoundaryLoads<Real, Acc>::bind_loads(Kernel& k, const DeviceModel<Real, Acc>& dm) const {
+  k.set("n_edges", static_cast<int>(n_))
+      .set("edge_slot_base", slot_base_)
       .set("edge_int", edge_int_)
       .set("edge_real", edge_real_)
       .set("hist_int", dm.hist_int)
       .set("hist_real", dm.hist_real)
       .set("hist_table", dm.hist_table)
-      .set("u", dm.u)
-      .set("v", dm.v)
-      .set("t", Real(0))
-      .set("dt", Real(dt))
-      .set("edge_energy", energy_)
-      .set("slot_force", dm.slot_force);
+      .set("edge_energy", energy_);
 }
 
 template <class Real, class Acc> void BoundaryLoads<Real, Acc>::apply(PhaseTimer& timer, double t) {

@@ -15,6 +15,10 @@ public:
                 double dt, int ring_rows);
 
   void apply(PhaseTimer& timer, double t);
+  // Sets the edges' own arguments of a load kernel by name (apply_boundary_loads,
+  // compute_forces_fused): their count, slots, arrays and the load histories (dm's); not the
+  // time t.
+  void bind_loads(Kernel& k, const DeviceModel<Real, Acc>& dm) const;
   // Enqueues a copy of the edges' energies into ring row `row`.
   void sample(int row);
   struct Energies {
@@ -29,6 +33,7 @@ public:
 
 private:
   std::size_t n_ = 0;
+  int slot_base_ = 0;
   DeviceArray<int> edge_int_;
   DeviceArray<Real> edge_real_;
   DeviceArray<Acc> energy_, ring_; // EDGE_ENERGIES per edge

@@ -49,7 +49,9 @@ Diagnostics<Real, Acc>::Diagnostics(Device& device, cl_program program, const Sc
       .set("monitor_triangle", monitor_triangle_)
       .set("monitor_weights", monitor_weights_)
       .set("sample", 0)
-      .set("out", monitor_ring_);
+      .set("out", monitor_ring_)
+      .set("status", dm.status)
+      .set("status_ring", status_ring_);
   dm.set_triangle_state_args(monitors_);
   reduce_nodes_ = Kernel(program, "reduce_nodes");
   reduce_nodes_.set("n_nodes", static_cast<int>(m.n_nodes()))
@@ -136,13 +138,14 @@ template <class Real, class Acc> bool Diagnostics<Real, Acc>::sample_due(double 
 template <class Real, class Acc>
 void Diagnostics<Real, Acc>::sample_before_update(PhaseTimer& timer, double t) {
   const int row = static_cast<int>(pending_times_.size());
-  if (!model_.monitors.empty()) {
+  if (!model_.monitors.empty()) { // the monitors' kernel also copies the status block
     monitors_.set("sample", row);
     timer.launch_sample(phase, monitors_, model_.monitors.size());
+  } else {
+    dm_.status.copy_to(status_ring_, 1, row);
   }
   if (energy_due_ && phases_.contact) phases_.contact->sample(timer, row);
   if (phases_.gas) phases_.gas->sample(timer, row);
-  dm_.status.copy_to(status_ring_, 1, row);
   if (energy_due_ && phases_.loads) phases_.loads->sample(row);
   if (overlap_due_) phases_.overlap->sample(timer, row);
   pending_times_.push_back(t);

@@ -2,9 +2,6 @@
 
 namespace fdemcl {
 
-namespace {
-
-// The arguments the triangle kernels share, by their names in triangle_element.h's kernels.
 template <class Real, class Acc>
 void set_triangle_args(Kernel& k, const Model& m, DeviceModel<Real, Acc>& dm, double dt) {
   dm.set_triangle_state_args(k);
@@ -15,6 +12,8 @@ void set_triangle_args(Kernel& k, const Model& m, DeviceModel<Real, Acc>& dm, do
       .set("status", dm.status)
       .set("dt", Real(dt));
 }
+
+namespace {
 
 // The arguments of the node update (node_update.h), shared by integrate_nodes and the fused
 // kernel.
@@ -118,7 +117,9 @@ void ElementUpdate<Real, Acc>::use_contact_forces(const DeviceArray<int>& offset
         .set("contact_force", force);
 }
 
-#define INSTANTIATE(R, A) template class ElementUpdate<R, A>;
+#define INSTANTIATE(R, A)                                                                          \
+  template class ElementUpdate<R, A>;                                                              \
+  template void set_triangle_args(Kernel&, const Model&, DeviceModel<R, A>&, double);
 FDEMCL_FOR_EACH_PRECISION(INSTANTIATE)
 #undef INSTANTIATE
 

@@ -11,6 +11,11 @@
 
 namespace fdemcl {
 
+// Sets the arguments the triangle kernels share (triangle_element.h), by name: the triangles'
+// arrays, the state, dt and the status block.
+template <class Real, class Acc>
+void set_triangle_args(Kernel& k, const Model& m, DeviceModel<Real, Acc>& dm, double dt);
+
 template <class Real, class Acc> class ElementUpdate {
 public:
   using Real2 = std::array<Real, 2>;

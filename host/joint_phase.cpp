@@ -6,7 +6,8 @@ template <class Real, class Acc>
 JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Model& m,
                                   const FeaturePlan& plan, DeviceModel<Real, Acc>& dm, double dt,
                                   int ring_rows)
-    : n_(m.joints.size()), groups_((n_ + device.work_group_size() - 1) / device.work_group_size()) {
+    : n_(m.joints.size()), groups_((n_ + device.work_group_size() - 1) / device.work_group_size()),
+      slot_base_(m.joint_slot_base) {
   std::vector<std::array<int, 4>> nodes;
   std::vector<Real2> ref;
   std::vector<int> model_index, initial_flags;
@@ -34,24 +35,29 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
 
   forces_ = Kernel(program, "compute_joint_forces");
   forces_sampled_ = Kernel(program, "compute_joint_forces_sampled");
-  for (Kernel* k : {&forces_, &forces_sampled_})
-    k->set("n_joints", static_cast<int>(n_))
-        .set("joint_nodes", nodes_)
-        .set("joint_ref", ref_)
-        .set("joint_param", model_index_)
-        .set("params", params_)
-        .set("joint_flags", flags)
-        .set("joint_state", state)
-        .set("joint_work", work_)
-        .set("u", dm.u)
-        .set("slot_base", m.joint_slot_base)
+  for (Kernel* k : {&forces_, &forces_sampled_}) {
+    bind_forces(*k);
+    k->set("u", dm.u)
         .set("v", dm.v)
         .set("dt", Real(dt))
         .set("slot_force", dm.slot_force)
         .set("status", dm.status);
+  }
   forces_sampled_.set("scratch", Kernel::Local{JOINT_SUMS * device.work_group_size() * sizeof(Acc)})
       .set("row", 0)
       .set("partial", ring_);
+}
+
+template <class Real, class Acc> void JointPhase<Real, Acc>::bind_forces(Kernel& k) const {
+  k.set("n_joints", static_cast<int>(n_))
+      .set("joint_slot_base", slot_base_)
+      .set("joint_nodes", nodes_)
+      .set("joint_ref", ref_)
+      .set("joint_param", model_index_)
+      .set("params", params_)
+      .set("joint_flags", flags)
+      .set("joint_state", state)
+      .set("joint_work", work_);
 }
 
 template <class Real, class Acc>

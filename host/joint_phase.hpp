@@ -21,6 +21,9 @@ public:
   // The joints' step; at a sample with sums (row >= 0) also their sums into ring row `row`
   // (compute_joint_forces_sampled).
   void compute_forces(PhaseTimer& timer, int row);
+  // Sets the joints' own arguments of a force kernel by name (compute_joint_forces, its sampled
+  // twin, compute_forces_fused): their count, slots and arrays.
+  void bind_forces(Kernel& k) const;
   // Reads rows [0, rows) of the ring: the sums of each row over all work groups (JOINT_SUM_*).
   std::vector<Sums> read_samples(int rows);
   // Saves or restores the joints' flags, state and work.
@@ -39,6 +42,7 @@ public:
 
 private:
   std::size_t n_ = 0, groups_ = 0;
+  int slot_base_ = 0;
   DeviceArray<std::array<int, 4>> nodes_;
   DeviceArray<Real2> ref_;
   DeviceArray<int> model_index_;

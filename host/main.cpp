@@ -141,10 +141,16 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
                 "buffer %g m\n",
                 setup->broad->n_candidate_triangles(), setup->contact.penalty,
                 setup->contact.tangential_penalty, setup->contact.friction, setup->contact.buffer);
-  std::string kernels;
-  for (const auto& k : plan.step_kernels)
-    kernels += (kernels.empty() ? "" : " -> ") + k;
-  std::printf("  kernels per step: %s\n", kernels.c_str());
+  const auto in_order = [](const std::vector<std::string>& kernels) {
+    std::string s;
+    for (const auto& k : kernels)
+      s += (s.empty() ? "" : " -> ") + k;
+    return s;
+  };
+  std::printf("  kernels per step: %s\n", in_order(plan.step_kernels).c_str());
+  if (!plan.fused_step_kernels.empty())
+    std::printf("  kernels per step without sums or profiling: %s\n",
+                in_order(plan.fused_step_kernels).c_str());
   std::printf("  device: %s\n", device.describe().c_str());
   std::printf("  build options: %s\n",
               build_options(plan, scene.run.precision, device.fp64).c_str());

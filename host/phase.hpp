@@ -23,6 +23,8 @@ public:
 
   // Marks the start of a step; kernels of a profiled step record their events.
   void begin_step(bool profile);
+  // Whether the current step is profiled.
+  bool profiling() const { return profile_; }
   // Enqueues `kernel` over n items as part of `phase`: a step kernel, timed on profiled steps.
   void launch(const char* phase, const Kernel& kernel, std::size_t n);
   // Enqueues a kernel of a history sample. The first launch of each such kernel after a status

@@ -7,6 +7,7 @@
 #include "device_model.hpp"
 #include "diagnostics.hpp"
 #include "element_update.hpp"
+#include "fused_forces.hpp"
 #include "gas_phase.hpp"
 #include "joint_phase.hpp"
 #include "output_estimate.hpp"
@@ -23,6 +24,7 @@
 #include <cmath>
 #include <cstdio>
 #include <optional>
+#include <set>
 
 namespace fdemcl {
 
@@ -91,13 +93,33 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
        : p.damping ? "damping: its work of step k must be in the sample of step k, taken "
                      "before the node update"
                    : "--separate-kernels");
-  // in the order the step launches them (Simulation::step)
+  // The force kernels that read only state k and write only their own slots, in one launch
+  // where there are two or more of them.
+  const int fusable = int(p.joints) + int(p.boundary_loads) + int(!p.discrete);
+  if (fuse && fusable >= 2) {
+    p.fused_joints = p.joints;
+    p.fused_edges = p.boundary_loads;
+    p.fused_triangles = !p.discrete;
+  }
+  note("fused forces", p.fused_forces(),
+       p.fused_forces() ? "joints, boundary edges and triangles' slots in one launch "
+                          "(compute_forces_fused) on the steps without sums or profiling"
+       : !fuse          ? "--separate-kernels"
+                        : "fewer than two of joints, boundary edges and triangles' slots");
+  // in the order the step launches them (Simulation::step), on profiled steps
   if (p.joints) p.step_kernels.push_back("compute_joint_forces");
   if (p.contact) p.step_kernels.push_back("compute_contact_forces");
   if (p.gas) p.step_kernels.insert(p.step_kernels.end(), {"update_chambers", "apply_gas_pressure"});
   if (p.boundary_loads) p.step_kernels.push_back("apply_boundary_loads");
   if (!p.discrete) p.step_kernels.push_back("compute_triangle_forces");
   p.step_kernels.push_back(p.discrete ? "update_discrete_triangles" : "integrate_nodes");
+  if (p.fused_forces()) {
+    const std::set<std::string> fused{"compute_joint_forces", "apply_boundary_loads",
+                                      "compute_triangle_forces"};
+    p.fused_step_kernels.push_back("compute_forces_fused");
+    for (const auto& k : p.step_kernels)
+      if (!fused.count(k)) p.fused_step_kernels.push_back(k);
+  }
   return p;
 }
 
@@ -110,10 +132,12 @@ std::string build_options(const FeaturePlan& plan, Precision precision, bool fp6
   return fmt::format("-cl-std=CL1.2 -cl-kernel-arg-info -cl-denorms-are-zero -DREAL={0} "
                      "-DREAL2={0}2 -DREAL4={0}4 -DACC={1} "
                      "-DWITH_DAMPING={2} -DWITH_INITIAL_STRESS={3} -DWITH_PRESCRIBED_VELOCITY={4} "
-                     "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6} -DWITH_CONTACT={7}",
+                     "-DWITH_FRACTURE={5} -DWITH_COHESIVE={6} -DWITH_CONTACT={7} "
+                     "-DWITH_FUSED_JOINTS={8} -DWITH_FUSED_EDGES={9} -DWITH_FUSED_TRIANGLES={10}",
                      real, acc, int(plan.damping), int(plan.initial_stress),
                      int(plan.prescribed_velocity), int(plan.fracture), int(plan.cohesive),
-                     int(plan.contact));
+                     int(plan.contact), int(plan.fused_joints), int(plan.fused_edges),
+                     int(plan.fused_triangles));
 }
 
 namespace {
@@ -145,6 +169,7 @@ cl_program build_program(Device& device, const FeaturePlan& plan, Precision prec
   if (plan.gas) files.push_back("gas.cl");
   if (plan.discrete) files.push_back("discrete.cl");
   if (plan.overlap) files.push_back("overlap.cl");
+  if (plan.fused_forces()) files.push_back("forces.cl");
   return device.build(files, build_options(plan, precision, device.info().fp64));
 }
 
@@ -172,6 +197,8 @@ public:
     }
     if (plan_.gas) gas_.emplace(device, program_, scene, model_, dm_, dt_, ring_rows);
     if (plan_.boundary_loads) loads_.emplace(device, program_, model_, dm_, dt_, ring_rows);
+    if (plan_.fused_forces())
+      fused_.emplace(program_, model_, plan_, dm_, dt_, opt(joints_), opt(loads_));
     if (plan_.overlap) {
       overlap_.emplace(device, program_, model_, dm_, setup.contact.buffer, dt_, ring_rows);
       rebuild_overlap_pairs();
@@ -225,6 +252,7 @@ private:
   std::optional<ContactPhase<Real, Acc>> contact_;
   std::optional<GasPhase<Real, Acc>> gas_;
   std::optional<BoundaryLoads<Real, Acc>> loads_;
+  std::optional<FusedForces<Real, Acc>> fused_;
   std::optional<OverlapCheck<Real, Acc>> overlap_;
   std::optional<Diagnostics<Real, Acc>> diagnostics_;
   std::optional<Snapshots<Real, Acc>> snapshots_;
@@ -260,14 +288,17 @@ template <class Real, class Acc> bool Simulation<Real, Acc>::step(long k, bool l
   // at a history sample of state k the step's own kernels add their sums of it (sums_row)
   const bool sample = diagnostics_->sample_due(t, last);
   const int sums_row = sample ? diagnostics_->sums_row() : -1;
-  if (joints_) joints_->compute_forces(timer_, sums_row);
+  // joints, edges and triangles' slots depend on nothing of each other's: one launch or three
+  const bool fused = fused_ && fused_->takes(timer_, sums_row);
+  if (fused) fused_->compute_forces(timer_, t);
+  if (joints_ && !fused) joints_->compute_forces(timer_, sums_row);
   if (contact_) contact_->compute_forces(timer_);
   if (gas_) {
     if (gas_->refresh_due(k)) refresh_gas(k);
     gas_->apply(timer_, k, t);
   }
-  if (loads_) loads_->apply(timer_, t);
-  elements_.compute_forces(timer_, sums_row);
+  if (loads_ && !fused) loads_->apply(timer_, t);
+  if (!fused) elements_.compute_forces(timer_, sums_row);
   if (sample) diagnostics_->sample_before_update(timer_, t);
   elements_.update_nodes(timer_, gravity_at(t), t, sums_row);
   if (sample) diagnostics_->sample_after_update(timer_, gravity_at(t));

@@ -23,11 +23,17 @@ struct FeaturePlan {
   bool joints = false, fracture = false, cohesive = false, contact = false, gas = false;
   bool discrete = false; // every node in one triangle: update_discrete_triangles (discrete.cl)
   bool overlap = false;  // the overlap diagnostic at samples (measure_overlaps, overlap.cl)
-  std::vector<std::string> step_kernels;                  // launched every step, in order
+  // the step's joint, edge and triangle forces that compute_forces_fused (forces.cl) takes in
+  // one launch on the steps without sums or profiling: at least two of them, or none
+  bool fused_joints = false, fused_edges = false, fused_triangles = false;
+  bool fused_forces() const { return fused_joints || fused_edges || fused_triangles; }
+  std::vector<std::string> step_kernels;       // launched every step, in order (with fusion: the
+                                               // profiled steps and those with sums)
+  std::vector<std::string> fused_step_kernels; // the other steps, with fusion; else empty
   std::vector<std::pair<std::string, std::string>> notes; // feature -> "on/off: why"
 };
-// fuse = false keeps compute_triangle_forces + integrate_nodes even on a fully discrete mesh
-// (`--separate-kernels`: to compare the two paths).
+// fuse = false keeps compute_triangle_forces + integrate_nodes even on a fully discrete mesh,
+// and each force kernel on its own (`--separate-kernels`: to compare the paths).
 FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse = true);
 
 // The -D option string for a plan and precision (STYLE 5); logged by `fdemcl info`.

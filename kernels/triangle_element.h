@@ -1,6 +1,7 @@
 /* The triangle element of SPEC 2 as the step kernels use it: kinematics and stresses of one
  * triangle, and its corner forces. Shared by compute_triangle_forces (triangles.cl) and
- * update_discrete_triangles (discrete.cl). */
+ * update_discrete_triangles (discrete.cl); the slots' version also by compute_forces_fused
+ * (forces.cl). */
 #ifndef TRIANGLE_ELEMENT_H
 #define TRIANGLE_ELEMENT_H
 
@@ -105,6 +106,23 @@ FDEM_FN void triangle_corner_forces(int t, __global const int4* tri_nodes,
 #if WITH_INITIAL_STRESS
   tri_initial_stress_work[t] += initial_stress_step_work(tri_sigma0[t], d, st.j, tri_area[t], dt);
 #endif
+}
+
+/* Corner forces of triangle t into its three slots (3t, 3t + 1, 3t + 2), for integrate_nodes to
+ * gather. */
+FDEM_FN void
+triangle_forces_into_slots(int t, __global const int4* tri_nodes, __global const REAL4* tri_f0inv,
+                           __global const REAL* tri_area, __global const REAL2* tri_lame,
+                           __global const REAL* tri_eta, __global const REAL4* tri_sigma0,
+                           __global const REAL2* u, __global const REAL2* v, const REAL dt,
+                           __global REAL2* slot_force, __global ACC* tri_damping_work,
+                           __global ACC* tri_initial_stress_work, __global StatusBlock* status) {
+  REAL f[6];
+  triangle_corner_forces(t, tri_nodes, tri_f0inv, tri_area, tri_lame, tri_eta, tri_sigma0, u, v, dt,
+                         tri_damping_work, tri_initial_stress_work, status, f);
+  slot_force[3 * t] = (REAL2)(f[0], f[1]);
+  slot_force[3 * t + 1] = (REAL2)(f[2], f[3]);
+  slot_force[3 * t + 2] = (REAL2)(f[4], f[5]);
 }
 
 /* The history sample's sums of triangle t (TRIANGLE_SUMS): its elastic energy A0 W(E) at u_k,

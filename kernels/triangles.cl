@@ -3,21 +3,6 @@
 #include "group_sums.h"
 #include "triangle_element.h"
 
-FDEM_FN void
-triangle_forces_into_slots(int t, __global const int4* tri_nodes, __global const REAL4* tri_f0inv,
-                           __global const REAL* tri_area, __global const REAL2* tri_lame,
-                           __global const REAL* tri_eta, __global const REAL4* tri_sigma0,
-                           __global const REAL2* u, __global const REAL2* v, const REAL dt,
-                           __global REAL2* slot_force, __global ACC* tri_damping_work,
-                           __global ACC* tri_initial_stress_work, __global StatusBlock* status) {
-  REAL f[6];
-  triangle_corner_forces(t, tri_nodes, tri_f0inv, tri_area, tri_lame, tri_eta, tri_sigma0, u, v, dt,
-                         tri_damping_work, tri_initial_stress_work, status, f);
-  slot_force[3 * t] = (REAL2)(f[0], f[1]);
-  slot_force[3 * t + 1] = (REAL2)(f[2], f[3]);
-  slot_force[3 * t + 2] = (REAL2)(f[4], f[5]);
-}
-
 __kernel void compute_triangle_forces(
     const int n_triangles, __global const int4* tri_nodes, __global const REAL4* tri_f0inv,
     __global const REAL* tri_area, __global const REAL2* tri_lame, __global const REAL* tri_eta,
@@ -68,14 +53,18 @@ __kernel void compute_triangle_stress(const int n_triangles, __global const int4
 }
 
 /* Values at the monitors (ux, uy, vx, vy, sxx, syy, sxy), interpolated by the area coordinates
- * of each monitor's point in the triangle that contains it, into row `sample` of `out`. */
+ * of each monitor's point in the triangle that contains it, into row `sample` of `out`; and the
+ * status block (the fracture counts of the sample) into row `sample` of `status_ring`, so that a
+ * sample of monitors is one command, not a kernel and a copy. */
 __kernel void sample_monitors(const int n_monitors, __global const int* monitor_triangle,
                               __global const REAL4* monitor_weights, __global const int4* tri_nodes,
                               __global const REAL4* tri_f0inv, __global const REAL2* tri_lame,
                               __global const REAL* tri_eta, __global const REAL4* tri_sigma0,
                               __global const REAL2* u, __global const REAL2* v, const int sample,
-                              __global REAL* out) {
+                              __global REAL* out, __global const StatusBlock* status,
+                              __global StatusBlock* status_ring) {
   const int m = get_global_id(0);
+  if (m == 0) status_ring[sample] = *status;
   if (m >= n_monitors) return;
   const int t = monitor_triangle[m];
   const int4 n = tri_nodes[t];

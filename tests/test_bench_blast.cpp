@@ -33,7 +33,9 @@ Scene coarse_case(std::vector<std::string> more = {}) {
 }
 
 // x of the face at height y: it rises from the toe (0, 0) leaning back at face_angle
-double face_x(double y) { return -y / std::tan(face_angle * pi / 180.0); }
+double face_x(double y) {
+  return -y / std::tan(face_angle * pi / 180.0);
+}
 
 } // namespace
 
@@ -73,8 +75,8 @@ TEST(BenchBlast, CoarseCaseMeshesIntoTheBenchItDescribes) {
     for (const auto& e : mesh.curves.at(b.curve))
       for (int n : e) {
         ++ends[n];
-        EXPECT_NEAR(std::hypot(mesh.nodes[n][0] - b.center[0], mesh.nodes[n][1] - b.center[1]),
-                    R0, 1e-6);
+        EXPECT_NEAR(std::hypot(mesh.nodes[n][0] - b.center[0], mesh.nodes[n][1] - b.center[1]), R0,
+                    1e-6);
       }
     EXPECT_GE(ends.size(), 8u) << b.curve << ": at least 8 wall edges";
     for (const auto& [n, k] : ends)
@@ -128,8 +130,8 @@ TEST(BenchBlast, FirstHoleCracksTheRockBeforeTheSecondFires) {
     for (double p : c.at("borehole_" + std::to_string(h) + "_pressure"))
       ASSERT_EQ(p, 0.0) << "hole" << h << " pressurised before its detonation";
   const double rock_cracks = c.at("fracture_rock_total").back();
-  std::printf("coarse bench_blast at 0.1 ms: %g cracks through rock, P0 now %g Pa\n",
-              rock_cracks, p0.back());
+  std::printf("coarse bench_blast at 0.1 ms: %g cracks through rock, P0 now %g Pa\n", rock_cracks,
+              p0.back());
   EXPECT_GT(rock_cracks, 0.0);
   EXPECT_LT(p0.back(), 0.2e9);
 }

@@ -593,13 +593,19 @@ TEST(Blast, OverlappedRefreshKeepsFracturesAndPressureWithinOnePercent) {
 }
 
 // The fused update of a fully discrete mesh (discrete.cl: each triangle advances its own
-// nodes) computes the same sums in the same order as compute_triangle_forces + integrate_nodes:
-// the blast scene (joints breaking, contact, gas, viscous boundaries), and the same scene with
-// gravity and a geostatic initial stress, give bitwise the same histories both ways.
+// nodes) computes the same sums in the same order as compute_triangle_forces + integrate_nodes,
+// and the joints' and boundary edges' forces in one launch (forces.cl) are those of their own
+// kernels: the blast scene (joints breaking, contact, gas, viscous boundaries), and the same
+// scene with gravity and a geostatic initial stress, give bitwise the same histories with both
+// fusions and with neither (--separate-kernels).
 void expect_same_histories_both_ways(const std::string& name, const std::string& scene) {
   const auto file = fdemcl::testing::write_scene("blast_" + name + "_plan", scene);
-  EXPECT_TRUE(prepare_run(load_scene(file), false)->plan.discrete);
-  EXPECT_FALSE(prepare_run(load_scene(file), false, false)->plan.discrete);
+  const FeaturePlan fused_plan = prepare_run(load_scene(file), false)->plan;
+  const FeaturePlan separate_plan = prepare_run(load_scene(file), false, false)->plan;
+  EXPECT_TRUE(fused_plan.discrete);
+  EXPECT_TRUE(fused_plan.fused_joints && fused_plan.fused_edges && !fused_plan.fused_triangles);
+  EXPECT_FALSE(separate_plan.discrete);
+  EXPECT_FALSE(separate_plan.fused_forces());
   const SceneRun& fused = cached_run(name, scene);
   const SceneRun separate = run_scene_text(name + "_separate", scene, true);
   ASSERT_TRUE(fused.completed) << fused.message;
@@ -619,6 +625,34 @@ TEST(FusedUpdate, SameHistoriesWithGravityAndInitialStress) {
                             "[gravity]\ng = [0.0, -9.81]\n[initial_stress]\ntype = "
                             "\"geostatic\"\nsurface_y = 1.0\nk0 = 0.5\n";
   expect_same_histories_both_ways("small_loaded", scene);
+}
+
+// On a mesh whose triangles share nodes the triangles' corner forces join the joints' and the
+// boundary edges' in the one launch (compute_forces_fused) on the steps without sums: the P
+// wave across a joint (cases/pwave_joint: 2 joints, viscous ends, the whole-model sums every
+// 1 ms, so most steps take the fused launch) to 60 ms gives bitwise the same histories as with
+// every kernel on its own.
+TEST(FusedForces, TrianglesJointsAndEdgesInOneLaunchGiveTheSeparateKernelsHistories) {
+  const std::vector<std::string> overrides{"run.end_time=0.06", "output.energy_interval=1e-3"};
+  const Scene scene = load_scene(FDEMCL_SOURCE_DIR "/cases/pwave_joint/scene.toml", overrides);
+  const auto setup = prepare_run(scene, false);
+  EXPECT_FALSE(setup->plan.discrete);
+  EXPECT_TRUE(setup->plan.fused_joints && setup->plan.fused_edges && setup->plan.fused_triangles);
+  const std::vector<std::string> expected{"compute_forces_fused", "integrate_nodes"};
+  EXPECT_EQ(setup->plan.fused_step_kernels, expected);
+  SceneRun runs[2];
+  for (bool separate : {false, true}) {
+    RunOptions options;
+    options.out_dir = std::filesystem::temp_directory_path() /
+                      (separate ? "fdemcl_fused_forces_separate" : "fdemcl_fused_forces");
+    options.quiet = true;
+    options.separate_kernels = separate;
+    const RunResult r = run_scene(scene, options);
+    ASSERT_TRUE(r.completed) << r.message;
+    runs[separate].c = fdemcl::testing::read_histories_csv(r.out_dir / "histories.csv");
+  }
+  EXPECT_GT(runs[0].c.at("monitor_B_vx").size(), 1000u);
+  expect_bitwise_same(runs[0], runs[1], "pwave_joint");
 }
 
 // With damping the triangle kernel adds each step's dissipated work (over the interval that

@@ -288,11 +288,12 @@ TEST(BoundaryLoadKernel, WallPulseOnlyWhileTheEdgeBoundsTheCavityFloat) {
 // often code that only that combination compiles wrongly.
 TEST(KernelBuild, EveryFeatureCombinationBuildsWithoutWarnings) {
   Device device(select_device("cpu", "test"));
-  const std::vector<std::string> files{"triangles.cl", "nodes.cl", "joints.cl",
-                                       "contact.cl",   "gas.cl",   "discrete.cl"};
+  const std::vector<std::string> files{"triangles.cl", "nodes.cl",    "joints.cl", "contact.cl",
+                                       "gas.cl",       "discrete.cl", "forces.cl"};
   FeaturePlan none, all, fracture_only;
   all.damping = all.initial_stress = all.prescribed_velocity = true;
   all.fracture = all.cohesive = all.contact = true;
+  all.fused_joints = all.fused_edges = all.fused_triangles = true;
   fracture_only.fracture = fracture_only.cohesive = true;
   for (const FeaturePlan* plan : {&none, &all, &fracture_only})
     for (Precision p : {Precision::single, Precision::double_})

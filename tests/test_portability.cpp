@@ -90,22 +90,33 @@ std::vector<std::string> plan_switches() {
 
 // Plans plan_features cannot produce (host/solver.cpp): breakable joints always plan contact
 // (contact_possible), a cohesive joint model exists only for a joint that uses it and can
-// always break, and the fused update (discrete.cl) is planned only without damping. `off`
-// empty: `on` alone is impossible for that file.
+// always break, and the fused update (discrete.cl) is planned only without damping. The fused
+// forces (forces.cl) fuse two or three of joints, edges and triangles' slots, and every one of
+// them the scene has: fracture needs joints, and damping a mesh whose triangles share nodes
+// (no fused update), so both come with those parts fused. Impossible: `on` on (or `on` empty)
+// with every switch of `off` off.
 struct Impossible {
   std::string file; // empty: every file
-  std::string on, off;
+  std::string on;
+  std::vector<std::string> off;
 };
 const std::vector<Impossible> impossible{
-    {"", "WITH_FRACTURE", "WITH_CONTACT"},
-    {"", "WITH_COHESIVE", "WITH_FRACTURE"},
-    {"discrete.cl", "WITH_DAMPING", ""},
+    {"", "WITH_FRACTURE", {"WITH_CONTACT"}},
+    {"", "WITH_COHESIVE", {"WITH_FRACTURE"}},
+    {"discrete.cl", "WITH_DAMPING", {}},
+    {"forces.cl", "", {"WITH_FUSED_JOINTS", "WITH_FUSED_EDGES", "WITH_FUSED_TRIANGLES"}},
+    {"forces.cl", "WITH_FUSED_JOINTS", {"WITH_FUSED_EDGES", "WITH_FUSED_TRIANGLES"}},
+    {"forces.cl", "WITH_FUSED_EDGES", {"WITH_FUSED_JOINTS", "WITH_FUSED_TRIANGLES"}},
+    {"forces.cl", "WITH_FUSED_TRIANGLES", {"WITH_FUSED_JOINTS", "WITH_FUSED_EDGES"}},
+    {"forces.cl", "WITH_FRACTURE", {"WITH_FUSED_JOINTS"}},
+    {"forces.cl", "WITH_DAMPING", {"WITH_FUSED_TRIANGLES"}},
 };
 
 bool possible(const std::string& file, const std::set<std::string>& on) {
   return std::none_of(impossible.begin(), impossible.end(), [&](const Impossible& i) {
-    return (i.file.empty() || i.file == file) && on.count(i.on) &&
-           (i.off.empty() || !on.count(i.off));
+    return (i.file.empty() || i.file == file) && (i.on.empty() || on.count(i.on)) &&
+           std::none_of(i.off.begin(), i.off.end(),
+                        [&](const std::string& s) { return on.count(s) > 0; });
   });
 }
 
@@ -297,11 +308,12 @@ TEST(Portability, KernelsReadOnlySwitchesTheSolverSets) {
           << file << " reads " << m->str() << ", which build_options never sets";
   }
   // and the impossible plans name real switches, so they do not silently stop applying
-  for (const auto& i : impossible)
-    for (const auto& s : {i.on, i.off}) {
-      if (s.empty()) continue;
+  for (const auto& i : impossible) {
+    std::vector<std::string> named = i.off;
+    if (!i.on.empty()) named.push_back(i.on);
+    for (const auto& s : named)
       EXPECT_NE(std::find(switches.begin(), switches.end(), s), switches.end()) << s;
-    }
+  }
 }
 
 } // namespace

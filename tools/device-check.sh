@@ -13,6 +13,8 @@
 #   bench.txt      the bench's table and progress lines
 #   bench.json     the bench's results; bench.png their plot (tools/bench_plot.py)
 #   work_group_N.{txt,json}  the joints case at 3e5 triangles, float, work groups of N = 64, 128, 256
+#   small.txt      pwave_joint and the peer's set-up (2,400 triangles), the force kernels fused
+#                  and separate: us per step (runs in small/)
 #   bench_blast.txt  cases/bench_blast (about 2e5 triangles) to 0.05 s or as far as 150 s take it
 #                  (the time limit's SIGTERM stops it at a status read, its summary in
 #                  bench_blast.partial/): steps, wall, the whole run's updates/s and phase shares
@@ -92,6 +94,30 @@ done
 # Debian's interpreter has numpy and matplotlib; elsewhere the first python3 that does
 py=/usr/bin/python3
 "$py" -c "import matplotlib, numpy" 2>/dev/null || py=python3
+
+# small meshes, where launches rather than elements set the step (issue 16): pwave_joint as in
+# its case and the peer's set-up (a joint on every edge, dt 5 us, 30,000 steps, a sample every
+# 2 steps), each with the force kernels fused and with every kernel on its own
+peer=(--set 'material.0.fracture="linear"' --set material.0.kn=1e12 --set material.0.ks=1e12
+  --set material.0.tensile_strength=inf --set material.0.cohesion=inf --set run.dt=5e-6
+  --set run.end_time=0.15 --set output.history_interval=1e-5 --set output.energy_interval=1e-3
+  --set output.overlap_interval=1e-3)
+for kernels in fused separate; do
+  flag=()
+  [ $kernels = separate ] && flag=(--separate-kernels)
+  stage "pwave_joint $kernels" 60 build/host/fdemcl run cases/pwave_joint/scene.toml \
+    --device "$device" --quiet "${flag[@]}" --out "$out/small/pwave_joint_$kernels" >/dev/null 2>&1
+  stage "peer set-up $kernels" 90 build/host/fdemcl run cases/pwave_joint/scene.toml \
+    --device "$device" --quiet "${flag[@]}" "${peer[@]}" --out "$out/small/peer_$kernels" \
+    >/dev/null 2>&1
+done
+for run in "$out"/small/*/summary.json; do
+  "$py" -c "
+import json, sys
+s = json.load(open(sys.argv[1]))
+print(f\"{sys.argv[1].split('/')[-2]}: {s['steps']} steps in {s['wall_time']:.2f} s, \"
+      f\"{1e6 * s['wall_time'] / s['steps']:.1f} us per step\")" "$run"
+done | tee "$out/small.txt"
 
 # the whole run of a production-sized case beside the bench's rates (issue 15)
 stage bench_blast 150 build/host/fdemcl run cases/bench_blast/scene.toml --device "$device" \

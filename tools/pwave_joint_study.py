@@ -144,9 +144,11 @@ def tag(study, kn, h, precision):
 def run_case(fdemcl, study, kn, h, precision):
     """Runs one configuration; returns its output directory (relative to ROOT)."""
     out = os.path.join(STUDY, tag(study, kn, h, precision))
-    provenance.run_fdemcl(fdemcl, SCENE, out,
-                          ["--set", "joint.0.kn=%g" % kn, "--set", "joint.0.ks=%g" % kn,
-                           "--set", "mesh.size=%g" % h, "--set", "run.precision=%s" % precision])
+    sets = ["joint.0.kn=%g" % kn, "joint.0.ks=%g" % kn, "mesh.size=%g" % h,
+            "run.precision=%s" % precision]
+    if study == "stiff":  # its stability bound max(E_k + E_e) <= W at every step, not every 1 ms
+        sets.append("output.energy_interval=0")
+    provenance.run_fdemcl(fdemcl, SCENE, out, [a for s in sets for a in ("--set", s)])
     return out
 
 
