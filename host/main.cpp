@@ -209,7 +209,8 @@ int main(int argc, char** argv) {
                 "accept a dt above the stable step, and load pulses of fewer than 4 steps");
   run->add_flag("--quiet", quiet, "no progress output");
   run->add_flag("--separate-kernels", separate_kernels,
-                "separate triangle and node kernels even on a fully discrete mesh (to compare)");
+                "every kernel on its own: no fused update of a fully discrete mesh, no fused "
+                "force kernel (same results; to compare)");
   run->add_option("--restart", restart, "continue from this checkpoint file");
   run->add_option("--resume", resume,
                   "continue the run of this output folder from its newest checkpoint");

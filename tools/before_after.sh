@@ -2,18 +2,19 @@
 # Wall times of the same runs with two binaries, alternating (reference, new, reference, new, ...)
 # so that a shared machine's load falls on both alike:
 #   - pwave_joint as in its case;
-#   - the peer's set-up (a joint on every edge, dt = 5 us, 0.15 s, a sample every 2 steps) with
-#     every series at every sample, and (with --intervals) with the whole-model sums and the
-#     overlap diagnostic every 1 ms (output.energy_interval, output.overlap_interval: binaries
-#     from 2026-12-17 on), the monitors at every sample as Y-Geo writes them;
+#   - the peer's set-up (a joint on every edge, dt = 5 us, 0.15 s, a sample every 2 steps), its
+#     other settings the case's (since 24b1bb8 the whole-model sums and the overlap diagnostic
+#     every 1 ms, the monitors at every sample as Y-Geo writes them), and with --every-sample
+#     also with those at every sample (output.energy_interval = output.overlap_interval = 0: a
+#     binary from before 2026-12-17 refuses the keys, and the line says so);
 #   - with --peer DIR, Y-Geo on the same bar in each round (DIR/run_ygeo.sh, ../shared/peer);
 #   - with --blast, throw_blast with gas.
 # Prints one line per run (summary.json: wall_time, updates/s) with the load average before it.
 # --reference-rev REV runs the reference binary on the cases as they were at commit REV (an older
 # binary may not know a key a case has since gained).
 #
-#   tools/before_after.sh REFERENCE_BINARY [NEW_BINARY] [--repeat N] [--intervals] [--peer DIR]
-#                         [--blast] [--reference-rev REV]
+#   tools/before_after.sh REFERENCE_BINARY [NEW_BINARY] [--repeat N] [--every-sample]
+#                         [--peer DIR] [--blast] [--reference-rev REV]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ref=$(realpath "$1")
@@ -23,12 +24,12 @@ if [ $# -gt 0 ] && [ "${1#--}" = "$1" ]; then
   new=$(realpath "$1")
   shift
 fi
-repeat=2 blast=0 intervals=0 peer_dir="" ref_rev=""
+repeat=2 blast=0 every_sample=0 peer_dir="" ref_rev=""
 while [ $# -gt 0 ]; do
   case $1 in
   --repeat) repeat=$2 && shift ;;
   --blast) blast=1 ;;
-  --intervals) intervals=1 ;;
+  --every-sample) every_sample=1 ;;
   --peer) peer_dir=$(realpath "$2") && shift ;;
   --reference-rev) ref_rev=$2 && shift ;;
   *) echo "before_after.sh: unknown option $1" >&2 && exit 2 ;;
@@ -48,9 +49,9 @@ peer=(--set 'material.0.fracture="linear"' --set material.0.kn=1e12 --set materi
   --set material.0.tensile_strength=inf --set material.0.cohesion=inf
   --set material.0.friction_angle=30.0 --set run.dt=5e-6 --set run.end_time=0.15
   --set output.history_interval=1e-5)
-sparse=(--set output.energy_interval=1e-3 --set output.overlap_interval=1e-3)
+dense=(--set output.energy_interval=0 --set output.overlap_interval=0)
 runs=("pwave_joint|pwave_joint/scene.toml|" "peer_setup|pwave_joint/scene.toml|${peer[*]}")
-[ $intervals = 1 ] && runs+=("peer_setup_1ms|pwave_joint/scene.toml|${peer[*]} ${sparse[*]}")
+[ $every_sample = 1 ] && runs+=("peer_every|pwave_joint/scene.toml|${peer[*]} ${dense[*]}")
 [ $blast = 1 ] && runs+=("throw_blast|throw_blast/scene.toml|")
 
 report() { # run folder, name, which, load
