@@ -1,12 +1,13 @@
 #!/bin/bash
 # The whole runs of the README's "Peer and whole runs" table, each timed by its own loop
 # (summary.json: wall_time, element_updates_per_second):
-#   - pwave_joint as in cases/pwave_joint (h = 0.5 m, double), three times;
+#   - pwave_joint as in cases/pwave_joint (h = 0.5 m, double; monitors every step, the
+#     whole-model sums and the overlap diagnostic every 1 ms), three times;
 #   - the peer's set-up of the same bar: a joint on every edge that cannot break
-#     (kn = ks = 1e12 Pa/m), dt = 5 us, 0.15 s, with a sample every 2 and every 20 steps;
-#   - the peer's set-up with a sample every 2 steps and the whole-model sums and the overlap
-#     diagnostic every 1 ms (output.energy_interval, output.overlap_interval: the monitors at
-#     every sample, as Y-Geo writes them);
+#     (kn = ks = 1e12 Pa/m), dt = 5 us, 0.15 s, the case's other settings, with a sample every 2
+#     steps (the monitors as Y-Geo writes them) and every 20 steps;
+#   - the peer's set-up with a sample every 2 steps and the sums and the overlap diagnostic at
+#     every sample too (output.energy_interval = output.overlap_interval = 0);
 #   - throw_blast with gas (skipped with --quick).
 # Usage: bash tools/peer_runs.sh [--quick]   (after tools/build.sh; results in results/peer/;
 # FDEMCL=path runs another binary, one that knows output.energy_interval)
@@ -38,9 +39,9 @@ for every in 2 20; do
   report "peer set-up, a sample every $every steps" "$out/peer_setup"
 done
 "$fdemcl" run cases/pwave_joint/scene.toml --out "$out/peer_setup" --quiet "${peer[@]}" \
-  --set output.history_interval=1e-5 --set output.energy_interval=1e-3 \
-  --set output.overlap_interval=1e-3
-report "peer set-up, a sample every 2 steps, sums and overlap every 1 ms" "$out/peer_setup"
+  --set output.history_interval=1e-5 --set output.energy_interval=0 \
+  --set output.overlap_interval=0
+report "peer set-up, a sample every 2 steps, sums and overlap at every sample" "$out/peer_setup"
 
 if [ "${1:-}" != "--quick" ]; then
   "$fdemcl" run cases/throw_blast/scene.toml --out "$out/throw_blast" --quiet
