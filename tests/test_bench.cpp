@@ -64,10 +64,11 @@ TEST(BenchTraffic, JointKernel) {
 }
 
 TEST(BenchTraffic, ContactAndNodes) {
-  // pair: int2 + int + 2 int4 triangles; 6 REAL2 each of X, u, v; 12 REAL friction state and
-  // 6 REAL2 forces read + written; ACC work read + write
+  // pair: int2 + int + 2 int4 triangles; 6 REAL2 each of X, u, v; the 8 REAL friction state
+  // (6 springs, 2 ignored potentials: kernels/contact.cl) and 6 REAL2 forces read + written;
+  // ACC work read + write
   EXPECT_EQ(per_item(traffic_per_item(8, 8), "compute_contact_forces", "pair"),
-            8 + 4 + 32 + 8 * (12 + 12 + 12) + 8 * 24 + 8 * 24 + 16);
+            8 + 4 + 32 + 8 * (12 + 12 + 12) + 8 * 16 + 8 * 24 + 16);
   StepCounts c;
   c.triangles = 2;
   c.nodes = 4;
