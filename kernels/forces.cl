@@ -1,9 +1,10 @@
 /* The step's joint, boundary-edge and triangle forces in one launch. Each of the three reads
  * only state k and writes its own slots (SPEC 5), so they need no order among them: one kernel
  * over the work items [joints | edges | triangles] computes what the three separate kernels do,
- * bit for bit, with one launch in place of two or three. On a small mesh the launches, not the
- * element work, set a step's time (on this project's CPU a launch costs about 2.5 us; 2,400
- * triangles' forces about 25 us).
+ * bit for bit, with one launch in place of two or three. It is for GPUs, where a launch costs
+ * 5-10 us and a small mesh's elements less than that; on this project's CPU a launch costs about
+ * 2.5 us against 25 us for 2,400 triangles' forces, and the fusion saves little there. Their
+ * own slots include the old forces that the edges and breakable joints read for their work.
  *
  * The host (host/fused_forces.cpp) launches it on the steps that take no history sums and are
  * not profiled; those take the separate kernels (their sampled twins add per-group sums, and
