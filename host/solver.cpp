@@ -101,9 +101,14 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
     p.fused_edges = p.boundary_loads;
     p.fused_triangles = !p.discrete;
   }
+  std::vector<std::string> fused_parts;
+  if (p.fused_joints) fused_parts.push_back("joints");
+  if (p.fused_edges) fused_parts.push_back("boundary edges");
+  if (p.fused_triangles) fused_parts.push_back("triangles' slots");
   note("fused forces", p.fused_forces(),
-       p.fused_forces() ? "joints, boundary edges and triangles' slots in one launch "
-                          "(compute_forces_fused) on the steps without sums or profiling"
+       p.fused_forces() ? fmt::format("{} in one launch (compute_forces_fused) on the steps "
+                                      "without sums or profiling",
+                                      fmt::join(fused_parts, " + "))
        : !fuse          ? "--separate-kernels"
                         : "fewer than two of joints, boundary edges and triangles' slots");
   // in the order the step launches them (Simulation::step), on profiled steps
