@@ -46,11 +46,7 @@ SceneRun run_scene_text(const std::string& name, const std::string& toml,
   const auto file = fdemcl::testing::write_scene("blast_" + name, toml);
   const auto out = file.parent_path() / "out";
   const Scene scene = load_scene(file);
-  RunOptions options;
-  options.out_dir = out;
-  options.quiet = true;
-  options.separate_kernels = separate_kernels;
-  const RunResult r = run_scene(scene, options);
+  const RunResult r = fdemcl::testing::run_quietly(scene, out, separate_kernels);
   // r.out_dir: `out`, or its working folder for a run that did not complete
   SceneRun run{fdemcl::testing::read_histories_csv(r.out_dir / "histories.csv"),
                r.completed,
@@ -642,12 +638,11 @@ TEST(FusedForces, TrianglesJointsAndEdgesInOneLaunchGiveTheSeparateKernelsHistor
   EXPECT_EQ(setup->plan.fused_step_kernels, expected);
   SceneRun runs[2];
   for (bool separate : {false, true}) {
-    RunOptions options;
-    options.out_dir = std::filesystem::temp_directory_path() /
-                      (separate ? "fdemcl_fused_forces_separate" : "fdemcl_fused_forces");
-    options.quiet = true;
-    options.separate_kernels = separate;
-    const RunResult r = run_scene(scene, options);
+    const RunResult r = fdemcl::testing::run_quietly(
+        scene,
+        std::filesystem::temp_directory_path() /
+            (separate ? "fdemcl_fused_forces_separate" : "fdemcl_fused_forces"),
+        separate);
     ASSERT_TRUE(r.completed) << r.message;
     runs[separate].c = fdemcl::testing::read_histories_csv(r.out_dir / "histories.csv");
   }

@@ -98,10 +98,12 @@ inline std::filesystem::path write_scene(const std::string& name, const std::str
 }
 
 // Runs `scene` without progress output, its results into `out`.
-inline RunResult run_quietly(const Scene& scene, const std::filesystem::path& out) {
+inline RunResult run_quietly(const Scene& scene, const std::filesystem::path& out,
+                             bool separate_kernels = false) {
   RunOptions options;
   options.out_dir = out;
   options.quiet = true;
+  options.separate_kernels = separate_kernels; // as `run --separate-kernels`
   return run_scene(scene, options);
 }
 
