@@ -34,23 +34,41 @@ namespace {
 
 // gmsh is a process-wide singleton: initialise for one load and always finalise.
 struct GmshSession {
-  explicit GmshSession(const Scene& scene) {
-    // -setnumber defines the numbers before the .geo is parsed (gmsh 4.8 has no parser API).
-    std::vector<std::string> args{"fdemcl"};
-    auto set_number = [&](const std::string& name, double value) {
-      args.insert(args.end(), {"-setnumber", name, fmt::format("{:.17g}", value)});
-    };
-    if (scene.mesh.size) set_number("size", *scene.mesh.size);
-    for (const auto& [name, value] : scene.mesh.parameters)
-      set_number(name, value);
-    std::vector<char*> argv;
-    for (auto& a : args)
-      argv.push_back(a.data());
-    gmsh::initialize(static_cast<int>(argv.size()), argv.data(), false);
+  explicit GmshSession(const Scene& scene) : scene_(scene) {
+    gmsh::initialize(0, nullptr, false);
     gmsh::option::setNumber("General.Terminal", 0);
     if (scene.mesh.size) gmsh::option::setNumber("Mesh.MeshSizeMax", *scene.mesh.size);
   }
   ~GmshSession() { gmsh::finalize(); }
+
+  // Opens the mesh file; a .geo sees mesh.size as `size` and mesh.parameters as numbers defined
+  // before it is parsed, as gmsh's -setnumber would define them. -setnumber itself leaks: gmsh
+  // 4.8 keeps its numbers for the life of the process and restores them at every open, so a
+  // later scene in the same process (a test binary loads many) saw an earlier one's. And 4.8 has
+  // no parser API, so the numbers are assignments in a small .geo merged just before the file.
+  void open(const std::filesystem::path& file) const {
+    if (file.extension() != ".geo") {
+      gmsh::open(file.string());
+      return;
+    }
+    std::string numbers;
+    if (scene_.mesh.size) numbers += fmt::format("size = {:.17g};\n", *scene_.mesh.size);
+    for (const auto& [name, value] : scene_.mesh.parameters)
+      numbers += fmt::format("{} = {:.17g};\n", name, value);
+    const auto defined =
+        std::filesystem::temp_directory_path() / fmt::format("fdemcl_numbers_{}.geo", ::getpid());
+    if (!numbers.empty()) {
+      std::FILE* f = std::fopen(defined.c_str(), "w");
+      if (!f || std::fputs(numbers.c_str(), f) < 0 || std::fclose(f) != 0)
+        throw std::string("cannot write " + defined.string());
+      gmsh::merge(defined.string());
+      std::filesystem::remove(defined);
+    }
+    gmsh::merge(file.string());
+  }
+
+private:
+  const Scene& scene_;
 };
 
 std::string physical_name(int dim, int tag) {
@@ -328,7 +346,7 @@ Mesh load_mesh(const Scene& scene, bool quiet) {
                 fmt::format("expected a .geo or .msh file, got {}", file.string()));
   GmshSession session(scene);
   try {
-    gmsh::open(file.string());
+    session.open(file);
     std::string error;
     gmsh::logger::getLastError(error);
     if (!error.empty()) throw std::string(error);

@@ -215,8 +215,19 @@ MeshSettings read_mesh(const Reader& r, const fs::path& scene_dir) {
   m.file = (scene_dir / fs::path(r.string("file"))).lexically_normal();
   m.size = r.optional_number("size", positive);
   if (auto p = r.table("parameters")) {
-    for (auto&& [k, v] : *r.find("parameters")->as_table())
-      m.parameters[std::string(k.str())] = number_at(r.file(), p->key(k.str()), v, any_number);
+    for (auto&& [k, v] : *r.find("parameters")->as_table()) {
+      const std::string name(k.str());
+      // each becomes a .geo assignment `name = value;` (host/mesh.cpp)
+      const bool identifier = !name.empty() && !std::isdigit(static_cast<unsigned char>(name[0])) &&
+                              std::all_of(name.begin(), name.end(), [](unsigned char c) {
+                                return std::isalnum(c) || c == '_';
+                              });
+      if (!identifier)
+        input_error(r.file(), p->key(name),
+                    "expected a .geo variable name (letters, digits and _, not starting with a "
+                    "digit)");
+      m.parameters[name] = number_at(r.file(), p->key(name), v, any_number);
+    }
   }
   if (r.find("max_triangles")) m.max_triangles = r.integer_or("max_triangles", 0, 1);
   return m;

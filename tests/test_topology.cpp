@@ -221,6 +221,18 @@ TEST(Topology, WithoutJointsOrFractureRegionsTheMeshIsUnchanged) {
   expect_adjacency(mesh, topo);
 }
 
+// gmsh keeps its parser's numbers between sessions in one process: a scene's mesh.parameters
+// must reach its own .geo and no later one (blast_small.geo takes W and H only if they do not
+// exist yet, 3 m by default).
+TEST(Topology, MeshParametersReachTheirOwnSceneOnly) {
+  const double hole = 3.14159265358979 * 0.05 * 0.05;
+  Scene small = scene_for("blast_small.geo", 0.3);
+  small.mesh.parameters = {{"W", 1.0}, {"H", 2.0}};
+  EXPECT_NEAR(total_area(load_mesh(small)), 1.0 * 2.0 - hole, 0.01); // the wall is a polygon
+  const Scene plain = scene_for("blast_small.geo", 0.3);
+  EXPECT_NEAR(total_area(load_mesh(plain)), 3.0 * 3.0 - hole, 0.01);
+}
+
 TEST(Topology, ThroughGoingJointSplitsEveryNodeOnItAndCutsTheBodyInTwo) {
   Scene scene = scene_for("topo_joint_square.geo");
   scene.joints.push_back(joint_on("joint"));
