@@ -85,9 +85,15 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
   std::printf("\nscene %s (%s)\n", scene.file.c_str(), scene.run.name.c_str());
   std::printf("  mesh: %zu nodes, %zu triangles, %zu materials, %zu boundary load edges\n",
               model.n_nodes(), model.n_triangles(), model.materials.size(), model.edges.size());
-  for (const auto& m : model.materials)
+  for (const auto& m : model.materials) {
     std::printf("  material: rho = %g kg/m3, E = %g Pa, nu = %g, Cp = %.6g m/s, Cs = %.6g m/s\n",
                 m.density, m.young, m.poisson, m.cp, m.cs);
+    if (m.viscosity > 0) // P waves in a Kelvin-Voigt solid: 1 / Q = eta omega / M
+      std::printf("    viscosity %g Pa s: P-wave quality factor Q = %.3g at 100 Hz, %.3g at 1 kHz, "
+                  "%.3g at 10 kHz\n",
+                  m.viscosity, p_wave_quality(m, 100.0), p_wave_quality(m, 1e3),
+                  p_wave_quality(m, 1e4));
+  }
   std::printf(
       "  joints: %zu elements, %zu models%s\n", model.joints.size(), model.joint_models.size(),
       model.joints.empty() ? "" : (model.joints_can_break() ? ", can break" : ", cannot break"));

@@ -19,11 +19,20 @@ MaterialConstants material_constants(const Material& m) {
   c.young = m.young;
   c.poisson = m.poisson;
   c.damping = m.damping;
+  c.viscosity = m.viscosity;
   c.lambda = m.young * m.poisson / ((1 + m.poisson) * (1 - 2 * m.poisson));
   c.mu = m.young / (2 * (1 + m.poisson));
   c.cp = std::sqrt((c.lambda + 2 * c.mu) / m.density);
   c.cs = std::sqrt(c.mu / m.density);
   return c;
+}
+
+double smallest_altitude(const std::array<double, 2>& x0, const std::array<double, 2>& x1,
+                         const std::array<double, 2>& x2) {
+  const double a = x1[0] - x0[0], b = x2[0] - x0[0];
+  const double c = x1[1] - x0[1], d = x2[1] - x0[1];
+  const double longest = std::max({std::hypot(a, c), std::hypot(b, d), std::hypot(b - a, d - c)});
+  return std::abs(a * d - b * c) / longest;
 }
 
 bool Model::has_prescribed_velocity() const {
@@ -120,7 +129,7 @@ void add_materials(const Scene& scene, const Mesh& mesh, Model& model) {
 
 void add_triangles(const Scene& scene, const Mesh& mesh, Model& model) {
   const bool damping = std::any_of(model.materials.begin(), model.materials.end(),
-                                   [](const auto& m) { return m.damping > 0; });
+                                   [](const auto& m) { return m.damping > 0 || m.viscosity > 0; });
   model.X = mesh.nodes;
   model.mass.assign(mesh.nodes.size(), 0.0);
   model.triangles = mesh.triangles;
@@ -142,12 +151,11 @@ void add_triangles(const Scene& scene, const Mesh& mesh, Model& model) {
     const auto& mat = model.materials[model.material[t]];
     for (int k : n)
       model.mass[k] += mat.density * area / 3.0;
-    if (damping) {
-      const double longest =
-          std::max({std::hypot(a, c), std::hypot(b, d), std::hypot(b - a, d - c)});
-      const double h_min = 2.0 * area / longest;
-      model.eta.push_back(mat.damping * h_min * std::sqrt(mat.density * (mat.lambda + 2 * mat.mu)));
-    }
+    if (damping) // a viscosity is the material's; xi scales with each element (SPEC 2)
+      model.eta.push_back(mat.viscosity > 0
+                              ? mat.viscosity
+                              : mat.damping * smallest_altitude(x0, x1, x2) *
+                                    std::sqrt(mat.density * (mat.lambda + 2 * mat.mu)));
     if (scene.initial_stress) {
       const double yc = (x0[1] + x1[1] + x2[1]) / 3.0;
       model.sigma0.push_back(initial_stress_at(scene, yc, mat.density));

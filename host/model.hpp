@@ -16,11 +16,21 @@
 namespace fdemcl {
 
 struct MaterialConstants {
-  double density = 0, young = 0, poisson = 0, damping = 0;
+  double density = 0, young = 0, poisson = 0, damping = 0, viscosity = 0;
   double lambda = 0, mu = 0; // plane strain Lame constants (SPEC 2)
   double cp = 0, cs = 0;     // wave speeds
 };
 MaterialConstants material_constants(const Material& m);
+
+// The quality factor of P waves of frequency f (Hz) in a material with a viscosity: a Kelvin-Voigt
+// solid's 1 / Q = eta omega / (lambda + 2 mu), for Q >> 1.
+inline double p_wave_quality(const MaterialConstants& m, double f) {
+  return (m.lambda + 2 * m.mu) / (m.viscosity * 2 * 3.14159265358979323846 * f);
+}
+
+// A triangle's smallest altitude, 2 A / longest edge: the length its highest mode spans.
+double smallest_altitude(const std::array<double, 2>& x0, const std::array<double, 2>& x1,
+                         const std::array<double, 2>& x2);
 
 // A loaded boundary edge, oriented a -> b with the body on its left.
 struct BoundaryEdge {

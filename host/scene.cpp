@@ -241,6 +241,10 @@ Material read_material(const Reader& r) {
   m.young = r.number("young", positive);
   m.poisson = r.number("poisson", Range{-1.0, 0.5, false, false}); // bounds of a stable solid
   m.damping = r.number_or("damping", 0.0, non_negative);
+  m.viscosity = r.number_or("viscosity", 0.0, non_negative);
+  if (m.damping > 0 && m.viscosity > 0)
+    input_error(r.file(), r.key("viscosity"),
+                "give damping (xi, relative to each element) or viscosity (Pa s), not both");
   m.fracture = r.choice<FractureModel>("fracture",
                                        {{"none", FractureModel::none},
                                         {"cohesive", FractureModel::cohesive},

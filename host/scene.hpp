@@ -58,7 +58,8 @@ struct JointParams {
 struct Material {
   std::string region;
   double density = 0.0, young = 0.0, poisson = 0.0;
-  double damping = 0.0;
+  double damping = 0.0;   // xi: about the damping ratio of each element's highest mode
+  double viscosity = 0.0; // Pa s: a Kelvin-Voigt viscosity, the same in every element
   FractureModel fracture = FractureModel::none;
   JointParams joint; // the fracture model's parameters when fracture != none
 };

@@ -37,7 +37,7 @@ inline Keys with_joint_law_keys(Keys keys) {
 }
 
 inline const Keys material_keys =
-    with_joint_law_keys({"region", "density", "young", "poisson", "damping", "fracture"});
+    with_joint_law_keys({"region", "density", "young", "poisson", "damping", "viscosity", "fracture"});
 inline const Keys joint_keys = with_joint_law_keys({"curve", "model", "state"});
 // A joint set is generated (angle, spacing, ...) or explicit (segments or file); its joints have
 // one law, with the keys of [[joint]].

@@ -40,7 +40,8 @@ FeaturePlan plan_features(const Scene& scene, const Model& model, bool fuse) {
   auto note = [&](const char* what, bool on, const std::string& why) {
     p.notes.emplace_back(what, fmt::format("{}: {}", on ? "on" : "off", why));
   };
-  note("damping", p.damping, p.damping ? "a material has damping > 0" : "no material has damping");
+  note("damping", p.damping,
+       p.damping ? "a material has damping or a viscosity" : "no material has damping");
   note("initial stress", p.initial_stress,
        p.initial_stress ? "[initial_stress] is set" : "no [initial_stress]");
   note("boundary edge loads", p.boundary_loads,

@@ -98,9 +98,9 @@ ContactStiffness contact_stiffness(const Model& model, const std::vector<int>& t
       const auto& b = model.X[n[(k + 1) % 3]];
       longest = std::max(longest, std::hypot(b[0] - a[0], b[1] - a[1]));
     }
-    const double smallest_altitude = 2 * model.area[t] / longest;
+    const double h_min = 2 * model.area[t] / longest;
     for (int k : n)
-      rows[k] = std::max(rows[k], 48 * penalty * longest / smallest_altitude);
+      rows[k] = std::max(rows[k], 48 * penalty * longest / h_min);
   }
   return rows;
 }
@@ -115,6 +115,23 @@ std::vector<double> dashpots(const Model& model) {
       c[e.b] += half * std::max(e.zp, e.zs);
     }
   return c;
+}
+
+// A viscosity eta damps a triangle's highest mode by about xi = eta / (h_min sqrt(rho M)) (the
+// inverse of material.damping's eta = xi h_min sqrt(rho M)): per node, the largest of its
+// triangles'. Zero everywhere without a viscosity.
+std::vector<double> viscous_damping_ratios(const Model& model) {
+  std::vector<double> xi(model.n_nodes(), 0.0);
+  for (std::size_t t = 0; t < model.triangles.size(); ++t) {
+    const auto& m = model.materials[model.material[t]];
+    if (!(m.viscosity > 0)) continue;
+    const auto& n = model.triangles[t];
+    const double h_min = smallest_altitude(model.X[n[0]], model.X[n[1]], model.X[n[2]]);
+    const double xi_t = m.viscosity / (h_min * std::sqrt(m.density * (m.lambda + 2 * m.mu)));
+    for (int k : n)
+      xi[k] = std::max(xi[k], xi_t);
+  }
+  return xi;
 }
 
 StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
@@ -133,10 +150,11 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
   double xi_material = 0;
   for (const auto& m : model.materials)
     xi_material = std::max(xi_material, m.damping);
+  const std::vector<double> xi_viscous = viscous_damping_ratios(model);
   StableStep s;
   s.dt_critical = std::numeric_limits<double>::infinity();
   Eigen::Index worst = 0;
-  double worst_xi_dashpot = 0;
+  double worst_xi_dashpot = 0, worst_xi_damping = 0;
   for (Eigen::Index r = 0; r < row_sum.size(); ++r) {
     // a fixed dof has no row in the constrained system, whose rows here only bound it further
     if (model.fix[r / 2] & (r % 2 ? FIX_Y : FIX_X)) continue;
@@ -144,7 +162,7 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
     const double omega = std::sqrt(row_sum[r] / m);
     if (!(omega > 0)) continue;
     const double xi_dashpot = c[r / 2] / (2 * m * omega);
-    const double xi = xi_material + xi_dashpot;
+    const double xi = xi_material + xi_viscous[r / 2] + xi_dashpot;
     const double factor = std::sqrt(1 + xi * xi) - xi;
     const double dt = 2 / omega * factor;
     if (dt < s.dt_critical) {
@@ -152,6 +170,7 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
       s.damping_factor = factor;
       worst = r;
       worst_xi_dashpot = xi_dashpot;
+      worst_xi_damping = xi - xi_dashpot;
     }
   }
   // which part sets it: the larger share of the limiting row
@@ -166,9 +185,9 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
   s.limit = fmt::format("{} at node {} ({:.6g}, {:.6g})", part, worst / 2, x[0], x[1]);
   if (s.damping_factor < 1)
     s.limit += fmt::format(", reduced to {:.3f} of it by {}", s.damping_factor,
-                           worst_xi_dashpot > 0 && xi_material > 0 ? "damping and dashpots"
-                           : worst_xi_dashpot > 0                  ? "viscous-boundary dashpots"
-                                                                   : "damping");
+                           worst_xi_dashpot > 0 && worst_xi_damping > 0 ? "damping and dashpots"
+                           : worst_xi_dashpot > 0 ? "viscous-boundary dashpots"
+                                                  : "damping");
   // A zero or undefined bound is a stiffness that is not finite (a modulus, kn or penalty of
   // 1e308): no step is stable, and a run with dt = 0 would never advance.
   if (!(s.dt_critical > 0))

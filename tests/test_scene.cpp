@@ -753,6 +753,11 @@ INSTANTIATE_TEST_SUITE_P(
                  "expected a number"},
         BadScene{"NegativeDamping", "poisson = 0.25", "poisson = 0.25\ndamping = -0.1", "",
                  "material.0.damping", "expected a number >= 0"},
+        BadScene{"DampingAndViscosity", "poisson = 0.25",
+                 "poisson = 0.25\ndamping = 0.1\nviscosity = 1e5", "", "material.0.viscosity",
+                 "give damping (xi, relative to each element) or viscosity (Pa s), not both"},
+        BadScene{"NegativeViscosity", "poisson = 0.25", "poisson = 0.25\nviscosity = -1", "",
+                 "material.0.viscosity", "expected a number >= 0"},
         BadScene{"CohesiveNeedsGI", "poisson = 0.25",
                  "poisson = 0.25\nfracture = \"cohesive\"\ntensile_strength = 1e6\ncohesion = "
                  "1e6\nGII = 10",

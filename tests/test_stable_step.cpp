@@ -85,3 +85,30 @@ TEST(StableStep, DampingShortensTheStep) {
   const double with = stable_step(build_model(damped), 1, {}, false, scene.file).dt_critical;
   EXPECT_NEAR(with / plain, std::sqrt(1 + 0.04) - 0.2, 1e-12);
 }
+
+// A viscosity is the material's, the same in every element: the triangles of the square get
+// eta itself, and the step is shortened as by damping xi = eta / (h_min sqrt(rho M)) of the
+// smallest triangle at the limiting node, between the factors of the smallest and largest xi.
+TEST(StableStep, ViscosityIsEachElementsEtaAndShortensTheStepByItsDampingRatio) {
+  const Scene scene = load_scene(fdemcl::testing::write_scene("viscous", square_scene("")));
+  Scene viscous = scene;
+  viscous.materials[0].viscosity = 2e4;
+  const Model model = build_model(viscous);
+  ASSERT_EQ(model.eta.size(), model.n_triangles());
+  for (double eta : model.eta)
+    EXPECT_EQ(eta, 2e4);
+  const auto& m = model.materials[0];
+  double xi_low = INFINITY, xi_high = 0;
+  for (std::size_t t = 0; t < model.n_triangles(); ++t) {
+    const auto& n = model.triangles[t];
+    const double xi = 2e4 / (smallest_altitude(model.X[n[0]], model.X[n[1]], model.X[n[2]]) *
+                             std::sqrt(m.density * (m.lambda + 2 * m.mu)));
+    xi_low = std::min(xi_low, xi);
+    xi_high = std::max(xi_high, xi);
+  }
+  const double plain = stable_step(build_model(scene), 1, {}, false, scene.file).dt_critical;
+  const double with = stable_step(model, 1, {}, false, scene.file).dt_critical;
+  std::printf("element xi %.4f - %.4f, step factor %.4f\n", xi_low, xi_high, with / plain);
+  EXPECT_LE(with / plain, std::sqrt(1 + xi_low * xi_low) - xi_low);
+  EXPECT_GE(with / plain, std::sqrt(1 + xi_high * xi_high) - xi_high);
+}
