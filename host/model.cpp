@@ -299,6 +299,13 @@ std::vector<std::string> fracture_region_notes(const Scene& scene, const Model& 
     notes.push_back(fmt::format("fracture region \"{}\": mean element {:.3g} m, effective modulus "
                                 "{:.4g} Pa ({:.3g} of E)",
                                 mat.region, h, effective, effective / mat.young));
+    if (mat.fracture == FractureModel::cohesive && !(mat.damping > 0) && !(mat.viscosity > 0))
+      notes.push_back(fmt::format(
+          "NOTE: \"{}\" breaks by the cohesive law with neither damping nor viscosity: what each "
+          "break releases rings at the elements' scale and breaks more bonds (in "
+          "cases/bench_blast two thirds of the cracks); a viscosity matched to the rock's Q "
+          "removes it (docs/physics.md 2.3)",
+          mat.region));
     // a bounded closure (docs/physics.md 3.1) closes by at most V_m + sigma h0 / (10 E)
     const double vm = mat.fracture == FractureModel::linear
                           ? mat.joint.max_closure + mat.joint.max_closure_strain * shortest

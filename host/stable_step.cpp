@@ -14,14 +14,24 @@ namespace {
 
 using Triplets = std::vector<Eigen::Triplet<double>>;
 
-void add_triangles(const Model& model, Triplets& triplets) {
+// Plane-strain moduli (c11, c12, c33) with engineering shear: the stress of a strain, or with
+// `viscous` the damping stress eta D of a strain rate (eta D_xy is eta / 2 per unit shear rate).
+struct Moduli {
+  double c11, c12, c33;
+};
+
+// The triangles' K (elastic moduli), or with `viscous` their damping matrix C of the viscosity
+// materials (the elements' eta, no bulk term); triangles without a viscosity add nothing to C.
+void add_triangles(const Model& model, Triplets& triplets, bool viscous = false) {
   for (std::size_t t = 0; t < model.n_triangles(); ++t) {
     const auto& m = model.materials[model.material[t]];
+    if (viscous && !(m.viscosity > 0)) continue;
     const auto& g = model.f0inv[t];
     // gradients of the shape functions: node 1 = row 0 of F0^-1, node 2 = row 1, node 0 = -sum
     const double bx[3] = {-g[0] - g[2], g[0], g[2]};
     const double by[3] = {-g[1] - g[3], g[1], g[3]};
-    const double c11 = m.lambda + 2 * m.mu, c12 = m.lambda, c33 = m.mu;
+    const auto [c11, c12, c33] = viscous ? Moduli{model.eta[t], 0.0, 0.5 * model.eta[t]}
+                                         : Moduli{m.lambda + 2 * m.mu, m.lambda, m.mu};
     const double a = model.area[t];
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) {
@@ -117,21 +127,17 @@ std::vector<double> dashpots(const Model& model) {
   return c;
 }
 
-// A viscosity eta damps a triangle's highest mode by about xi = eta / (h_min sqrt(rho M)) (the
-// inverse of material.damping's eta = xi h_min sqrt(rho M)): per node, the largest of its
-// triangles'. Zero everywhere without a viscosity.
-std::vector<double> viscous_damping_ratios(const Model& model) {
-  std::vector<double> xi(model.n_nodes(), 0.0);
-  for (std::size_t t = 0; t < model.triangles.size(); ++t) {
-    const auto& m = model.materials[model.material[t]];
-    if (!(m.viscosity > 0)) continue;
-    const auto& n = model.triangles[t];
-    const double h_min = smallest_altitude(model.X[n[0]], model.X[n[1]], model.X[n[2]]);
-    const double xi_t = m.viscosity / (h_min * std::sqrt(m.density * (m.lambda + 2 * m.mu)));
-    for (int k : n)
-      xi[k] = std::max(xi[k], xi_t);
-  }
-  return xi;
+// Gershgorin row sums of the viscosity materials' damping matrix C (zero without one): a row's
+// damping rate c_r / (2 m_r) bounds that of the modes it takes part in as the discs bound omega
+// (exactly where C is proportional to K), and 2 / (sqrt(omega_r^2 + rate^2) + rate), the step of a
+// mode of frequency omega_r so damped, falls as either grows (tests/test_stable_step.cpp measures
+// the bound against the damped leapfrog's true critical step). A sliver's large eta / h_min thus
+// damps its own rows only as much as it damps its own modes, not rows that contact or joints make
+// stiffer.
+Eigen::VectorXd viscous_damping_rows(const Model& model) {
+  Triplets triplets;
+  add_triangles(model, triplets, true);
+  return absolute_row_sums(assemble(model, triplets));
 }
 
 StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
@@ -150,7 +156,7 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
   double xi_material = 0;
   for (const auto& m : model.materials)
     xi_material = std::max(xi_material, m.damping);
-  const std::vector<double> xi_viscous = viscous_damping_ratios(model);
+  const Eigen::VectorXd viscous = viscous_damping_rows(model);
   StableStep s;
   s.dt_critical = std::numeric_limits<double>::infinity();
   Eigen::Index worst = 0;
@@ -162,7 +168,8 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
     const double omega = std::sqrt(row_sum[r] / m);
     if (!(omega > 0)) continue;
     const double xi_dashpot = c[r / 2] / (2 * m * omega);
-    const double xi = xi_material + xi_viscous[r / 2] + xi_dashpot;
+    const double xi_viscous = viscous[r] / (2 * m * omega);
+    const double xi = xi_material + xi_viscous + xi_dashpot;
     const double factor = std::sqrt(1 + xi * xi) - xi;
     const double dt = 2 / omega * factor;
     if (dt < s.dt_critical) {

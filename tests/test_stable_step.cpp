@@ -86,29 +86,67 @@ TEST(StableStep, DampingShortensTheStep) {
   EXPECT_NEAR(with / plain, std::sqrt(1 + 0.04) - 0.2, 1e-12);
 }
 
-// A viscosity is the material's, the same in every element: the triangles of the square get
-// eta itself, and the step is shortened as by damping xi = eta / (h_min sqrt(rho M)) of the
-// smallest triangle at the limiting node, between the factors of the smallest and largest xi.
-TEST(StableStep, ViscosityIsEachElementsEtaAndShortensTheStepByItsDampingRatio) {
-  const Scene scene = load_scene(fdemcl::testing::write_scene("viscous", square_scene("")));
-  Scene viscous = scene;
-  viscous.materials[0].viscosity = 2e4;
-  const Model model = build_model(viscous);
-  ASSERT_EQ(model.eta.size(), model.n_triangles());
-  for (double eta : model.eta)
-    EXPECT_EQ(eta, 2e4);
-  const auto& m = model.materials[0];
-  double xi_low = INFINITY, xi_high = 0;
-  for (std::size_t t = 0; t < model.n_triangles(); ++t) {
-    const auto& n = model.triangles[t];
-    const double xi = 2e4 / (smallest_altitude(model.X[n[0]], model.X[n[1]], model.X[n[2]]) *
-                             std::sqrt(m.density * (m.lambda + 2 * m.mu)));
-    xi_low = std::min(xi_low, xi);
-    xi_high = std::max(xi_high, xi);
+// A viscosity is the material's, the same eta in every element. The fact checked: the step the
+// bound gives a viscous solid is stable, and not wastefully small. The leapfrog with the damping
+// stress on last half step's velocity, v' = v - dt M^-1 (K u + C v), u' = u + dt v', is stable
+// while the spectral radius of its amplification matrix on (u, v) is at most 1; at the bound it
+// must be, and the true critical step (by bisection on that radius) must lie within a factor
+// of two above the bound. Four viscosities: element damping ratios eta / (h_min sqrt(rho M))
+// from 0.02 (light) to 20 (every element overdamped, the step set by diffusion).
+TEST(StableStep, ViscousBoundIsStableAndWithinAFactorTwoOfTheTrueCriticalStep) {
+  Scene scene = load_scene(fdemcl::testing::write_scene("viscous", square_scene("")));
+  scene.mesh.size = 0.2; // a few hundred dofs: the amplification matrix is dense
+  for (double eta : {2e4, 2e5, 2e6, 2e7}) {
+    Scene viscous = scene;
+    viscous.materials[0].viscosity = eta;
+    const Model model = build_model(viscous);
+    ASSERT_EQ(model.eta.size(), model.n_triangles());
+    for (double e : model.eta)
+      EXPECT_EQ(e, eta); // the same in every element
+    // C = sum over triangles of A B^T diag(eta, eta, eta / 2) B (the damping stress eta D)
+    const Eigen::Index n = static_cast<Eigen::Index>(2 * model.n_nodes());
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(n, n);
+    for (std::size_t t = 0; t < model.n_triangles(); ++t) {
+      const auto& g = model.f0inv[t];
+      const double bx[3] = {-g[0] - g[2], g[0], g[2]}, by[3] = {-g[1] - g[3], g[1], g[3]};
+      const double a = model.area[t];
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          const int ni = model.triangles[t][i], nj = model.triangles[t][j];
+          c(2 * ni, 2 * nj) += a * eta * (bx[i] * bx[j] + 0.5 * by[i] * by[j]);
+          c(2 * ni, 2 * nj + 1) += a * eta * 0.5 * by[i] * bx[j];
+          c(2 * ni + 1, 2 * nj) += a * eta * 0.5 * bx[i] * by[j];
+          c(2 * ni + 1, 2 * nj + 1) += a * eta * (by[i] * by[j] + 0.5 * bx[i] * bx[j]);
+        }
+    }
+    const Eigen::MatrixXd k = Eigen::MatrixXd(assemble_stiffness(model));
+    Eigen::VectorXd inv_m(n);
+    for (Eigen::Index r = 0; r < n; ++r)
+      inv_m[r] = 1.0 / model.mass[r / 2];
+    const Eigen::MatrixXd mk = inv_m.asDiagonal() * k, mc = inv_m.asDiagonal() * c;
+    const Eigen::MatrixXd one = Eigen::MatrixXd::Identity(n, n);
+    auto radius = [&](double dt) {
+      Eigen::MatrixXd amp(2 * n, 2 * n);
+      amp << one - dt * dt * mk, dt * (one - dt * mc), -dt * mk, one - dt * mc;
+      return amp.eigenvalues().cwiseAbs().maxCoeff();
+    };
+    const double bound = stable_step(model, 1, {}, false, scene.file).dt_critical;
+    double stable = bound, unstable = 4 * bound;
+    ASSERT_GT(radius(unstable), 1 + 1e-6);
+    for (int it = 0; it < 14; ++it) { // to 2e-4 of the bound
+      const double mid = 0.5 * (stable + unstable);
+      (radius(mid) <= 1 + 1e-6 ? stable : unstable) = mid;
+    }
+    const auto& mat = model.materials[0];
+    double h_min = INFINITY;
+    for (const auto& tri : model.triangles)
+      h_min = std::min(h_min, smallest_altitude(model.X[tri[0]], model.X[tri[1]], model.X[tri[2]]));
+    std::printf("eta %g Pa s (element damping ratio up to %.3g): bound %.4g s, true critical "
+                "%.4g s (ratio %.3f)\n",
+                eta, eta / (h_min * std::sqrt(mat.density * (mat.lambda + 2 * mat.mu))), bound,
+                stable, bound / stable);
+    EXPECT_LE(radius(bound), 1 + 1e-6) << eta;
+    EXPECT_GE(bound / stable, 0.5) << eta;
+    EXPECT_LE(bound / stable, 1.0) << eta;
   }
-  const double plain = stable_step(build_model(scene), 1, {}, false, scene.file).dt_critical;
-  const double with = stable_step(model, 1, {}, false, scene.file).dt_critical;
-  std::printf("element xi %.4f - %.4f, step factor %.4f\n", xi_low, xi_high, with / plain);
-  EXPECT_LE(with / plain, std::sqrt(1 + xi_low * xi_low) - xi_low);
-  EXPECT_GE(with / plain, std::sqrt(1 + xi_high * xi_high) - xi_high);
 }
