@@ -30,7 +30,6 @@ cases/bench_blast/damage.png. Use Debian's /usr/bin/python3 (numpy, matplotlib, 
 
 import argparse
 import datetime
-import json
 import os
 import sys
 
@@ -100,20 +99,11 @@ def meta_path(name):
 
 
 def finished(name, fdemcl):
-    """True when the run's summary says completed and its record names this binary."""
-    meta = provenance.load_json(meta_path(name))
-    summary = provenance.load_json(os.path.join(run_dir(name), "summary.json"))
-    return (summary is not None and summary.get("status") == "completed" and meta is not None
-            and meta.get("fdemcl_id") == provenance.binary_id(fdemcl))
+    return provenance.study_finished(run_dir(name), fdemcl)
 
 
 def run_case(fdemcl, name):
-    meta = provenance.run_meta(fdemcl)
-    rc = provenance.run_fdemcl(fdemcl, SCENE, os.path.join(STUDY, name), RUNS[name])
-    meta["loadavg_after"] = list(os.getloadavg())
-    if rc == 0:
-        provenance.save_json(meta_path(name), meta)
-    return rc
+    return provenance.run_study_case(fdemcl, SCENE, os.path.join(STUDY, name), RUNS[name])
 
 
 # ---------------------------------------------------------------------------------------------

@@ -25,7 +25,6 @@ all). Use Debian's /usr/bin/python3 (numpy, matplotlib, vtk):
 
 import argparse
 import datetime
-import json
 import os
 import sys
 
@@ -89,23 +88,11 @@ def meta_path(name):
 
 
 def finished(name, fdemcl):
-    """True when the run's summary says completed and its record names this binary."""
-    meta = provenance.load_json(meta_path(name))
-    try:
-        with open(os.path.join(run_dir(name), "summary.json")) as f:
-            done = json.load(f).get("status") == "completed"
-    except (OSError, ValueError):
-        return False
-    return done and meta is not None and meta.get("fdemcl_id") == provenance.binary_id(fdemcl)
+    return provenance.study_finished(run_dir(name), fdemcl)
 
 
 def run_case(fdemcl, name):
-    meta = provenance.run_meta(fdemcl)
-    rc = provenance.run_fdemcl(fdemcl, SCENE, os.path.join(STUDY, name), RUNS[name])
-    meta["loadavg_after"] = list(os.getloadavg())
-    if rc == 0:  # a refused or failed run leaves the record of the results there, if any
-        provenance.save_json(meta_path(name), meta)
-    return rc
+    return provenance.run_study_case(fdemcl, SCENE, os.path.join(STUDY, name), RUNS[name])
 
 
 # ---------------------------------------------------------------------------------------------

@@ -155,3 +155,23 @@ def run_fdemcl(fdemcl, scene, out, options=(), check=False):
     if rc != 0:
         print("  (exit status %d)" % rc, file=sys.stderr, flush=True)
     return rc
+
+
+def study_finished(run_dir, fdemcl):
+    """True when a study's run in run_dir completed (summary.json) and its study_meta.json names
+    this fdemcl binary: such a run is not made again."""
+    meta = load_json(os.path.join(run_dir, "study_meta.json"))
+    summary = load_json(os.path.join(run_dir, "summary.json"))
+    return (summary is not None and summary.get("status") == "completed" and meta is not None
+            and meta.get("fdemcl_id") == binary_id(fdemcl))
+
+
+def run_study_case(fdemcl, scene, out, options):
+    """One run of a study: run_fdemcl into out (relative to the root), then, if it succeeded,
+    its run_meta with the load after it as out/study_meta.json. Returns the exit status."""
+    meta = run_meta(fdemcl)
+    rc = run_fdemcl(fdemcl, scene, out, options)
+    meta["loadavg_after"] = list(os.getloadavg())
+    if rc == 0:  # a refused or failed run leaves the record of the results there, if any
+        save_json(os.path.join(ROOT, out, "study_meta.json"), meta)
+    return rc
