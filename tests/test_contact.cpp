@@ -437,7 +437,7 @@ history_interval = 1.0e-4
 frame_interval = 0.0
 )";
   const Columns c = run_scene_text("grid", toml);
-  const auto out = std::filesystem::temp_directory_path() / "fdemcl_contact_grid" / "out";
+  const auto out = fdemcl::testing::test_folder("contact_grid") / "out"; // run_scene_text's
   std::ifstream csv(out / "fragments.csv");
   std::string line;
   std::getline(csv, line);
