@@ -82,12 +82,27 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
         ignored[dir] = e0;
         keep = energy > e0 ? 1 - e0 / energy : 0;
       }
+      /* the area coordinates of the contactor's corners in the target, each shared by two
+       * edges; a contactor wholly outside one of the target's sides touches it with no edge */
+      const REAL area2 = contact_target_area2(x[t], x[t + 1], x[t + 2]);
+      REAL l_corner[3][3];
+      bool outside = !(area2 > 0);
+      if (!outside) {
+        const REAL inv2a = 1 / area2;
+        for (int k = 0; k < 3; ++k)
+          target_coordinates(x[c + k], x[t], x[t + 1], x[t + 2], inv2a, l_corner[k]);
+        for (int i = 0; i < 3; ++i)
+          outside = outside || (l_corner[0][i] < 0 && l_corner[1][i] < 0 && l_corner[2][i] < 0);
+      }
       for (int e = 0; e < 3; ++e) {
         const int i0 = c + e, i1 = c + (e + 1) % 3;
-        const EdgeContact ec = edge_contact(x[i0], x[i1], x[t], x[t + 1], x[t + 2], pc);
-        REAL s = spring[3 * dir + e];
+        REAL s = 0; /* an edge that pushes nothing lets its spring go */
+        const EdgeContact ec =
+            outside ? contact_none(x[i0], contact_vec2(0, 0))
+                    : edge_contact_at(x[i0], x[i1], l_corner[e], l_corner[(e + 1) % 3], pc);
         const REAL pushed = keep * ec.magnitude;
         if (pushed > 0) {
+          s = spring[3 * dir + e];
           f[i0] += keep * (REAL2)(ec.f_edge[0].x, ec.f_edge[0].y);
           f[i1] += keep * (REAL2)(ec.f_edge[1].x, ec.f_edge[1].y);
           for (int k = 0; k < 3; ++k)
@@ -115,8 +130,6 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
           f[i1] += a * fv;
           for (int k = 0; k < 3; ++k)
             f[t + k] -= l[k] * fv;
-        } else {
-          s = 0;
         }
         spring[3 * dir + e] = s;
       }

@@ -86,29 +86,34 @@ FDEM_FN REAL contact_phi(const REAL a[3], const REAL c[3], REAL s) {
   return 3 * fmax(fmin(l0, fmin(l1, l2)), (REAL)0);
 }
 
+/* Area coordinates of p in the counter-clockwise target (t0, t1, t2) of doubled area 1 / inv2a. */
+FDEM_FN void target_coordinates(Vec2 p, Vec2 t0, Vec2 t1, Vec2 t2, REAL inv2a, REAL l[3]) {
+  l[0] = contact_cross(contact_sub(t1, p), contact_sub(t2, p)) * inv2a;
+  l[1] = contact_cross(contact_sub(t2, p), contact_sub(t0, p)) * inv2a;
+  l[2] = contact_cross(contact_sub(t0, p), contact_sub(t1, p)) * inv2a;
+}
+
+/* The unit outward normal of a contactor edge p0 -> p1 (the right normal), 0 for a zero-length
+ * edge. */
+FDEM_FN Vec2 contact_edge_normal(Vec2 p0, Vec2 p1) {
+  const Vec2 d = contact_sub(p1, p0);
+  const REAL len2 = contact_dot(d, d);
+  if (!(len2 > 0)) return contact_vec2(0, 0);
+  const REAL len = sqrt(len2);
+  return contact_vec2(d.y / len, -d.x / len);
+}
+
 /* One contactor edge p0 -> p1 (in the counter-clockwise order of its triangle, so its outward
- * normal is the right normal of p0 -> p1) against the counter-clockwise target t0, t1, t2 with
- * penalty pc (SPEC 4). A zero-length edge, a degenerate or clockwise target, no overlap or an
- * edge lying on the target's boundary (phi = 0 there) give magnitude 0 and zero forces. */
-FDEM_FN EdgeContact edge_contact(Vec2 p0, Vec2 p1, Vec2 t0, Vec2 t1, Vec2 t2, REAL pc) {
+ * normal is the right normal of p0 -> p1) against a target of positive area in which its ends
+ * have the area coordinates a and c (target_coordinates), with penalty pc (SPEC 4). The kernel
+ * computes each corner's coordinates once for its two edges. A zero-length edge, no overlap or
+ * an edge lying on the target's boundary (phi = 0 there) give magnitude 0 and zero forces. */
+FDEM_FN EdgeContact edge_contact_at(Vec2 p0, Vec2 p1, const REAL a[3], const REAL c[3], REAL pc) {
   const Vec2 d = contact_sub(p1, p0);
   const REAL len2 = contact_dot(d, d);
   if (!(len2 > 0)) return contact_none(p0, contact_vec2(0, 0));
   const REAL len = sqrt(len2);
   const Vec2 n = contact_vec2(d.y / len, -d.x / len);
-
-  const REAL area2 = contact_target_area2(t0, t1, t2);
-  if (!(area2 > 0)) return contact_none(p0, n);
-  const REAL inv2a = 1 / area2;
-
-  /* area coordinates of the edge's ends: l_i(s) = a[i] (1 - s) + c[i] s */
-  REAL a[3], c[3];
-  a[0] = contact_cross(contact_sub(t1, p0), contact_sub(t2, p0)) * inv2a;
-  a[1] = contact_cross(contact_sub(t2, p0), contact_sub(t0, p0)) * inv2a;
-  a[2] = contact_cross(contact_sub(t0, p0), contact_sub(t1, p0)) * inv2a;
-  c[0] = contact_cross(contact_sub(t1, p1), contact_sub(t2, p1)) * inv2a;
-  c[1] = contact_cross(contact_sub(t2, p1), contact_sub(t0, p1)) * inv2a;
-  c[2] = contact_cross(contact_sub(t0, p1), contact_sub(t1, p1)) * inv2a;
 
   /* clip to the inside, all l_i >= 0: an interval [s_lo, s_hi] of [0, 1] */
   REAL s_lo = 0, s_hi = 1;
@@ -179,6 +184,18 @@ FDEM_FN EdgeContact edge_contact(Vec2 p0, Vec2 p1, Vec2 t0, Vec2 t1, Vec2 t2, RE
   for (int i = 0; i < 3; ++i)
     r.f_target[i] = contact_scale(f, -w[i] / wsum);
   return r;
+}
+
+/* One contactor edge p0 -> p1 against the counter-clockwise target t0, t1, t2 (edge_contact_at);
+ * a degenerate or clockwise target gives magnitude 0 and zero forces. */
+FDEM_FN EdgeContact edge_contact(Vec2 p0, Vec2 p1, Vec2 t0, Vec2 t1, Vec2 t2, REAL pc) {
+  const REAL area2 = contact_target_area2(t0, t1, t2);
+  if (!(area2 > 0)) return contact_none(p0, contact_edge_normal(p0, p1));
+  const REAL inv2a = 1 / area2;
+  REAL a[3], c[3];
+  target_coordinates(p0, t0, t1, t2, inv2a, a);
+  target_coordinates(p1, t0, t1, t2, inv2a, c);
+  return edge_contact_at(p0, p1, a, c, pc);
 }
 
 /* All three edges of a contactor triangle (c0, c1, c2, CCW) against a target: sums into the 6
