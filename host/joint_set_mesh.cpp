@@ -249,7 +249,7 @@ private:
       } catch (const std::invalid_argument& e) {
         input_error(scene_.file, key(k, "spacing"), e.what());
       }
-    JointSource source{{}, set.min_length, set.merge_tolerance};
+    JointSource source{{}, set.min_length, set.merge_tolerance, set.min_crossing_angle};
     // each surface on its own: a joint across two surfaces ends on the curve between them
     for (int s : surfaces)
       for (const auto& t : traces)

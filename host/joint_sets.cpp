@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <unordered_map>
 #include <utility>
@@ -251,22 +252,97 @@ std::vector<Segment> clip_to_region(const Segment& s, const std::vector<Segment>
 // -------------------------------------------------------------------------------------------
 // The network.
 
+namespace {
+
+// A joint of the network while it is built: its segment, source, tolerances and split points.
+struct NetworkItem {
+  Segment s;
+  int source;
+  double tol;                      // merge tolerance (at least eps)
+  double min_angle;                // degrees: shallower crossings are joined
+  std::vector<double> u{0.0, 1.0}; // where it is split
+};
+
+// Two joints crossing at a small angle a leave two thin wedges, whose triangles are only
+// h sin(a) high at the first mesh node h from the crossing: the smallest elements of the mesh,
+// which set the stable time step; so does a joint that ends on another at a small angle (its
+// end merged into it), with one wedge. Where joints meet at less than the larger
+// min_crossing_angle of their sets, one (B) follows the other (A) where the two lie within twice
+// the merge tolerance of each other and meets it at each end of that band with a connector at
+// right angles to A, 2 tol long: so far from A that the band's ends are not merged into it, and
+// the wedges end in blunt corners. A side of the band past B's end drops that part of B (it
+// lies along A). A is the longer of the two, or the other where the band does not fit inside
+// the longer (it ends there). One junction per joint per pass; returns whether any was joined.
+bool join_one_shallow_crossing_each(std::vector<NetworkItem>& items) {
+  std::vector<bool> touched(items.size(), false), replaced(items.size(), false);
+  std::vector<NetworkItem> added;
+  // B's replacement when it meets A at a shallow angle and the band fits inside A, else nothing
+  const auto joined = [](const NetworkItem& A, const NetworkItem& B, double min_sine) {
+    std::vector<NetworkItem> pieces;
+    const Point da = A.s.b - A.s.a, db = B.s.b - B.s.a;
+    const double la = length(A.s), lb = length(B.s), den = cross(da, db);
+    const double sine = std::abs(den) / (la * lb);
+    if (den == 0.0 || sine >= min_sine) return std::optional<std::vector<NetworkItem>>{};
+    const double ua = cross(B.s.a - A.s.a, db) / den, ub = cross(B.s.a - A.s.a, da) / den;
+    // B reaches A: it crosses it, or an end comes within the merge tolerance of it
+    const double reach = std::max(A.tol, B.tol) / (lb * sine);
+    if (!(ua > 0.0 && ua < 1.0 && ub > -reach && ub < 1.0 + reach))
+      return std::optional<std::vector<NetworkItem>>{};
+    // the band: B lies within w of A for |s| <= w / sine along B, which projects onto
+    // s cos(a) along A
+    const double w = 2.0 * std::max(A.tol, B.tol), half = w / sine;
+    const double along = std::copysign(half * std::sqrt(1.0 - sine * sine), dot(da, db));
+    const auto add = [&](const Point& p, const Point& q) {
+      pieces.push_back({{p, q}, B.source, B.tol, B.min_angle});
+    };
+    for (const double side : {-1.0, 1.0}) {
+      const double tb = ub + side * half / lb, ta = ua + side * along / la;
+      if (tb <= 0.0 || tb >= 1.0) continue; // B ends inside the band on this side
+      if (ta <= 0.0 || ta >= 1.0) return std::optional<std::vector<NetworkItem>>{};
+      const Point on_b = B.s.a + tb * db;
+      add(side < 0 ? B.s.a : B.s.b, on_b);
+      add(on_b, A.s.a + ta * da);
+    }
+    return std::optional{pieces};
+  };
+  for (std::size_t i = 0; i < items.size(); ++i)
+    for (std::size_t j = i + 1; j < items.size() && !touched[i]; ++j) {
+      const double min_angle = std::max(items[i].min_angle, items[j].min_angle);
+      if (touched[j] || !(min_angle > 0.0)) continue;
+      const double min_sine = std::sin(min_angle * std::numbers::pi / 180.0);
+      const std::size_t longer = length(items[i].s) >= length(items[j].s) ? i : j;
+      for (const std::size_t ia : {longer, i + j - longer}) {
+        const std::size_t ib = i + j - ia;
+        if (auto pieces = joined(items[ia], items[ib], min_sine)) {
+          added.insert(added.end(), pieces->begin(), pieces->end());
+          touched[i] = touched[j] = replaced[ib] = true;
+          break;
+        }
+      }
+    }
+  if (std::none_of(replaced.begin(), replaced.end(), [](bool r) { return r; })) return false;
+  std::vector<NetworkItem> kept;
+  for (std::size_t i = 0; i < items.size(); ++i)
+    if (!replaced[i]) kept.push_back(std::move(items[i]));
+  kept.insert(kept.end(), added.begin(), added.end());
+  items = std::move(kept);
+  return true;
+}
+
+} // namespace
+
 JointNetwork build_network(const std::vector<JointSource>& sources,
                            const std::vector<Segment>& boundary, double eps) {
-  struct Item {
-    Segment s;
-    int source;
-    double tol;
-    std::vector<double> u{0.0, 1.0}; // where it is split
-  };
-  std::vector<Item> items;
+  std::vector<NetworkItem> items;
   double cell = eps;
   for (std::size_t k = 0; k < sources.size(); ++k) {
     const double tol = std::max(eps, sources[k].merge_tolerance);
     cell = std::max(cell, tol);
     for (const auto& s : sources[k].traces)
       if (length(s) >= std::max(eps, sources[k].min_length))
-        items.push_back({s, static_cast<int>(k), tol});
+        items.push_back({s, static_cast<int>(k), tol, sources[k].min_crossing_angle});
+  }
+  while (join_one_shallow_crossing_each(items)) {
   }
 
   // Split points of every pair that comes within tolerance: crossings, and each end's nearest
@@ -277,16 +353,16 @@ JointNetwork build_network(const std::vector<JointSource>& sources,
   const auto lo_x = [&](int i) { return std::min(items[i].s.a[0], items[i].s.b[0]); };
   const auto hi_x = [&](int i) { return std::max(items[i].s.a[0], items[i].s.b[0]); };
   std::sort(order.begin(), order.end(), [&](int a, int b) { return lo_x(a) < lo_x(b); });
-  const auto near_end = [](Item& on, const Point& p, double tol) {
+  const auto near_end = [](NetworkItem& on, const Point& p, double tol) {
     const Point d = on.s.b - on.s.a;
     const double u = std::clamp(dot(p - on.s.a, d) / dot(d, d), 0.0, 1.0);
     const Point q = on.s.a + u * d;
     if (std::hypot(p[0] - q[0], p[1] - q[1]) <= tol) on.u.push_back(u);
   };
   for (std::size_t oi = 0; oi < order.size(); ++oi) {
-    Item& A = items[order[oi]];
+    NetworkItem& A = items[order[oi]];
     for (std::size_t oj = oi + 1; oj < order.size(); ++oj) {
-      Item& B = items[order[oj]];
+      NetworkItem& B = items[order[oj]];
       const double tol = std::max(A.tol, B.tol);
       if (lo_x(order[oj]) > hi_x(order[oi]) + tol) break;
       if (std::min(A.s.a[1], A.s.b[1]) > std::max(B.s.a[1], B.s.b[1]) + tol ||
@@ -337,7 +413,7 @@ JointNetwork build_network(const std::vector<JointSource>& sources,
     std::sort(item.u.begin(), item.u.end());
     item.u.erase(std::unique(item.u.begin(), item.u.end()), item.u.end());
   }
-  const auto point = [&](const Item& item, double u) {
+  const auto point = [&](const NetworkItem& item, double u) {
     return u == 0.0 ? item.s.a : u == 1.0 ? item.s.b : item.s.a + u * (item.s.b - item.s.a);
   };
   for (int pass = 0; pass < 2; ++pass)

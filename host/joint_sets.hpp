@@ -55,6 +55,7 @@ std::vector<Segment> clip_to_region(const Segment& s, const std::vector<Segment>
 struct JointSource {
   std::vector<Segment> traces;
   double min_length = 0.0, merge_tolerance = 0.0;
+  double min_crossing_angle = 0.0; // degrees; 0: crossings stay as they are
 };
 
 // The planar network of several sets: vertices, and pieces between them that meet only at

@@ -460,6 +460,7 @@ JointSet read_joint_set(const Reader& r, const fs::path& scene_dir) {
   }
   j.min_length = r.number_or("min_length", 0.0, non_negative);
   j.merge_tolerance = r.number_or("merge_tolerance", 0.0, non_negative);
+  j.min_crossing_angle = r.number_or("min_crossing_angle", 0.0, Range{0.0, 45.0, true, true});
   auto model = r.choice<FractureModel>(
       "model", {{"linear", FractureModel::linear}, {"cohesive", FractureModel::cohesive}},
       FractureModel::linear);

@@ -100,8 +100,9 @@ struct JointSet {
   // generated ones
   std::vector<Segment> segments;
   bool generated = true;
-  double min_length = 0.0;      // m: shorter joints and dangling ends are dropped
-  double merge_tolerance = 0.0; // m: points closer than this are one point
+  double min_length = 0.0;         // m: shorter joints and dangling ends are dropped
+  double merge_tolerance = 0.0;    // m: points closer than this are one point
+  double min_crossing_angle = 0.0; // degrees: shallower crossings are joined (0: none)
   JointParams params;
   bool failed = false; // state = "failed"
 };

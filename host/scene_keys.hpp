@@ -59,6 +59,7 @@ inline const Keys joint_set_keys = with_joint_law_keys({"region",
                                                         "file_set",
                                                         "min_length",
                                                         "merge_tolerance",
+                                                        "min_crossing_angle",
                                                         "model",
                                                         "state"});
 inline const Keys contact_keys = {"penalty", "tangential_penalty", "friction", "buffer"};

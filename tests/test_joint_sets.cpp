@@ -342,6 +342,64 @@ TEST(JointSets, NetworkSplitsAtCrossingsAndMergesNearJoints) {
   EXPECT_NEAR(total, 0.7, 1e-3);
 }
 
+// The smallest angle between two pieces that meet at a vertex of the network (degrees).
+double smallest_angle_at_vertices(const JointNetwork& net) {
+  std::vector<std::vector<double>> directions(net.vertices.size());
+  for (const auto& p : net.pieces)
+    for (int k = 0; k < 2; ++k) {
+      const auto& from = net.vertices[p[k]];
+      const auto& to = net.vertices[p[1 - k]];
+      directions[p[k]].push_back(std::atan2(to[1] - from[1], to[0] - from[0]));
+    }
+  double smallest = 180.0;
+  for (const auto& d : directions)
+    for (std::size_t i = 0; i < d.size(); ++i)
+      for (std::size_t j = i + 1; j < d.size(); ++j) {
+        const double a = std::abs(std::remainder(d[i] - d[j], 2.0 * std::numbers::pi));
+        smallest = std::min(smallest, a * 180.0 / std::numbers::pi);
+      }
+  return smallest;
+}
+
+// Two joints crossing at 3 degrees leave wedges a mesh can fill only with slivers (h sin 3 deg
+// high at the first node h from the crossing). With min_crossing_angle = 10 the shorter follows
+// the longer where they lie within 2 merge_tolerance of each other and meets it at right angles
+// at the band's ends: no two pieces meet at less than 10 degrees, the joints stay connected,
+// and nothing of the shorter joint outside the band comes nearer the longer than 2 tol.
+TEST(JointSets, ShallowCrossingsAreJoinedWithBluntCorners) {
+  const auto box = square(0.0, 0.0, 1.0);
+  const double a = 3.0 * std::numbers::pi / 180.0, tol = 0.005;
+  const std::vector<Segment> joints = {{{0.1, 0.5}, {0.9, 0.5}},
+                                       {{0.5 - 0.3 * std::cos(a), 0.5 - 0.3 * std::sin(a)},
+                                        {0.5 + 0.3 * std::cos(a), 0.5 + 0.3 * std::sin(a)}}};
+  const JointNetwork as_drawn = build_network({{joints, 0.0, tol, 0.0}}, box, 1e-12);
+  EXPECT_EQ(as_drawn.pieces.size(), 4u);
+  EXPECT_NEAR(smallest_angle_at_vertices(as_drawn), 3.0, 1e-9);
+
+  const JointNetwork joined = build_network({{joints, 0.0, tol, 10.0}}, box, 1e-12);
+  EXPECT_GE(smallest_angle_at_vertices(joined), 10.0);
+  EXPECT_NEAR(smallest_angle_at_vertices(joined), 90.0, 1e-6); // the connectors meet A square
+  // A split where the connectors land, and each half of B with its connector: 3 + 2 x 2
+  EXPECT_EQ(joined.pieces.size(), 7u);
+  // one connected network
+  std::vector<int> component(joined.vertices.size());
+  std::iota(component.begin(), component.end(), 0);
+  const auto find = [&](int v) {
+    while (component[v] != v)
+      v = component[v];
+    return v;
+  };
+  for (const auto& p : joined.pieces)
+    component[find(p[0])] = find(p[1]);
+  for (std::size_t v = 0; v < joined.vertices.size(); ++v)
+    EXPECT_EQ(find(static_cast<int>(v)), find(0));
+  // B's vertices off A are 2 tol from it or farther
+  for (const auto& v : joined.vertices)
+    if (std::abs(v[1] - 0.5) > 1e-12) {
+      EXPECT_GE(std::abs(v[1] - 0.5), 2.0 * tol - 1e-12);
+    }
+}
+
 // Dangling ends shorter than min_length go; long ones, and short pieces ending on the
 // boundary, stay.
 TEST(JointSets, ShortDanglingEndsAreDropped) {
