@@ -342,7 +342,9 @@ JointNetwork build_network(const std::vector<JointSource>& sources,
       if (length(s) >= std::max(eps, sources[k].min_length))
         items.push_back({s, static_cast<int>(k), tol, sources[k].min_crossing_angle});
   }
-  while (join_one_shallow_crossing_each(items)) {
+  // each pass joins what the last left (a joint with several shallow junctions); the bound
+  // only guards against a network whose connectors keep making new ones
+  for (int pass = 0; pass < 64 && join_one_shallow_crossing_each(items); ++pass) {
   }
 
   // Split points of every pair that comes within tolerance: crossings, and each end's nearest

@@ -67,6 +67,9 @@ struct JointNetwork {
   std::vector<int> piece_source;          // index into the sources
 };
 
+// Junctions at less than the larger min_crossing_angle of their two sources are joined first
+// (the shorter joint runs along the other within 2 merge_tolerance and meets it at right
+// angles: docs/scene.md, "Shallow crossings").
 // `eps` is the geometric resolution (points closer are always one). Dangling ends (pieces
 // ending at a vertex no other piece touches and not on `boundary`) shorter than their set's
 // min_length are dropped, repeatedly, so overshoots past a crossing go; pieces between two
