@@ -365,7 +365,8 @@ double smallest_angle_at_vertices(const JointNetwork& net) {
 // high at the first node h from the crossing). With min_crossing_angle = 10 the shorter follows
 // the longer where they lie within 2 merge_tolerance of each other and meets it at right angles
 // at the band's ends: no two pieces meet at less than 10 degrees, the joints stay connected,
-// and nothing of the shorter joint outside the band comes nearer the longer than 2 tol.
+// and nothing of the shorter joint outside the band comes nearer the longer than 2 tol; a joint
+// that ends on another at 3 degrees ends at such a connector.
 TEST(JointSets, ShallowCrossingsAreJoinedWithBluntCorners) {
   const auto box = square(0.0, 0.0, 1.0);
   const double a = 3.0 * std::numbers::pi / 180.0, tol = 0.005;
@@ -398,6 +399,15 @@ TEST(JointSets, ShallowCrossingsAreJoinedWithBluntCorners) {
     if (std::abs(v[1] - 0.5) > 1e-12) {
       EXPECT_GE(std::abs(v[1] - 0.5), 2.0 * tol - 1e-12);
     }
+
+  // a joint that ends on A at 3 degrees (a T-junction) leaves one wedge: B ends at a connector
+  const std::vector<Segment> t_junction = {
+      joints[0], {{0.5 - 0.3 * std::cos(a), 0.5 - 0.3 * std::sin(a)}, {0.5, 0.5}}};
+  const JointNetwork t_as_drawn = build_network({{t_junction, 0.0, tol, 0.0}}, box, 1e-12);
+  EXPECT_NEAR(smallest_angle_at_vertices(t_as_drawn), 3.0, 1e-9);
+  const JointNetwork t_joined = build_network({{t_junction, 0.0, tol, 10.0}}, box, 1e-12);
+  EXPECT_NEAR(smallest_angle_at_vertices(t_joined), 90.0, 1e-6);
+  EXPECT_EQ(t_joined.pieces.size(), 4u); // A in two, what is left of B, its connector
 }
 
 // Dangling ends shorter than min_length go; long ones, and short pieces ending on the
