@@ -58,11 +58,19 @@ struct GmshSession {
     const auto defined =
         std::filesystem::temp_directory_path() / fmt::format("fdemcl_numbers_{}.geo", ::getpid());
     if (!numbers.empty()) {
+      // removed however the write or the merge ends
+      struct RemovedAtExit {
+        std::filesystem::path path;
+        ~RemovedAtExit() {
+          std::error_code ignored;
+          std::filesystem::remove(path, ignored);
+        }
+      } numbers_file{defined};
       std::FILE* f = std::fopen(defined.c_str(), "w");
-      if (!f || std::fputs(numbers.c_str(), f) < 0 || std::fclose(f) != 0)
+      const bool written = f && std::fputs(numbers.c_str(), f) >= 0;
+      if (!(f && std::fclose(f) == 0) || !written)
         throw std::string("cannot write " + defined.string());
       gmsh::merge(defined.string());
-      std::filesystem::remove(defined);
     }
     gmsh::merge(file.string());
   }
