@@ -273,6 +273,23 @@ struct NetworkItem {
 // the wedges end in blunt corners. A side of the band past B's end drops that part of B (it
 // lies along A). A is the longer of the two, or the other where the band does not fit inside
 // the longer (it ends there). One junction per joint per pass; returns whether any was joined.
+// Whether segments p and q cross or touch.
+bool segments_meet(const Segment& p, const Segment& q) {
+  const auto side = [](const Point& a, const Point& b, const Point& c) {
+    const double s = cross(b - a, c - a);
+    return (s > 0.0) - (s < 0.0);
+  };
+  const auto within = [](const Point& a, const Point& b, const Point& c) { // c on line a-b
+    return std::min(a[0], b[0]) <= c[0] && c[0] <= std::max(a[0], b[0]) &&
+           std::min(a[1], b[1]) <= c[1] && c[1] <= std::max(a[1], b[1]);
+  };
+  const int s1 = side(p.a, p.b, q.a), s2 = side(p.a, p.b, q.b);
+  const int s3 = side(q.a, q.b, p.a), s4 = side(q.a, q.b, p.b);
+  if (s1 != s2 && s3 != s4) return true;
+  return (s1 == 0 && within(p.a, p.b, q.a)) || (s2 == 0 && within(p.a, p.b, q.b)) ||
+         (s3 == 0 && within(q.a, q.b, p.a)) || (s4 == 0 && within(q.a, q.b, p.b));
+}
+
 bool join_one_shallow_crossing_each(std::vector<NetworkItem>& items) {
   std::vector<bool> touched(items.size(), false), replaced(items.size(), false);
   std::vector<NetworkItem> added;
@@ -282,12 +299,12 @@ bool join_one_shallow_crossing_each(std::vector<NetworkItem>& items) {
     const Point da = A.s.b - A.s.a, db = B.s.b - B.s.a;
     const double la = length(A.s), lb = length(B.s), den = cross(da, db);
     const double sine = std::abs(den) / (la * lb);
-    if (den == 0.0 || sine >= min_sine) return std::optional<std::vector<NetworkItem>>{};
+    using Joined = std::optional<std::pair<std::vector<NetworkItem>, Segment>>;
+    if (den == 0.0 || sine >= min_sine) return Joined{};
     const double ua = cross(B.s.a - A.s.a, db) / den, ub = cross(B.s.a - A.s.a, da) / den;
     // B reaches A: it crosses it, or an end comes within the merge tolerance of it
     const double reach = std::max(A.tol, B.tol) / (lb * sine);
-    if (!(ua > 0.0 && ua < 1.0 && ub > -reach && ub < 1.0 + reach))
-      return std::optional<std::vector<NetworkItem>>{};
+    if (!(ua > 0.0 && ua < 1.0 && ub > -reach && ub < 1.0 + reach)) return Joined{};
     // the band: B lies within w of A for |s| <= w / sine along B, which projects onto
     // s cos(a) along A
     const double w = 2.0 * std::max(A.tol, B.tol), half = w / sine;
@@ -298,12 +315,15 @@ bool join_one_shallow_crossing_each(std::vector<NetworkItem>& items) {
     for (const double side : {-1.0, 1.0}) {
       const double tb = ub + side * half / lb, ta = ua + side * along / la;
       if (tb <= 0.0 || tb >= 1.0) continue; // B ends inside the band on this side
-      if (ta <= 0.0 || ta >= 1.0) return std::optional<std::vector<NetworkItem>>{};
+      if (ta <= 0.0 || ta >= 1.0) return Joined{};
       const Point on_b = B.s.a + tb * db;
       add(side < 0 ? B.s.a : B.s.b, on_b);
       add(on_b, A.s.a + ta * da);
     }
-    return std::optional{pieces};
+    // the stretch of B that goes: a joint that meets it there and not A would be cut off
+    const Segment removed{B.s.a + std::max(ub - half / lb, 0.0) * db,
+                          B.s.a + std::min(ub + half / lb, 1.0) * db};
+    return std::optional{std::pair{pieces, removed}};
   };
   for (std::size_t i = 0; i < items.size(); ++i)
     for (std::size_t j = i + 1; j < items.size() && !touched[i]; ++j) {
@@ -313,8 +333,15 @@ bool join_one_shallow_crossing_each(std::vector<NetworkItem>& items) {
       const std::size_t longer = length(items[i].s) >= length(items[j].s) ? i : j;
       for (const std::size_t ia : {longer, i + j - longer}) {
         const std::size_t ib = i + j - ia;
-        if (auto pieces = joined(items[ia], items[ib], min_sine)) {
-          added.insert(added.end(), pieces->begin(), pieces->end());
+        const auto join = joined(items[ia], items[ib], min_sine);
+        if (!join) continue;
+        const auto& [pieces, removed] = *join;
+        bool cuts_off = false;
+        for (std::size_t k = 0; k < items.size() && !cuts_off; ++k)
+          cuts_off = k != ia && k != ib && segments_meet(items[k].s, removed) &&
+                     !segments_meet(items[k].s, items[ia].s);
+        if (!cuts_off) {
+          added.insert(added.end(), pieces.begin(), pieces.end());
           touched[i] = touched[j] = replaced[ib] = true;
           break;
         }

@@ -12,6 +12,7 @@
 #include <functional>
 #include <numbers>
 #include <numeric>
+#include <set>
 #include <stdexcept>
 
 using namespace fdemcl;
@@ -408,6 +409,58 @@ TEST(JointSets, ShallowCrossingsAreJoinedWithBluntCorners) {
   const JointNetwork t_joined = build_network({{t_junction, 0.0, tol, 10.0}}, box, 1e-12);
   EXPECT_NEAR(smallest_angle_at_vertices(t_joined), 90.0, 1e-6);
   EXPECT_EQ(t_joined.pieces.size(), 4u); // A in two, what is left of B, its connector
+}
+
+// Joining shallow junctions in dense random networks (docs/scene.md, "Shallow crossings": 60
+// joints of two sets, 60 and 150 degrees +-5, in a unit square, tol 0.005, 20 seeds): it never
+// makes the sharpest junction sharper, never splits the network into more pieces, and over the
+// seeds lifts the median of the sharpest junction's angle (printed: the figures of the docs).
+TEST(JointSets, JoiningShallowJunctionsNeverSharpensOrSplitsARandomNetwork) {
+  const auto box = square(0.0, 0.0, 1.0);
+  const auto components = [](const JointNetwork& net) {
+    std::vector<int> root(net.vertices.size());
+    std::iota(root.begin(), root.end(), 0);
+    const std::function<int(int)> find = [&](int v) {
+      return root[v] == v ? v : root[v] = find(root[v]);
+    };
+    for (const auto& p : net.pieces)
+      root[find(p[0])] = find(p[1]);
+    std::set<int> roots;
+    for (const auto& p : net.pieces)
+      roots.insert(find(p[0]));
+    return roots.size();
+  };
+  std::vector<double> drawn_angles, joined_angles;
+  for (int seed = 0; seed < 20; ++seed) {
+    JointRng rng(static_cast<std::uint64_t>(seed));
+    std::vector<Segment> joints;
+    for (int k = 0; k < 60; ++k) {
+      const double angle =
+          ((k % 2 ? 60.0 : 150.0) + 10.0 * (rng.uniform() - 0.5)) * std::numbers::pi / 180.0;
+      const double half = 0.5 * (0.2 + 0.4 * rng.uniform()), cx = rng.uniform(), cy = rng.uniform();
+      const Segment s{{cx - half * std::cos(angle), cy - half * std::sin(angle)},
+                      {cx + half * std::cos(angle), cy + half * std::sin(angle)}};
+      for (const auto& part : clip_to_region(s, box, 1e-12))
+        joints.push_back(part);
+    }
+    const JointNetwork drawn = build_network({{joints, 0.0, 0.005, 0.0}}, box, 1e-12);
+    const JointNetwork joined = build_network({{joints, 0.0, 0.005, 15.0}}, box, 1e-12);
+    drawn_angles.push_back(smallest_angle_at_vertices(drawn));
+    joined_angles.push_back(smallest_angle_at_vertices(joined));
+    EXPECT_GE(joined_angles.back(), drawn_angles.back() - 1e-9) << "seed " << seed;
+    EXPECT_LE(components(joined), components(drawn)) << "seed " << seed;
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  };
+  std::printf("sharpest junction: as drawn %.1f-%.1f deg (median %.1f), joined %.1f-%.1f deg "
+              "(median %.1f)\n",
+              *std::min_element(drawn_angles.begin(), drawn_angles.end()),
+              *std::max_element(drawn_angles.begin(), drawn_angles.end()), median(drawn_angles),
+              *std::min_element(joined_angles.begin(), joined_angles.end()),
+              *std::max_element(joined_angles.begin(), joined_angles.end()), median(joined_angles));
+  EXPECT_GT(median(joined_angles), median(drawn_angles));
 }
 
 // Dangling ends shorter than min_length go; long ones, and short pieces ending on the
