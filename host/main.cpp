@@ -19,8 +19,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
 #include <optional>
 
 namespace {
@@ -51,6 +53,24 @@ std::size_t model_bytes(const Model& m, Precision p) {
 }
 
 // The joint sets as meshed and the in-situ blocks the pre-existing joints enclose (issue 13).
+// The thinnest triangle: its height sets the stable step of the whole model (docs/physics.md);
+// tools/mesh_quality.py lists more of them from a run's first frame.
+void print_thinnest_triangle(const Model& model) {
+  double thinnest = std::numeric_limits<double>::infinity(), longest = 0;
+  std::array<double, 2> where{};
+  for (const auto& t : model.triangles) {
+    const auto &a = model.X[t[0]], &b = model.X[t[1]], &c = model.X[t[2]];
+    const double h = smallest_altitude(a, b, c);
+    if (h >= thinnest) continue;
+    thinnest = h;
+    longest = std::max({std::hypot(b[0] - a[0], b[1] - a[1]), std::hypot(c[0] - b[0], c[1] - b[1]),
+                        std::hypot(a[0] - c[0], a[1] - c[1])});
+    where = {(a[0] + b[0] + c[0]) / 3, (a[1] + b[1] + c[1]) / 3};
+  }
+  std::printf("  thinnest triangle: %.4g m high, %.2f of its longest side, at (%g, %g)\n", thinnest,
+              thinnest / longest, where[0], where[1]);
+}
+
 void print_rock_mass(const Scene& scene, const Model& model) {
   for (const JointSetStats& s : joint_set_stats(scene, model)) {
     std::printf("  joint set %d (%s): %d joints, %d elements, length %.6g m over %.6g m2, "
@@ -129,6 +149,7 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
         !scene.boreholes[i].gas            ? "stress wave only (pulse on the wall)"
         : scene.boreholes[i].gas_in_cracks ? "detonation gas in the cracks it reaches"
                                            : "detonation gas in the hole alone (enters no crack)");
+  print_thinnest_triangle(model);
   std::printf("  stable dt: %.6g s (Gershgorin bound %.6g s x safety %g), set by %s\n", step.dt,
               step.dt_critical, scene.run.dt_safety, step.limit.c_str());
   for (const auto& warning : setup->warnings)

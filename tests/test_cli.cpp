@@ -338,7 +338,10 @@ TEST_F(CliTest, InfoDescribesTheScene) {
   for (const std::string& text :
        {std::to_string(nodes) + " nodes", std::to_string(triangles) + " triangles",
         std::string("stable dt"), std::string("set by"), std::string("compute_triangle_forces"),
-        std::string("integrate_nodes")})
+        std::string("integrate_nodes"),
+        // the bar's unit cells split by a diagonal: right isosceles triangles 1 / sqrt 2 high, half
+        // their hypotenuse
+        std::string("thinnest triangle: 0.7071 m high, 0.50 of its longest side")})
     EXPECT_NE(r.output.find(text), std::string::npos) << "no \"" << text << "\":\n" << r.output;
 }
 
