@@ -263,16 +263,6 @@ struct NetworkItem {
   std::vector<double> u{0.0, 1.0}; // where it is split
 };
 
-// Two joints crossing at a small angle a leave two thin wedges, whose triangles are only
-// h sin(a) high at the first mesh node h from the crossing: the smallest elements of the mesh,
-// which set the stable time step; so does a joint that ends on another at a small angle (its
-// end merged into it), with one wedge. Where joints meet at less than the larger
-// min_crossing_angle of their sets, one (B) follows the other (A) where the two lie within twice
-// the merge tolerance of each other and meets it at each end of that band with a connector at
-// right angles to A, 2 tol long: so far from A that the band's ends are not merged into it, and
-// the wedges end in blunt corners. A side of the band past B's end drops that part of B (it
-// lies along A). A is the longer of the two, or the other where the band does not fit inside
-// the longer (it ends there). One junction per joint per pass; returns whether any was joined.
 // Whether segments p and q cross or touch.
 bool segments_meet(const Segment& p, const Segment& q) {
   const auto side = [](const Point& a, const Point& b, const Point& c) {
@@ -290,10 +280,23 @@ bool segments_meet(const Segment& p, const Segment& q) {
          (s3 == 0 && within(q.a, q.b, p.a)) || (s4 == 0 && within(q.a, q.b, p.b));
 }
 
+// Two joints crossing at a small angle a leave two thin wedges, whose triangles are only
+// h sin(a) high at the first mesh node h from the crossing: the smallest elements of the mesh,
+// which set the stable time step; so does a joint that ends on another at a small angle (its
+// end merged into it), with one wedge. Where joints meet at less than the larger
+// min_crossing_angle of their sets, one (B) follows the other (A) where the two lie within twice
+// the merge tolerance of each other and meets it at each end of that band with a connector at
+// right angles to A, 2 tol long: so far from A that the band's ends are not merged into it, and
+// the wedges end in blunt corners. A side of the band past B's end drops that part of B (it
+// lies along A). A is the longer of the two, or the other where the band does not fit inside
+// the longer (it ends there). A junction stays as drawn where another joint meets the stretch of
+// B that would go and not A: it would be cut off. One junction per joint per pass; returns
+// whether any was joined.
 bool join_one_shallow_crossing_each(std::vector<NetworkItem>& items) {
   std::vector<bool> touched(items.size(), false), replaced(items.size(), false);
   std::vector<NetworkItem> added;
-  // B's replacement when it meets A at a shallow angle and the band fits inside A, else nothing
+  // B's replacement and the stretch of B it removes, when B meets A at a shallow angle and the
+  // band fits inside A; else nothing
   const auto joined = [](const NetworkItem& A, const NetworkItem& B, double min_sine) {
     std::vector<NetworkItem> pieces;
     const Point da = A.s.b - A.s.a, db = B.s.b - B.s.a;

@@ -4,6 +4,7 @@
 // than 1,000 joints); the same seed gives the same network and another seed another; clipped
 // joints end on the region's boundary; the network splits, merges and trims as documented.
 #include "joint_sets.hpp"
+#include "union_find.hpp"
 
 #include <gtest/gtest.h>
 
@@ -343,6 +344,17 @@ TEST(JointSets, NetworkSplitsAtCrossingsAndMergesNearJoints) {
   EXPECT_NEAR(total, 0.7, 1e-3);
 }
 
+// How many connected parts the network's pieces form.
+std::size_t network_parts(const JointNetwork& net) {
+  UnionFind parts(net.vertices.size());
+  for (const auto& p : net.pieces)
+    parts.unite(p[0], p[1]);
+  std::set<int> roots;
+  for (const auto& p : net.pieces)
+    roots.insert(parts.find(p[0]));
+  return roots.size();
+}
+
 // The smallest angle between two pieces that meet at a vertex of the network (degrees).
 double smallest_angle_at_vertices(const JointNetwork& net) {
   std::vector<std::vector<double>> directions(net.vertices.size());
@@ -383,18 +395,7 @@ TEST(JointSets, ShallowCrossingsAreJoinedWithBluntCorners) {
   EXPECT_NEAR(smallest_angle_at_vertices(joined), 90.0, 1e-6); // the connectors meet A square
   // A split where the connectors land, and each half of B with its connector: 3 + 2 x 2
   EXPECT_EQ(joined.pieces.size(), 7u);
-  // one connected network
-  std::vector<int> component(joined.vertices.size());
-  std::iota(component.begin(), component.end(), 0);
-  const auto find = [&](int v) {
-    while (component[v] != v)
-      v = component[v];
-    return v;
-  };
-  for (const auto& p : joined.pieces)
-    component[find(p[0])] = find(p[1]);
-  for (std::size_t v = 0; v < joined.vertices.size(); ++v)
-    EXPECT_EQ(find(static_cast<int>(v)), find(0));
+  EXPECT_EQ(network_parts(joined), 1u); // one connected network
   // B's vertices off A are 2 tol from it or farther
   for (const auto& v : joined.vertices)
     if (std::abs(v[1] - 0.5) > 1e-12) {
@@ -417,19 +418,6 @@ TEST(JointSets, ShallowCrossingsAreJoinedWithBluntCorners) {
 // seeds lifts the median of the sharpest junction's angle (printed: the figures of the docs).
 TEST(JointSets, JoiningShallowJunctionsNeverSharpensOrSplitsARandomNetwork) {
   const auto box = square(0.0, 0.0, 1.0);
-  const auto components = [](const JointNetwork& net) {
-    std::vector<int> root(net.vertices.size());
-    std::iota(root.begin(), root.end(), 0);
-    const std::function<int(int)> find = [&](int v) {
-      return root[v] == v ? v : root[v] = find(root[v]);
-    };
-    for (const auto& p : net.pieces)
-      root[find(p[0])] = find(p[1]);
-    std::set<int> roots;
-    for (const auto& p : net.pieces)
-      roots.insert(find(p[0]));
-    return roots.size();
-  };
   std::vector<double> drawn_angles, joined_angles;
   for (int seed = 0; seed < 20; ++seed) {
     JointRng rng(static_cast<std::uint64_t>(seed));
@@ -448,7 +436,7 @@ TEST(JointSets, JoiningShallowJunctionsNeverSharpensOrSplitsARandomNetwork) {
     drawn_angles.push_back(smallest_angle_at_vertices(drawn));
     joined_angles.push_back(smallest_angle_at_vertices(joined));
     EXPECT_GE(joined_angles.back(), drawn_angles.back() - 1e-9) << "seed " << seed;
-    EXPECT_LE(components(joined), components(drawn)) << "seed " << seed;
+    EXPECT_LE(network_parts(joined), network_parts(drawn)) << "seed " << seed;
   }
   const auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
