@@ -19,7 +19,7 @@ add_custom_target(fdemcl_build_info
 
 add_library(fdemcl_core STATIC
   scene.cpp scene_keys.cpp scene_overrides.cpp toml_reader.cpp history.cpp
-  mesh.cpp joint_sets.cpp joint_set_mesh.cpp mesh_adjacency.cpp model.cpp model_loads.cpp stable_step.cpp device.cpp topology.cpp
+  mesh.cpp joint_sets.cpp joint_set_mesh.cpp joint_preload.cpp mesh_adjacency.cpp model.cpp model_loads.cpp stable_step.cpp device.cpp topology.cpp
   fragments.cpp rock_mass.cpp chamber.cpp blast.cpp frame_writer.cpp contact.cpp
   solver.cpp phase.cpp device_model.cpp element_update.cpp joint_phase.cpp contact_phase.cpp
   gas_phase.cpp boundary_loads.cpp fused_forces.cpp overlap_check.cpp diagnostics.cpp snapshots.cpp progress.cpp run_summary.cpp

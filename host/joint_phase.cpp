@@ -1,5 +1,9 @@
 #include "joint_phase.hpp"
 
+#include "joint_preload.hpp"
+
+#include <cmath>
+
 namespace fdemcl {
 
 template <class Real, class Acc>
@@ -9,7 +13,10 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
     : n_(m.joints.size()), groups_((n_ + device.work_group_size() - 1) / device.work_group_size()),
       slot_base_(m.joint_slot_base) {
   std::vector<std::array<int, 4>> nodes;
-  std::vector<Real2> ref;
+  std::vector<Real2> ref, preload;
+  // the work done on each joint starts at what its preload stores, so that it has dissipated
+  // nothing at the start (absorbed minus stored, host/diagnostics.cpp)
+  std::vector<Acc> work;
   std::vector<int> model_index, initial_flags;
   std::vector<Real> params;
   for (const auto& j : m.joints) {
@@ -20,17 +27,24 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
     if (j.pre_existing) f |= JOINT_PRE_EXISTING;
     if (j.failed) f |= JOINT_POINTS | JOINT_BROKEN | (MODE_INITIAL << JOINT_MODE_SHIFT);
     initial_flags.push_back(f);
+    if (plan.initial_stress) {
+      preload.push_back({Real(j.preload[0]), Real(j.preload[1])});
+      const double h0 = std::hypot(j.ref[0], j.ref[1]);
+      work.push_back(
+          Acc(h0 * joint_preload_energy(m.joint_models[j.model], h0, j.preload, j.failed)));
+    }
   }
   for (const auto& jm : m.joint_models)
     for (double value : jm.values)
       params.push_back(Real(value));
   nodes_ = {device, nodes};
   ref_ = {device, ref};
+  preload_ = {device, preload};
   model_index_ = {device, model_index};
   params_ = {device, params};
   flags = {device, initial_flags};
   state = {device, plan.fracture ? n_ : 0};
-  work_ = {device, n_};
+  work_ = plan.initial_stress ? DeviceArray<Acc>(device, work) : DeviceArray<Acc>(device, n_);
   ring_ = {device, ring_rows * groups_ * JOINT_SUMS};
 
   forces_ = Kernel(program, "compute_joint_forces");
@@ -53,6 +67,7 @@ template <class Real, class Acc> void JointPhase<Real, Acc>::bind_forces(Kernel&
       .set("joint_slot_base", slot_base_)
       .set("joint_nodes", nodes_)
       .set("joint_ref", ref_)
+      .set("joint_preload", preload_)
       .set("joint_param", model_index_)
       .set("params", params_)
       .set("joint_flags", flags)

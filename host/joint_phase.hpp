@@ -44,7 +44,7 @@ private:
   std::size_t n_ = 0, groups_ = 0;
   int slot_base_ = 0;
   DeviceArray<std::array<int, 4>> nodes_;
-  DeviceArray<Real2> ref_;
+  DeviceArray<Real2> ref_, preload_; // preload: empty without initial stress
   DeviceArray<int> model_index_;
   DeviceArray<Real> params_;
   DeviceArray<Acc> work_, ring_;

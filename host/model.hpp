@@ -67,6 +67,8 @@ struct Joint4 {
   int joint_set = -1;
   // half-edges of Model::adjacency: face A (a0 -> a1 in triangle A), face B (b1 -> b0 in B)
   std::array<int, 2> faces{};
+  // opening and slip at which it carries the initial stress (host/joint_preload.hpp); 0 without
+  std::array<double, 2> preload{};
 };
 
 // A borehole (SPEC 7): its meshed wall, edges oriented a -> b with the rock on the left (the gas

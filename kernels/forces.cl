@@ -18,9 +18,9 @@
 __kernel void compute_forces_fused(
 #if WITH_FUSED_JOINTS
     const int n_joints, const int joint_slot_base, __global const int4* joint_nodes,
-    __global const REAL2* joint_ref, __global const fdem_int* joint_param,
-    __global const REAL* params, __global fdem_int* joint_flags, __global REAL4* joint_state,
-    __global ACC* joint_work,
+    __global const REAL2* joint_ref, __global const REAL2* joint_preload,
+    __global const fdem_int* joint_param, __global const REAL* params,
+    __global fdem_int* joint_flags, __global REAL4* joint_state, __global ACC* joint_work,
 #endif
 #if WITH_FUSED_EDGES
     const int n_edges, const int edge_slot_base, __global const fdem_int* edge_int,
@@ -39,8 +39,8 @@ __kernel void compute_forces_fused(
   int i = get_global_id(0);
 #if WITH_FUSED_JOINTS
   if (i < n_joints) {
-    joint_forces(i, joint_slot_base, joint_nodes, joint_ref, joint_param, params, joint_flags,
-                 joint_state, joint_work, u, v, dt, slot_force, status);
+    joint_forces(i, joint_slot_base, joint_nodes, joint_ref, joint_preload, joint_param, params,
+                 joint_flags, joint_state, joint_work, u, v, dt, slot_force, status);
     return;
   }
   i -= n_joints;

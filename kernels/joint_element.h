@@ -33,17 +33,36 @@ FDEM_FN JointGeometry joint_geometry(int4 nodes, REAL2 ref, __global const REAL2
   return g;
 }
 
+/* The opening and slip of a joint at point k (0: end 0, 1: midpoint, 2: end 1): the faces'
+ * separation in the joint's frame, plus, in a rock under initial stress, the joint's preload,
+ * the opening and slip at which it carries the initial stress's traction (host/joint_preload.hpp),
+ * so that it holds the rock in equilibrium from the first step. */
+FDEM_FN REAL2 joint_separation(JointGeometry g, int k, REAL2 preload) {
+#if WITH_INITIAL_STRESS
+  return (REAL2)(dot(g.d[k], g.n), dot(g.d[k], g.t)) + preload;
+#else
+  (void)preload;
+  return (REAL2)(dot(g.d[k], g.n), dot(g.d[k], g.t));
+#endif
+}
+
 /* The step of joint j: its tractions, failure and softening, and its a face's forces into its
  * slots. */
 FDEM_FN void joint_forces(int j, const int slot_base, __global const int4* joint_nodes,
-                          __global const REAL2* joint_ref, __global const fdem_int* joint_param,
-                          __global const REAL* params, __global fdem_int* joint_flags,
-                          __global REAL4* joint_state, __global ACC* joint_work,
-                          __global const REAL2* u, __global const REAL2* v, const REAL dt,
-                          __global REAL2* slot_force, __global StatusBlock* status) {
+                          __global const REAL2* joint_ref, __global const REAL2* joint_preload,
+                          __global const fdem_int* joint_param, __global const REAL* params,
+                          __global fdem_int* joint_flags, __global REAL4* joint_state,
+                          __global ACC* joint_work, __global const REAL2* u,
+                          __global const REAL2* v, const REAL dt, __global REAL2* slot_force,
+                          __global StatusBlock* status) {
   const int4 nodes = joint_nodes[j];
   const REAL2 ref = joint_ref[j];
   const JointGeometry g = joint_geometry(nodes, ref, u);
+#if WITH_INITIAL_STRESS
+  const REAL2 preload = joint_preload[j];
+#else
+  const REAL2 preload = (REAL2)(0, 0);
+#endif
   __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
   const REAL w = -g.h / 6;
   const REAL h0 = length(ref);
@@ -58,7 +77,8 @@ FDEM_FN void joint_forces(int j, const int slot_base, __global const int4* joint
    * triangles (float) took 1.43-1.66 ms per step against 1.68-2.38 ms as a loop */
 #pragma unroll
   for (int k = 0; k < 3; ++k) {
-    const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
+    const REAL2 os = joint_separation(g, k, preload);
+    const REAL o = os.x, s = os.y;
     int new_mode = MODE_NONE;
 #if WITH_COHESIVE
     if (flags & JOINT_COHESIVE) {
@@ -114,13 +134,14 @@ FDEM_FN void joint_forces(int j, const int slot_base, __global const int4* joint
   const REAL2 fa0 = w * (qv0 + 2 * qvm);
   const REAL2 fa1 = w * (qv1 + 2 * qvm);
 #else
-  const REAL o0 = dot(g.d[0], g.n), s0 = dot(g.d[0], g.t);
-  const REAL o1 = dot(g.d[2], g.n), s1 = dot(g.d[2], g.t);
+  const REAL2 os0 = joint_separation(g, 0, preload), os1 = joint_separation(g, 2, preload);
+  const REAL o0 = os0.x, s0 = os0.y, o1 = os1.x, s1 = os1.y;
   const REAL vm = pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * h0;
   REAL2 fa0, fa1;
   if (vm > 0) { /* the closure law is not linear in the separation: the three Simpson points */
     const REAL k_max = pr[LINEAR_CLOSURE_MODULUS] / h0;
-    const REAL om = dot(g.d[1], g.n), sm = dot(g.d[1], g.t);
+    const REAL2 osm = joint_separation(g, 1, preload);
+    const REAL om = osm.x, sm = osm.y;
     const REAL2 qv0 =
         linear_normal_traction(o0, pr[LINEAR_KN], vm, k_max) * g.n + pr[LINEAR_KS] * s0 * g.t;
     const REAL2 qvm =

@@ -51,6 +51,16 @@ FDEM_FN REAL linear_normal_energy(REAL o, REAL kn, REAL vm, REAL k_max) {
   return e;
 }
 
+/* The opening at which that normal law carries sigma: its inverse, for the preload of a joint
+ * in a rock under initial stress (joint_preload). */
+FDEM_FN REAL linear_normal_opening(REAL sigma, REAL kn, REAL vm, REAL k_max) {
+  if (!(vm > 0) || sigma >= 0) return sigma / kn;
+  const REAL k = fmax(k_max, kn), r = sqrt(kn / k);
+  const REAL c_star = vm * (1 - r), sigma_star = kn * c_star / r, p = -sigma;
+  if (p <= sigma_star) return -p * vm / (kn * vm + p); /* c = p / (kn + p / vm) */
+  return -(c_star + (p - sigma_star) / k);
+}
+
 /* Linear joint point (SPEC 3.1) with the normal law above (kn, vm, k_max). `failed` and
  * `slip_p` (plastic slip) are the point's state, updated here; `new_mode` is set to
  * MODE_TENSILE or MODE_SHEAR when the point fails now. */
@@ -118,6 +128,20 @@ FDEM_FN Traction cohesive_joint_point(REAL o, REAL s, REAL h0, REAL p, REAL ft, 
   const REAL y = fabs(s) / s_p;
   q.tau = copysign((y <= 1 ? 2 * y - y * y : (REAL)1) * z * fs, s);
   return q;
+}
+
+/* The opening and slip at which a cohesive joint point (SPEC 3.2) of reference length h0
+ * carries the normal traction sigma and the shear traction tau with no damage: the inverse of
+ * its pre-peak branches, (2x - x^2) f = q with x = 1 - sqrt(1 - q / f), for the preload of a
+ * joint in a rock under initial stress (joint_preload). A traction beyond the strength puts the
+ * point at its peak. */
+FDEM_FN REAL cohesive_opening(REAL sigma, REAL h0, REAL p, REAL ft) {
+  if (sigma < 0) return sigma * h0 / p;
+  return (1 - sqrt(1 - fmin(sigma / ft, (REAL)1))) * 2 * h0 * ft / p;
+}
+FDEM_FN REAL cohesive_slip(REAL sigma, REAL tau, REAL h0, REAL p, REAL c, REAL tan_phi) {
+  const REAL fs = c + tan_phi * fmax(-sigma, (REAL)0);
+  return copysign((1 - sqrt(1 - fmin(fabs(tau) / fs, (REAL)1))) * 2 * h0 * fs / p, tau);
 }
 
 /* Stored (recoverable) energy per unit length of one point of a pre-peak-shaped cohesive

@@ -9,12 +9,17 @@
  * the step's update: stored energy by Simpson over the three points, the work done on it, and
  * its length if it broke during the run. */
 FDEM_FN void joint_sums(int j, __global const int4* joint_nodes, __global const REAL2* joint_ref,
-                        __global const fdem_int* joint_param, __global const REAL* params,
-                        __global const fdem_int* joint_flags, __global const REAL4* joint_state,
-                        __global const ACC* joint_work, __global const REAL2* u,
-                        ACC sums[JOINT_SUMS]) {
+                        __global const REAL2* joint_preload, __global const fdem_int* joint_param,
+                        __global const REAL* params, __global const fdem_int* joint_flags,
+                        __global const REAL4* joint_state, __global const ACC* joint_work,
+                        __global const REAL2* u, ACC sums[JOINT_SUMS]) {
   const REAL2 ref = joint_ref[j];
   const JointGeometry g = joint_geometry(joint_nodes[j], ref, u);
+#if WITH_INITIAL_STRESS
+  const REAL2 preload = joint_preload[j];
+#else
+  const REAL2 preload = (REAL2)(0, 0);
+#endif
   __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
 #if WITH_FRACTURE
   const int flags = joint_flags[j];
@@ -26,7 +31,8 @@ FDEM_FN void joint_sums(int j, __global const int4* joint_nodes, __global const 
 #endif
   REAL e[3] = {0, 0, 0}; /* a joint handed over to contact stores nothing */
   for (int k = 0; k < 3 && !(flags & JOINT_HANDED); ++k) {
-    const REAL o = dot(g.d[k], g.n), s = dot(g.d[k], g.t);
+    const REAL2 os = joint_separation(g, k, preload);
+    const REAL o = os.x, s = os.y;
     if (flags & JOINT_COHESIVE)
       e[k] = cohesive_point_energy(o, s, length(ref), pr[COHESIVE_PENALTY], pr[COHESIVE_FT],
                                    pr[COHESIVE_COHESION], pr[COHESIVE_TAN_PHI], state[k]);
@@ -56,6 +62,7 @@ FDEM_FN void joint_sums(int j, __global const int4* joint_nodes, __global const 
 __kernel void compute_joint_forces(const int n_joints, const int joint_slot_base,
                                    __global const int4* joint_nodes,
                                    __global const REAL2* joint_ref,
+                                   __global const REAL2* joint_preload,
                                    __global const fdem_int* joint_param,
                                    __global const REAL* params, __global fdem_int* joint_flags,
                                    __global REAL4* joint_state, __global ACC* joint_work,
@@ -63,8 +70,8 @@ __kernel void compute_joint_forces(const int n_joints, const int joint_slot_base
                                    __global REAL2* slot_force, __global StatusBlock* status) {
   const int j = get_global_id(0);
   if (j >= n_joints) return;
-  joint_forces(j, joint_slot_base, joint_nodes, joint_ref, joint_param, params, joint_flags,
-               joint_state, joint_work, u, v, dt, slot_force, status);
+  joint_forces(j, joint_slot_base, joint_nodes, joint_ref, joint_preload, joint_param, params,
+               joint_flags, joint_state, joint_work, u, v, dt, slot_force, status);
 }
 
 /* compute_joint_forces at a history sample: also the joints' sums of the sample (joint_sums)
@@ -72,18 +79,18 @@ __kernel void compute_joint_forces(const int n_joints, const int joint_slot_base
  * samples run without the reduction. Any power-of-two work-group size. */
 __kernel void compute_joint_forces_sampled(
     const int n_joints, const int joint_slot_base, __global const int4* joint_nodes,
-    __global const REAL2* joint_ref, __global const fdem_int* joint_param,
-    __global const REAL* params, __global fdem_int* joint_flags, __global REAL4* joint_state,
-    __global ACC* joint_work, __global const REAL2* u, __global const REAL2* v, const REAL dt,
-    __global REAL2* slot_force, __global StatusBlock* status, __local ACC* scratch, const int row,
-    __global ACC* partial) {
+    __global const REAL2* joint_ref, __global const REAL2* joint_preload,
+    __global const fdem_int* joint_param, __global const REAL* params,
+    __global fdem_int* joint_flags, __global REAL4* joint_state, __global ACC* joint_work,
+    __global const REAL2* u, __global const REAL2* v, const REAL dt, __global REAL2* slot_force,
+    __global StatusBlock* status, __local ACC* scratch, const int row, __global ACC* partial) {
   const int j = get_global_id(0);
   ACC sums[JOINT_SUMS] = {0, 0, 0, 0, 0, 0, 0};
   if (j < n_joints) {
-    joint_forces(j, joint_slot_base, joint_nodes, joint_ref, joint_param, params, joint_flags,
-                 joint_state, joint_work, u, v, dt, slot_force, status);
-    joint_sums(j, joint_nodes, joint_ref, joint_param, params, joint_flags, joint_state, joint_work,
-               u, sums);
+    joint_forces(j, joint_slot_base, joint_nodes, joint_ref, joint_preload, joint_param, params,
+                 joint_flags, joint_state, joint_work, u, v, dt, slot_force, status);
+    joint_sums(j, joint_nodes, joint_ref, joint_preload, joint_param, params, joint_flags,
+               joint_state, joint_work, u, sums);
   }
   group_sums(sums, JOINT_SUMS, -1, scratch, row, partial);
 }

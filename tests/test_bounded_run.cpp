@@ -92,6 +92,50 @@ TEST(BoundedRun, GeostaticStressHoldsTheRockUnderGravity) {
   EXPECT_LT(std::abs(balance), 1e-6 * w0);
 }
 
+// The same column cut by two joints that carry no tension (tensile_strength = 0, bench_blast's
+// joint sets' law), inclined at 31 and 59 degrees so that the geostatic stress loads them in
+// shear as well as in compression (docs/physics.md 3.4). Each joint starts at the opening and
+// slip at which it carries the initial stress's traction, so the jointed column too stays put,
+// stores the preload's energy from the start, and no joint fails. A joint that started at zero
+// traction let its faces spring apart under the triangles' push: before the preload, bench_blast's
+// coarse mesh lost 914 joint elements in 2 ms with no hole fired.
+TEST(BoundedRun, GeostaticStressHoldsAJointedRockMass) {
+  const auto file = fdemcl::testing::write_scene(
+      "jointed_geostatic",
+      "[run]\nname = \"jointed_geostatic\"\nend_time = 0.02\n"
+      "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/cases/bar_wave/bar.geo\"\nsize = 0.5\n"
+      "parameters = { L = 10.0, W = 10.0 }\n"
+      "[[material]]\nregion = \"rock\"\ndensity = 2700.0\nyoung = 50.0e9\npoisson = 0.25\n"
+      "[[joint_set]]\nregion = \"rock\"\nsegments = [[0.0, 1.0, 10.0, 7.0], [1.0, 0.0, 7.0, "
+      "10.0]]\n"
+      "kn = 3.0e10\nks = 3.0e9\nmax_closure_strain = 2.5e-5\ntensile_strength = 0.0\n"
+      "cohesion = 0.5e6\nfriction_angle = 35.0\nresidual_friction_angle = 30.0\n"
+      "[[boundary]]\ncurve = \"left\"\ntype = \"viscous\"\n"
+      "[[boundary]]\ncurve = \"right\"\ntype = \"viscous\"\n"
+      "[[boundary]]\ncurve = \"bottom\"\ntype = \"viscous\"\n"
+      "[initial_stress]\ntype = \"geostatic\"\nsurface_y = 10.0\nk0 = 0.5\n"
+      "[gravity]\ng = [0.0, -9.81]\n"
+      "[output]\nhistory_interval = 1.0e-4\nframe_interval = 0.0\n");
+  const auto out = file.parent_path() / "out";
+  const RunResult r = fdemcl::testing::run_quietly(load_scene(file), out);
+  ASSERT_TRUE(r.completed) << r.message;
+  const auto h = fdemcl::testing::read_histories_csv(out / "histories.csv");
+  const auto& speed = h.at("max_speed");
+  const double largest = *std::max_element(speed.begin(), speed.end());
+  const auto& elastic = h.at("energy_elastic");
+  // at t = 0 the triangles store W0 (energy/initial_stress), the joints their preload's energy
+  const double joints = elastic.front() - h.at("energy_initial_stress").front();
+  std::printf("largest speed %.3g m/s; joints' stored energy at t = 0 %.6g J/m; elastic %.6g -> "
+              "%.6g J/m; broken joint elements %g; balance error %.3g J/m\n",
+              largest, joints, elastic.front(), elastic.back(), h.at("fracture_total").back(),
+              h.at("energy_balance_error").back());
+  EXPECT_EQ(h.at("fracture_total").back(), 0) << "a joint failed under the in-situ stress alone";
+  EXPECT_LT(largest, 0.01 * 9.81 * 0.02); // as the column without joints
+  EXPECT_GT(joints, 1e-4 * elastic.front()) << "the preloaded joints store their closure's energy";
+  EXPECT_NEAR(elastic.back(), elastic.front(), 1e-3 * elastic.front());
+  EXPECT_LT(std::abs(h.at("energy_balance_error").back()), 1e-6 * elastic.front());
+}
+
 // A uniformly prestressed body released at its free faces (physics.md 2.4): the 1 m square held
 // at its base with sigma0 = (sxx, 0, 0) stores the linear-elastic energy of the prestress,
 // W0 = A sigma0 : C^-1 : sigma0 / 2 = A sxx^2 (1 - nu^2) / (2 E) in plane strain, before anything

@@ -3,6 +3,7 @@
 // softening), and the kernel compute_joint_forces of kernels/joints.cl on the OpenCL CPU device
 // for one hand-made element (Simpson node forces, failure of points, breaking, fracture counts).
 #include "device.hpp"
+#include "joint_preload.hpp"
 #include "solver.hpp"
 
 #define REAL double
@@ -369,6 +370,62 @@ TEST(ClosureLaw, FailedPointSlidesOnTheBoundedClosure) {
   EXPECT_LT(rel(q.tau, tan_phi_r * sigma), 1e-14);
 }
 
+// The preload of a joint in a rock under initial stress (host/joint_preload.hpp, physics.md
+// 3.4): the traction of sigma0 on the joint's plane is sigma0 n, and the preload is where each
+// law carries it intact: the linear law with and without the bounded closure (on both sides of
+// c*), the cohesive law in compression and in tension below its peak. A cohesive point loaded
+// beyond its strength starts at its peak.
+TEST(JointPreload, EachLawCarriesTheInitialStressTractionAtItsPreload) {
+  // on a joint along x (n = y): sigma = syy, tau = sxy; a hydrostatic stress has no shear
+  const auto q = joint_traction({-1e6, -3e6, 0.5e6}, {0.2, 0});
+  EXPECT_DOUBLE_EQ(q[0], -3e6);
+  EXPECT_DOUBLE_EQ(q[1], 0.5e6);
+  for (double angle : {0.3, 1.2, 2.5}) {
+    const auto p = joint_traction({-2e6, -2e6, 0}, {std::cos(angle), std::sin(angle)});
+    EXPECT_NEAR(p[0], -2e6, 1e-9) << angle;
+    EXPECT_NEAR(p[1], 0, 1e-9) << angle;
+  }
+  // the linear law, as the seed's (vm = 0) and bounded (vm > 0) on both sides of c*
+  JointModel linear;
+  linear.values = {kn, ks, ft, cohesion, tan_phi, tan_phi_r, 0, k_max * h0, 0};
+  const double c_star = vm * (1 - std::sqrt(kn / k_max));
+  const double sigma_star = kn * c_star / std::sqrt(kn / k_max);
+  for (double closure_vm : {0.0, vm})
+    for (double sigma : {-1e5, -0.5 * sigma_star, -2 * sigma_star, 0.5 * ft}) {
+      linear.values[LINEAR_MAX_CLOSURE] = closure_vm;
+      const double tau = 0.4 * (cohesion + tan_phi * std::max(-sigma, 0.0));
+      const auto os = joint_preload(linear, h0, {sigma, tau});
+      LinearPoint point;
+      point.vm = closure_vm;
+      point.k_max = k_max;
+      const Traction t = point.at(os[0], os[1]);
+      EXPECT_LT(rel(t.sigma, sigma), 1e-12) << "vm " << closure_vm << ", sigma " << sigma;
+      EXPECT_LT(rel(t.tau, tau), 1e-12) << "vm " << closure_vm << ", sigma " << sigma;
+      EXPECT_EQ(point.failed, 0) << "vm " << closure_vm << ", sigma " << sigma;
+      EXPECT_LT(rel(joint_preload_energy(linear, h0, os, false),
+                    linear_point_energy(os[0], os[1], kn, ks, closure_vm, k_max, 0, 0)),
+                1e-15);
+    }
+  // the cohesive law in compression and in tension below its peak, and beyond its strength
+  JointModel cohesive;
+  cohesive.model = FractureModel::cohesive;
+  cohesive.values = {penalty, c_ft, c_c, tan_phi, gi, gii, 0, 0, 0};
+  for (double sigma : {-20e6, -1e5, 0.3 * c_ft, 0.9 * c_ft}) {
+    const double fs = c_c + tan_phi * std::max(-sigma, 0.0);
+    for (double tau : {0.2 * fs, -0.7 * fs}) {
+      const auto os = joint_preload(cohesive, h0, {sigma, tau});
+      CohesivePoint point;
+      const Traction t = point.at(os[0], os[1]);
+      EXPECT_LT(rel(t.sigma, sigma), 1e-9) << "sigma " << sigma << ", tau " << tau;
+      EXPECT_LT(rel(t.tau, tau), 1e-9) << "sigma " << sigma << ", tau " << tau;
+      EXPECT_EQ(point.damage, 0) << "sigma " << sigma << ", tau " << tau;
+    }
+  }
+  const auto peak = joint_preload(cohesive, h0, {2 * c_ft, 3 * c_c});
+  EXPECT_DOUBLE_EQ(peak[0], o_peak);
+  EXPECT_DOUBLE_EQ(peak[1], 2 * h0 * c_c / penalty);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Kernel compute_joint_forces on the CPU device
 
@@ -382,16 +439,20 @@ template <class Real> struct JointRig {
   std::unique_ptr<Device> device;
   cl_program program = nullptr;
   double h, angle;
-  Buffer nodes, ref, param, params, flags, state, work, u, v, slots, status;
+  Buffer nodes, ref, preload, param, params, flags, state, work, u, v, slots, status;
 
+  // `preload`: the joint's opening and slip under an initial stress (host/joint_preload.hpp),
+  // compiled in only when not zero, as in a scene with [initial_stress]
   JointRig(bool cohesive, const std::array<double, JOINT_PARAMS>& table, double length,
-           int initial_flags = 0, double angle_rad = 0, bool fracture = true)
+           int initial_flags = 0, double angle_rad = 0, bool fracture = true,
+           std::array<double, 2> preload_os = {0, 0})
       : h(length), angle(angle_rad) {
     device = std::make_unique<Device>(select_device("cpu", "test"));
     FeaturePlan plan;
     plan.joints = true;
     plan.fracture = fracture;
     plan.cohesive = cohesive;
+    plan.initial_stress = preload_os != std::array<double, 2>{0, 0};
     const bool dbl = std::is_same_v<Real, double>;
     program = device->build(
         {"joints.cl"},
@@ -400,6 +461,8 @@ template <class Real> struct JointRig {
     nodes = device->buffer(sizeof n4, n4.data());
     const Real2 r{Real(h * std::cos(angle)), Real(h * std::sin(angle))};
     ref = device->buffer(sizeof r, r.data());
+    const Real2 p0{Real(preload_os[0]), Real(preload_os[1])};
+    preload = device->buffer(sizeof p0, p0.data());
     const int model = 0;
     param = device->buffer(sizeof model, &model);
     std::vector<Real> p(table.begin(), table.end());
@@ -437,7 +500,8 @@ template <class Real> struct JointRig {
   // Runs the kernel; returns the four node forces (a0, a1, b0, b1).
   std::array<std::array<double, 2>, 4> run() {
     Kernel k(program, "compute_joint_forces");
-    k.args(1, 0, nodes, ref, param, params, flags, state, work, u, v, Real(0), slots, status);
+    k.args(1, 0, nodes, ref, preload, param, params, flags, state, work, u, v, Real(0), slots,
+           status);
     device->launch(k, 1);
     std::array<Real2, 2> f{}; // the a face's; the b face's are their negatives (model.hpp)
     device->read(slots, f.data(), sizeof f);
@@ -511,8 +575,6 @@ TEST(JointKernel, UniformOpeningGivesHalfOfKnOhPerNodeFloat) {
   check_uniform_opening<float>(1e-5);
 }
 
-// A rotated element works in its own frame: opening along n and slip along t give
-// f_a = -(h/2)(kn o n + ks s t) at both ends.
 // A uniform closure c on an element with the bounded closure: f_a0 = f_a1 = (h/2) sigma(c) n,
 // with 10 E of the rock in the table and k_max = 10 E / h0, whether or not the joint can break.
 TEST(JointKernel, UniformClosureFollowsTheBoundedClosureLaw) {
@@ -554,6 +616,8 @@ TEST(JointKernel, ClosureStrainScalesTheMaximumClosureWithTheElement) {
   }
 }
 
+// A rotated element works in its own frame: opening along n and slip along t give
+// f_a = -(h/2)(kn o n + ks s t) at both ends.
 TEST(JointKernel, RotatedElementUsesItsOwnNormalAndTangent) {
   if (!has_fp64()) GTEST_SKIP() << "no fp64 on the CPU device";
   const double h = 0.3, angle = 0.7, o = 3e-5, s = -2e-5;
@@ -568,6 +632,29 @@ TEST(JointKernel, RotatedElementUsesItsOwnNormalAndTangent) {
     expect_force(f[2 + i], {-fa[0], -fa[1]}, 1e-12, 0, "f_b");
   }
   EXPECT_EQ(rig.read_flags(), 0);
+}
+
+// A preloaded joint (a scene with [initial_stress]) carries its traction with its faces at rest:
+// with the preload (o0, s0) and no displacement, f_a = -(h/2)(sigma(o0) n + ks s0 t) at both
+// ends, for the bounded closure, breakable or not, and no point fails.
+TEST(JointKernel, PreloadedJointCarriesItsTractionAtRest) {
+  if (!has_fp64()) GTEST_SKIP() << "no fp64 on the CPU device";
+  const double h = 0.1, angle = 0.7, modulus = k_max * h,
+               inf = std::numeric_limits<double>::infinity();
+  const double o0 = -2e-4, s0 = 1e-4; // 0.4 MPa of shear under 2.5 MPa of compression
+  for (bool breakable : {true, false}) {
+    std::array<double, JOINT_PARAMS> table{kn, ks, ft, cohesion, tan_phi, tan_phi_r, vm, modulus};
+    if (!breakable) table[LINEAR_FT] = table[LINEAR_COHESION] = inf;
+    JointRig<double> rig(false, table, h, 0, angle, breakable, {o0, s0});
+    const auto f = rig.run();
+    const auto n = rig.normal(), t = rig.tangent();
+    const double sigma = linear_normal_traction(o0, kn, vm, k_max), tau = ks * s0;
+    const std::array<double, 2> fa{-h / 2 * (sigma * n[0] + tau * t[0]),
+                                   -h / 2 * (sigma * n[1] + tau * t[1])};
+    expect_force(f[0], fa, 1e-12, 0, "f_a0");
+    expect_force(f[1], fa, 1e-12, 0, "f_a1");
+    EXPECT_EQ(rig.read_flags(), 0) << "breakable " << breakable;
+  }
 }
 
 // 8. A linearly varying opening gives the consistent nodal forces of linear shape functions:
