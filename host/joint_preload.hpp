@@ -10,6 +10,8 @@
 #include "model.hpp"
 
 #include <array>
+#include <string>
+#include <vector>
 
 namespace fdemcl {
 
@@ -17,6 +19,10 @@ namespace fdemcl {
 // A, SPEC 3): normal (tension > 0) and shear (along a0 -> a1) of the stress (sxx, syy, sxy).
 std::array<double, 2> joint_traction(const std::array<double, 3>& sigma0,
                                      const std::array<double, 2>& ref);
+
+// The in-situ traction on joint e of a model with an initial stress: joint_traction of the mean
+// initial stress of the two triangles it joins.
+std::array<double, 2> in_situ_traction(const Model& model, const Joint4& e);
 
 // The opening and slip at which a point of joint model `m`, of reference length h0, carries
 // the traction (sigma, tau) intact (a cohesive point beyond its strength: at its peak).
@@ -27,5 +33,10 @@ std::array<double, 2> joint_preload(const JointModel& m, double h0,
 // or, for a joint that starts failed, failed: what the joints' sums count at the first sample.
 double joint_preload_energy(const JointModel& m, double h0, const std::array<double, 2>& preload,
                             bool failed);
+
+// What `fdemcl info` says of the preloads of a model with an initial stress (empty without): the
+// largest closure and slip, and a warning naming the joints whose in-situ traction exceeds their
+// strength (they fail in the first step; the first such joint's position is given).
+std::vector<std::string> joint_preload_notes(const Model& model);
 
 } // namespace fdemcl

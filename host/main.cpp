@@ -4,6 +4,7 @@
 #include "checkpoint.hpp"
 #include "device.hpp"
 #include "fragments.hpp"
+#include "joint_preload.hpp"
 #include "joint_set_mesh.hpp"
 #include "kernels/fdem_shared.h"
 #include "mesh.hpp"
@@ -140,6 +141,8 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
     }
   }
   for (const auto& line : fracture_region_notes(scene, model))
+    std::printf("  %s\n", line.c_str());
+  for (const auto& line : joint_preload_notes(model))
     std::printf("  %s\n", line.c_str());
   print_rock_mass(scene, model);
   for (std::size_t i = 0; i < model.holes.size(); ++i)

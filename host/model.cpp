@@ -226,13 +226,9 @@ void add_joints(const Scene& scene, const Topology& topo, Model& model) {
     e.pre_existing = j.source >= 0;
     e.joint_set = j.source >= n_joints ? j.source - n_joints : -1;
     e.faces = j.faces;
-    if (!model.sigma0.empty()) { // the mean initial stress of its two faces' triangles
-      const auto &sa = model.sigma0[j.faces[0] / 3], &sb = model.sigma0[j.faces[1] / 3];
-      const std::array<double, 3> s = {0.5 * (sa[0] + sb[0]), 0.5 * (sa[1] + sb[1]),
-                                       0.5 * (sa[2] + sb[2])};
+    if (!model.sigma0.empty())
       e.preload = joint_preload(model.joint_models[e.model], std::hypot(e.ref[0], e.ref[1]),
-                                joint_traction(s, e.ref));
-    }
+                                in_situ_traction(model, e));
     for (int h : j.faces)
       model.halfedge_joint[h] = static_cast<int>(model.joints.size());
     model.joints.push_back(e);

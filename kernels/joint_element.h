@@ -33,6 +33,17 @@ FDEM_FN JointGeometry joint_geometry(int4 nodes, REAL2 ref, __global const REAL2
   return g;
 }
 
+/* Joint j's preload, (0, 0) where the scene has no initial stress (the array is then empty). */
+FDEM_FN REAL2 joint_preload_of(int j, __global const REAL2* joint_preload) {
+#if WITH_INITIAL_STRESS
+  return joint_preload[j];
+#else
+  (void)j;
+  (void)joint_preload;
+  return (REAL2)(0, 0);
+#endif
+}
+
 /* The opening and slip of a joint at point k (0: end 0, 1: midpoint, 2: end 1): the faces'
  * separation in the joint's frame, plus, in a rock under initial stress, the joint's preload,
  * the opening and slip at which it carries the initial stress's traction (host/joint_preload.hpp),
@@ -58,11 +69,7 @@ FDEM_FN void joint_forces(int j, const int slot_base, __global const int4* joint
   const int4 nodes = joint_nodes[j];
   const REAL2 ref = joint_ref[j];
   const JointGeometry g = joint_geometry(nodes, ref, u);
-#if WITH_INITIAL_STRESS
-  const REAL2 preload = joint_preload[j];
-#else
-  const REAL2 preload = (REAL2)(0, 0);
-#endif
+  const REAL2 preload = joint_preload_of(j, joint_preload);
   __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
   const REAL w = -g.h / 6;
   const REAL h0 = length(ref);

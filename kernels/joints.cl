@@ -15,11 +15,7 @@ FDEM_FN void joint_sums(int j, __global const int4* joint_nodes, __global const 
                         __global const REAL2* u, ACC sums[JOINT_SUMS]) {
   const REAL2 ref = joint_ref[j];
   const JointGeometry g = joint_geometry(joint_nodes[j], ref, u);
-#if WITH_INITIAL_STRESS
-  const REAL2 preload = joint_preload[j];
-#else
-  const REAL2 preload = (REAL2)(0, 0);
-#endif
+  const REAL2 preload = joint_preload_of(j, joint_preload);
   __global const REAL* pr = params + JOINT_PARAMS * joint_param[j];
 #if WITH_FRACTURE
   const int flags = joint_flags[j];

@@ -1,9 +1,12 @@
 // A run at exactly the Gershgorin step (dt_safety = 1) on an irregular mesh stays bounded for
 // 10,000 steps: after a short pressure pulse the free body keeps its mechanical energy.
+#include "joint_preload.hpp"
+#include "model.hpp"
 #include "scene.hpp"
 #include "solver.hpp"
 #include "test_support.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -116,8 +119,11 @@ TEST(BoundedRun, GeostaticStressHoldsAJointedRockMass) {
       "[initial_stress]\ntype = \"geostatic\"\nsurface_y = 10.0\nk0 = 0.5\n"
       "[gravity]\ng = [0.0, -9.81]\n"
       "[output]\nhistory_interval = 1.0e-4\nframe_interval = 0.0\n");
+  const Scene scene = load_scene(file);
+  EXPECT_EQ(joint_preload_notes(build_model(scene, true)).size(), 1u)
+      << "no warning: the joints hold the in-situ stress";
   const auto out = file.parent_path() / "out";
-  const RunResult r = fdemcl::testing::run_quietly(load_scene(file), out);
+  const RunResult r = fdemcl::testing::run_quietly(scene, out);
   ASSERT_TRUE(r.completed) << r.message;
   const auto h = fdemcl::testing::read_histories_csv(out / "histories.csv");
   const auto& speed = h.at("max_speed");
@@ -134,6 +140,39 @@ TEST(BoundedRun, GeostaticStressHoldsAJointedRockMass) {
   EXPECT_GT(joints, 1e-4 * elastic.front()) << "the preloaded joints store their closure's energy";
   EXPECT_NEAR(elastic.back(), elastic.front(), 1e-3 * elastic.front());
   EXPECT_LT(std::abs(h.at("energy_balance_error").back()), 1e-6 * elastic.front());
+}
+
+// A joint that cannot hold the in-situ stress: a uniform sxx = -2 MPa, syy = -1 MPa puts
+// 0.5 MPa of shear on a 45 degree joint under 1.5 MPa of compression, above its strength of
+// tan(10 deg) 1.5 = 0.26 MPa. `fdemcl info` warns of every such element, and each fails in
+// shear in the first step (the preload does not hide a stress the joint cannot carry).
+TEST(BoundedRun, JointWeakerThanTheInSituStressFailsAtOnce) {
+  const auto file = fdemcl::testing::write_scene(
+      "weak_joint",
+      "[run]\nname = \"weak_joint\"\nend_time = 1.0e-5\n"
+      "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/square.geo\"\nsize = 0.1\n"
+      "[[material]]\nregion = \"rock\"\ndensity = 2700.0\nyoung = 50.0e9\npoisson = 0.25\n"
+      "[[joint_set]]\nregion = \"rock\"\nsegments = [[0.1, 0.1, 0.9, 0.9]]\n"
+      "kn = 3.0e10\nks = 3.0e9\ncohesion = 0.0\nfriction_angle = 10.0\n"
+      "[[boundary]]\ncurve = \"left\"\ntype = \"viscous\"\n"
+      "[[boundary]]\ncurve = \"right\"\ntype = \"viscous\"\n"
+      "[[boundary]]\ncurve = \"bottom\"\ntype = \"viscous\"\n"
+      "[[boundary]]\ncurve = \"top\"\ntype = \"viscous\"\n"
+      "[initial_stress]\ntype = \"uniform\"\nsxx = -2.0e6\nsyy = -1.0e6\n"
+      "[output]\nhistory_interval = 1.0e-9\nframe_interval = 0.0\n");
+  const Scene scene = load_scene(file);
+  const Model model = build_model(scene, true);
+  const auto notes = joint_preload_notes(model);
+  ASSERT_EQ(notes.size(), 2u);
+  const std::string expected = fmt::format("WARNING: {} joint elements", model.joints.size());
+  EXPECT_EQ(notes[1].rfind(expected, 0), 0u) << notes[1];
+  const auto out = file.parent_path() / "out";
+  const RunResult r = fdemcl::testing::run_quietly(scene, out);
+  ASSERT_TRUE(r.completed) << r.message;
+  const auto h = fdemcl::testing::read_histories_csv(out / "histories.csv");
+  // a sample every step: the one after the first step (t = dt) already counts them all
+  EXPECT_DOUBLE_EQ(h.at("time").at(2), 2 * h.at("time").at(1)) << "a sample every step";
+  EXPECT_EQ(h.at("fracture_joint_shear").at(1), double(model.joints.size()));
 }
 
 // A uniformly prestressed body released at its free faces (physics.md 2.4): the 1 m square held
