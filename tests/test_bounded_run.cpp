@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 using namespace fdemcl;
 
@@ -53,6 +54,29 @@ TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
   EXPECT_GT(ke.back() + el.back(), 0.95 * input); // nothing dissipates: no artificial decay
 }
 
+namespace {
+
+// A 10 m x 10 m rock column of 0.5 m structured triangles under gravity and the geostatic stress
+// of its top surface (k0 = 0.5), viscous at its sides and base, to `end_time`, with `tables`
+// (more scene tables) added.
+std::string geostatic_column_scene(const std::string& name, double end_time,
+                                   const std::string& tables) {
+  return "[run]\nname = \"" + name + "\"\nend_time = " + std::to_string(end_time) +
+         "\n"
+         "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/cases/bar_wave/bar.geo\"\nsize = 0.5\n"
+         "parameters = { L = 10.0, W = 10.0 }\n"
+         "[[material]]\nregion = \"rock\"\ndensity = 2700.0\nyoung = 50.0e9\npoisson = 0.25\n" +
+         tables +
+         "[[boundary]]\ncurve = \"left\"\ntype = \"viscous\"\n"
+         "[[boundary]]\ncurve = \"right\"\ntype = \"viscous\"\n"
+         "[[boundary]]\ncurve = \"bottom\"\ntype = \"viscous\"\n"
+         "[initial_stress]\ntype = \"geostatic\"\nsurface_y = 10.0\nk0 = 0.5\n"
+         "[gravity]\ng = [0.0, -9.81]\n"
+         "[output]\nhistory_interval = 1.0e-4\nframe_interval = 0.0\n";
+}
+
+} // namespace
+
 // Geostatic initial stress (SPEC 6): a rock column under gravity whose triangles start with
 // sigma_yy = rho g (y - y_surface), sigma_xx = k0 sigma_yy, and whose viscous sides and base
 // carry that stress as a static traction, stays put: no sinking through the dashpots. It keeps
@@ -61,18 +85,8 @@ TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
 // = (1 + k0^2 - (1 + k0)^2 / 4) (rho g)^2 H^3 W / (12 mu) for lambda = mu, in its elastic energy
 // from the start, and its energy balance closes.
 TEST(BoundedRun, GeostaticStressHoldsTheRockUnderGravity) {
-  const auto file = fdemcl::testing::write_scene(
-      "geostatic",
-      "[run]\nname = \"geostatic\"\nend_time = 0.05\n"
-      "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/cases/bar_wave/bar.geo\"\nsize = 0.5\n"
-      "parameters = { L = 10.0, W = 10.0 }\n"
-      "[[material]]\nregion = \"rock\"\ndensity = 2700.0\nyoung = 50.0e9\npoisson = 0.25\n"
-      "[[boundary]]\ncurve = \"left\"\ntype = \"viscous\"\n"
-      "[[boundary]]\ncurve = \"right\"\ntype = \"viscous\"\n"
-      "[[boundary]]\ncurve = \"bottom\"\ntype = \"viscous\"\n"
-      "[initial_stress]\ntype = \"geostatic\"\nsurface_y = 10.0\nk0 = 0.5\n"
-      "[gravity]\ng = [0.0, -9.81]\n"
-      "[output]\nhistory_interval = 1.0e-4\nframe_interval = 0.0\n");
+  const auto file =
+      fdemcl::testing::write_scene("geostatic", geostatic_column_scene("geostatic", 0.05, ""));
   const auto out = file.parent_path() / "out";
   const RunResult r = fdemcl::testing::run_quietly(load_scene(file), out);
   ASSERT_TRUE(r.completed) << r.message;
@@ -105,20 +119,12 @@ TEST(BoundedRun, GeostaticStressHoldsTheRockUnderGravity) {
 TEST(BoundedRun, GeostaticStressHoldsAJointedRockMass) {
   const auto file = fdemcl::testing::write_scene(
       "jointed_geostatic",
-      "[run]\nname = \"jointed_geostatic\"\nend_time = 0.02\n"
-      "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/cases/bar_wave/bar.geo\"\nsize = 0.5\n"
-      "parameters = { L = 10.0, W = 10.0 }\n"
-      "[[material]]\nregion = \"rock\"\ndensity = 2700.0\nyoung = 50.0e9\npoisson = 0.25\n"
-      "[[joint_set]]\nregion = \"rock\"\nsegments = [[0.0, 1.0, 10.0, 7.0], [1.0, 0.0, 7.0, "
-      "10.0]]\n"
-      "kn = 3.0e10\nks = 3.0e9\nmax_closure_strain = 2.5e-5\ntensile_strength = 0.0\n"
-      "cohesion = 0.5e6\nfriction_angle = 35.0\nresidual_friction_angle = 30.0\n"
-      "[[boundary]]\ncurve = \"left\"\ntype = \"viscous\"\n"
-      "[[boundary]]\ncurve = \"right\"\ntype = \"viscous\"\n"
-      "[[boundary]]\ncurve = \"bottom\"\ntype = \"viscous\"\n"
-      "[initial_stress]\ntype = \"geostatic\"\nsurface_y = 10.0\nk0 = 0.5\n"
-      "[gravity]\ng = [0.0, -9.81]\n"
-      "[output]\nhistory_interval = 1.0e-4\nframe_interval = 0.0\n");
+      geostatic_column_scene(
+          "jointed_geostatic", 0.02,
+          "[[joint_set]]\nregion = \"rock\"\n"
+          "segments = [[0.0, 1.0, 10.0, 7.0], [1.0, 0.0, 7.0, 10.0]]\n"
+          "kn = 3.0e10\nks = 3.0e9\nmax_closure_strain = 2.5e-5\ntensile_strength = 0.0\n"
+          "cohesion = 0.5e6\nfriction_angle = 35.0\nresidual_friction_angle = 30.0\n"));
   const Scene scene = load_scene(file);
   EXPECT_EQ(joint_preload_notes(build_model(scene, true)).size(), 1u)
       << "no warning: the joints hold the in-situ stress";

@@ -1,13 +1,18 @@
 #!/usr/bin/python3
 """Throw-blasting study for cases/throw_blast (the seed's section 4.2, Figures 7 and 8).
 
-Runs three configurations of cases/throw_blast/scene.toml into results/throw_blast/:
+Runs these configurations of cases/throw_blast/scene.toml into results/throw_blast/:
 
   gas            the scene as it is: detonation gas driving into the cracks, chamber
                  topology refreshed every 4 steps
   no_gas         --set borehole.0.gas=false: the stress wave only (the wall pressure pulse)
   gas_refresh_half   --set borehole.0.refresh_interval=2: SPEC 7's check that halving the refresh
                  interval does not change the result materially (fracture count within 5 %)
+  gas_dt99, gas_dt98, gas_refresh_half_dt99, gas_refresh_half_dt98
+                 the same two with the step 1 and 2 % shorter (run.dt_safety 0.792 and 0.784
+                 instead of 0.8). The fracture count of one run moves by several per cent with
+                 so small a change (651, 652 and 698 on 2026-12-24), as much as the refresh check
+                 allows, so the check compares the means of the three steps, beside their spread.
 
 then draws the figures into cases/throw_blast/ with tools/throw_blast_figures.py (fractures.png,
 velocity_A.png, chamber.png, frames.png, passing.png, ppv.png) and rewrites the tables between
@@ -16,8 +21,9 @@ seed's numbers (3,367 fractures with gas, 1,901 without, ratio 1.77).
 
 Each run takes a minute or two on the CPU OpenCL device. Use Debian's /usr/bin/python3 (numpy,
 matplotlib, vtk):
-    /usr/bin/python3 tools/throw_blast_study.py [--fdemcl PATH] [--no-run]
---no-run rebuilds the figures and tables from the results already in results/throw_blast/.
+    /usr/bin/python3 tools/throw_blast_study.py [--fdemcl PATH] [--rerun] [--no-run]
+A run that completed with the same binary is not run again (--rerun runs all); --no-run rebuilds
+the figures and tables from the results already in results/throw_blast/.
 """
 
 import argparse
@@ -38,11 +44,14 @@ META = os.path.join(ROOT, STUDY, "study_meta.json")
 START, END = "<!-- results start -->", "<!-- results end -->"
 REFRESH_TOLERANCE = 0.05                   # SPEC 7 / the issue: < 5 % change in fracture count
 
-RUNS = {
-    "gas": [],
-    "no_gas": ["--set", "borehole.0.gas=false"],
-    "gas_refresh_half": ["--set", "borehole.0.refresh_interval=2"],
-}
+REFRESH_HALF = ["--set", "borehole.0.refresh_interval=2"]
+# the scene's dt_safety (0.8) and 1 and 2 % less: the spread of one run's result
+DT_SAFETY = {"": None, "_dt99": "0.792", "_dt98": "0.784"}
+RUNS = {"no_gas": ["--set", "borehole.0.gas=false"]}
+for suffix, safety in DT_SAFETY.items():
+    step = ["--set", "run.dt_safety=" + safety] if safety else []
+    RUNS["gas" + suffix] = step
+    RUNS["gas_refresh_half" + suffix] = REFRESH_HALF + step
 
 
 def run_dir(name):
@@ -50,7 +59,11 @@ def run_dir(name):
 
 
 def run_case(fdemcl, name):
-    return provenance.run_fdemcl(fdemcl, SCENE, os.path.join(STUDY, name), RUNS[name])
+    return provenance.run_study_case(fdemcl, SCENE, os.path.join(STUDY, name), RUNS[name])
+
+
+def finished(name, fdemcl):
+    return provenance.study_finished(run_dir(name), fdemcl)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -75,6 +88,24 @@ def pct(v, digits=1):
 
 def rel(a, b):
     return (a - b) / b if b else float("nan")
+
+
+def mean(values):
+    return sum(values) / len(values)
+
+
+def spread(values):
+    return (max(values) - min(values)) / mean(values)
+
+
+def ensemble_counts(res, refresh):
+    """The fracture counts of the three steps, refresh every 4 and every 2 steps, or None
+    while a run of them is missing."""
+    four = [res["gas"]] + [refresh.get("gas" + k) for k in DT_SAFETY if k]
+    two = [refresh.get("gas_refresh_half" + k) for k in DT_SAFETY]
+    if any(x is None for x in four + two):
+        return None
+    return [x["fractures_total"] for x in four], [x["fractures_total"] for x in two]
 
 
 def results_text(res, refresh, meta):
@@ -160,18 +191,28 @@ def results_text(res, refresh, meta):
     lines.append("|---|---:|---:|---:|")
     if refresh is None:
         lines.append("| (no results in `%s/gas_refresh_half`) | | | |" % STUDY)
-    else:
-        change = rel(refresh["fractures_total"], g["fractures_total"])
-        ok = abs(change) < REFRESH_TOLERANCE
-        lines.append("| fractures, total | %s | %s | %s (%s) |"
-                     % (thousands(g["fractures_total"]), thousands(refresh["fractures_total"]),
-                        pct(change, 2), "within 5 %" if ok else "**not within 5 %**"))
-        for key, what, f in (("crack_length", "crack length (m)", "%.1f"),
-                             ("peak_speed_A", "peak speed at A (m/s)", "%.2f"),
-                             ("final_area", "chamber area at the end (m^2)", "%.3g"),
-                             ("wall_time", "wall time (s)", "%.1f")):
-            lines.append("| %s | %s | %s | %s |" % (what, num(g[key], f), num(refresh[key], f),
-                                                     pct(rel(refresh[key], g[key]), 2)))
+        return "\n".join(lines)
+    r = refresh[""]
+    lines.append("| fractures, total | %s | %s | %s |"
+                 % (thousands(g["fractures_total"]), thousands(r["fractures_total"]),
+                    pct(rel(r["fractures_total"], g["fractures_total"]), 2)))
+    for key, what, f in (("crack_length", "crack length (m)", "%.1f"),
+                         ("peak_speed_A", "peak speed at A (m/s)", "%.2f"),
+                         ("final_area", "chamber area at the end (m^2)", "%.3g"),
+                         ("wall_time", "wall time (s)", "%.1f")):
+        lines.append("| %s | %s | %s | %s |" % (what, num(g[key], f), num(r[key], f),
+                                                 pct(rel(r[key], g[key]), 2)))
+    ensemble = ensemble_counts(res, refresh)
+    if ensemble:
+        four, two = ensemble
+        ok = abs(rel(mean(two), mean(four))) < REFRESH_TOLERANCE
+        lines.append("| fractures at dt_safety 0.8, 0.792, 0.784 | %s | %s | |"
+                     % (", ".join(map(thousands, four)), ", ".join(map(thousands, two))))
+        lines.append("| &nbsp;&nbsp;mean (spread: largest less smallest, of the mean) | %.0f (%s) "
+                     "| %.0f (%s) | %s (%s) |"
+                     % (mean(four), pct(spread(four)), mean(two), pct(spread(two)),
+                        pct(rel(mean(two), mean(four)), 2),
+                        "within 5 %" if ok else "**not within 5 %**"))
     return "\n".join(lines)
 
 
@@ -181,6 +222,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--fdemcl", default=os.path.join(ROOT, "build", "host", "fdemcl"),
                     help="fdemcl binary (default: build/host/fdemcl in the repository)")
+    ap.add_argument("--rerun", action="store_true", help="run even the finished runs again")
     ap.add_argument("--no-run", action="store_true",
                     help="rebuild the figures and tables from the results in %s" % STUDY)
     args = ap.parse_args()
@@ -188,7 +230,8 @@ def main():
 
     if not args.no_run:
         meta = provenance.run_meta(args.fdemcl)
-        failed = [name for name in RUNS if run_case(args.fdemcl, name) != 0]
+        failed = [name for name in RUNS if (args.rerun or not finished(name, args.fdemcl))
+                  and run_case(args.fdemcl, name) != 0]
         meta["failed"] = failed
         provenance.save_json(META, meta)
     meta = provenance.load_json(META)
@@ -198,13 +241,28 @@ def main():
             raise SystemExit("no results in %s (run without --no-run)" % run_dir(name))
     res = figs.make_all(run_dir("gas"), run_dir("no_gas"), CASE_DIR)
     print(figs.summary_text(res))
-    refresh = None
-    if os.path.exists(os.path.join(run_dir("gas_refresh_half"), "summary.json")):
-        refresh = figs.collect(run_dir("gas_refresh_half"))
-        change = rel(refresh["fractures_total"], res["gas"]["fractures_total"])
-        print("refresh 4 -> 2 steps: fractures %d -> %d (%+.2f %%; %s)"
-              % (res["gas"]["fractures_total"], refresh["fractures_total"], 100 * change,
-                 "within 5 %" if abs(change) < REFRESH_TOLERANCE else "NOT within 5 %"))
+    # the refresh check's runs: "" for the scene's step, else "gas_dt99" ... by name
+    refresh = {}
+    for name in RUNS:
+        if name.startswith("gas") and name != "gas" and os.path.exists(
+                os.path.join(run_dir(name), "summary.json")):
+            refresh[name] = figs.collect(run_dir(name))
+    if "gas_refresh_half" in refresh:
+        refresh[""] = refresh["gas_refresh_half"]
+        change = rel(refresh[""]["fractures_total"], res["gas"]["fractures_total"])
+        print("refresh 4 -> 2 steps: fractures %d -> %d (%+.2f %%)"
+              % (res["gas"]["fractures_total"], refresh[""]["fractures_total"], 100 * change))
+        ensemble = ensemble_counts(res, refresh)
+        if ensemble:
+            four, two = ensemble
+            change = rel(mean(two), mean(four))
+            print("  over dt_safety 0.8, 0.792, 0.784: mean %.0f -> %.0f (%+.2f %%; %s), spread "
+                  "%.1f %% and %.1f %%" % (mean(four), mean(two), 100 * change,
+                                           "within 5 %" if abs(change) < REFRESH_TOLERANCE
+                                           else "NOT within 5 %",
+                                           100 * spread(four), 100 * spread(two)))
+    else:
+        refresh = None
     provenance.write_between_markers(CASE_README, START, END, results_text(res, refresh, meta))
     print("figures in %s, tables in %s" % (os.path.relpath(CASE_DIR, ROOT),
                                            os.path.relpath(CASE_README, ROOT)))
