@@ -3,11 +3,13 @@
 docs/outputs.md): new cracks through rock (fracture = 1) in red, failed pre-existing joints
 (fracture = 2) in blue, intact elements in grey (every 20th). Prints the counts, and with
 --centre X,Y how many broken elements lie within 1 ... 10 m of that point (a hole), below
-y = 0 (a bench floor) and left of --behind X.
+y = 0 (a bench floor) and left of --behind X; with --front C,T also how many failed
+pre-existing joints lie more than C T + 0.5 m from it, where a wave leaving it at t = 0 at speed
+C (a P wave) has not been by the frame's time T: failures that are not the blast's.
 
 Use Debian's /usr/bin/python3 (numpy, matplotlib, python3-vtk9):
     /usr/bin/python3 tools/plot_broken_joints.py RUN/frames/joints_0004.vtu broken.png \\
-        --centre=-4.57,4 --behind=-8.57
+        --centre=-4.57,4 --behind=-8.57 --front=5212,0.002
 """
 import argparse
 
@@ -26,6 +28,7 @@ def main():
     ap.add_argument("out")
     ap.add_argument("--centre", help="X,Y: count broken elements by distance from it")
     ap.add_argument("--behind", type=float, help="count broken elements with x below this")
+    ap.add_argument("--front", help="C,T: count failed joints beyond C T + 0.5 m of --centre")
     a = ap.parse_args()
 
     r = vtkXMLUnstructuredGridReader()
@@ -46,6 +49,10 @@ def main():
         d = np.linalg.norm(mid - c, axis=1)
         print("broken within R of (%g, %g): " % tuple(c) +
               ", ".join("%g m %d" % (R, (broken & (d < R)).sum()) for R in (1, 2, 4, 6, 10)))
+        if a.front:
+            speed, t = (float(v) for v in a.front.split(","))
+            print("failed joints beyond %g m (%g m/s x %g s + 0.5 m): %d"
+                  % (speed * t + 0.5, speed, t, ((fracture == 2) & (d > speed * t + 0.5)).sum()))
     print("broken below y = 0: %d (below -1 m: %d, below -2 m: %d)"
           % ((broken & (mid[:, 1] < 0)).sum(), (broken & (mid[:, 1] < -1)).sum(),
              (broken & (mid[:, 1] < -2)).sum()))
