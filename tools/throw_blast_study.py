@@ -11,7 +11,7 @@ Runs these configurations of cases/throw_blast/scene.toml into results/throw_bla
   gas_dt99, gas_dt98, gas_refresh_half_dt99, gas_refresh_half_dt98
                  the same two with the step 1 and 2 % shorter (run.dt_safety 0.792 and 0.784
                  instead of 0.8). The fracture count of one run moves by several per cent with
-                 so small a change (651, 652 and 698 on 2026-12-24), as much as the refresh check
+                 so small a change (651, 721 and 635 on 2026-12-24), more than the refresh check
                  allows, so the check compares the means of the three steps, beside their spread.
 
 then draws the figures into cases/throw_blast/ with tools/throw_blast_figures.py (fractures.png,
