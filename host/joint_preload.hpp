@@ -2,7 +2,7 @@
 // between prestressed triangles must carry the traction sigma0 n from the first step: each
 // triangle pushes its face with sigma0, and a joint that starts at zero traction resists only
 // once it has deformed, so the faces spring apart and along each other at the start. With
-// tensile_strength = 0 that start alone broke 914 of the 1,683 joint elements of bench_blast's
+// tensile_strength = 0 that start alone broke 914 of the 2,447 joint-set elements of bench_blast's
 // coarse mesh in 2 ms with no hole fired. Each joint therefore starts at the opening and slip
 // at which its own law carries sigma0 n, which the kernels add to its faces' separation.
 #pragma once
