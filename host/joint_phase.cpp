@@ -15,7 +15,7 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
   std::vector<std::array<int, 4>> nodes;
   std::vector<Real2> ref, preload;
   // the work done on each joint starts at what its preload stores, so that it has dissipated
-  // nothing at the start (absorbed minus stored, host/diagnostics.cpp)
+  // nothing at the start (absorbed minus stored, host/diagnostics.cpp); 0 without a preload
   std::vector<Acc> work;
   std::vector<int> model_index, initial_flags;
   std::vector<Real> params;
@@ -27,12 +27,11 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
     if (j.pre_existing) f |= JOINT_PRE_EXISTING;
     if (j.failed) f |= JOINT_POINTS | JOINT_BROKEN | (MODE_INITIAL << JOINT_MODE_SHIFT);
     initial_flags.push_back(f);
-    if (plan.initial_stress) {
-      preload.push_back({Real(j.preload[0]), Real(j.preload[1])});
-      const double h0 = std::hypot(j.ref[0], j.ref[1]);
-      work.push_back(
-          Acc(h0 * joint_preload_energy(m.joint_models[j.model], h0, j.preload, j.failed)));
-    }
+    const double h0 = std::hypot(j.ref[0], j.ref[1]);
+    if (plan.initial_stress) preload.push_back({Real(j.preload[0]), Real(j.preload[1])});
+    work.push_back(plan.initial_stress ? Acc(h0 * joint_preload_energy(m.joint_models[j.model], h0,
+                                                                       j.preload, j.failed))
+                                       : Acc(0));
   }
   for (const auto& jm : m.joint_models)
     for (double value : jm.values)
@@ -44,7 +43,7 @@ JointPhase<Real, Acc>::JointPhase(Device& device, cl_program program, const Mode
   params_ = {device, params};
   flags = {device, initial_flags};
   state = {device, plan.fracture ? n_ : 0};
-  work_ = plan.initial_stress ? DeviceArray<Acc>(device, work) : DeviceArray<Acc>(device, n_);
+  work_ = {device, work};
   ring_ = {device, ring_rows * groups_ * JOINT_SUMS};
 
   forces_ = Kernel(program, "compute_joint_forces");

@@ -26,6 +26,39 @@ std::array<double, 2> in_situ_traction(const Model& model, const Joint4& e) {
                         e.ref);
 }
 
+namespace {
+
+// The bounded closure of a linear joint of length h0 as the kernels take it (joint_element.h):
+// its maximum closure vm and stiffest tangent k_max.
+struct Closure {
+  double vm, k_max;
+};
+Closure linear_closure(const std::array<double, JOINT_PARAMS>& p, double h0) {
+  return {p[LINEAR_MAX_CLOSURE] + p[LINEAR_MAX_CLOSURE_STRAIN] * h0,
+          p[LINEAR_CLOSURE_MODULUS] / h0};
+}
+
+// Whether a point of model m, of length h0, carries the in-situ traction `traction` at its
+// preload intact: the linear law's own failure test at the preload (as the first step makes
+// it), or below the cohesive law's peaks.
+bool within_strength(const JointModel& m, double h0, const std::array<double, 2>& traction,
+                     const std::array<double, 2>& preload) {
+  const auto& p = m.values;
+  if (m.model == FractureModel::cohesive)
+    return traction[0] < p[COHESIVE_FT] &&
+           std::abs(traction[1]) <
+               p[COHESIVE_COHESION] + p[COHESIVE_TAN_PHI] * std::max(-traction[0], 0.0);
+  const Closure closure = linear_closure(p, h0);
+  int failed = 0, mode = MODE_NONE;
+  double slip = 0;
+  linear_joint_point(preload[0], preload[1], p[LINEAR_KN], p[LINEAR_KS], closure.vm, closure.k_max,
+                     p[LINEAR_FT], p[LINEAR_COHESION], p[LINEAR_TAN_PHI], p[LINEAR_TAN_PHI_R],
+                     &failed, &slip, &mode);
+  return !failed;
+}
+
+} // namespace
+
 std::array<double, 2> joint_preload(const JointModel& m, double h0,
                                     const std::array<double, 2>& traction) {
   const auto& p = m.values;
@@ -34,8 +67,8 @@ std::array<double, 2> joint_preload(const JointModel& m, double h0,
     return {cohesive_opening(sigma, h0, p[COHESIVE_PENALTY], p[COHESIVE_FT]),
             cohesive_slip(sigma, tau, h0, p[COHESIVE_PENALTY], p[COHESIVE_COHESION],
                           p[COHESIVE_TAN_PHI])};
-  const double vm = p[LINEAR_MAX_CLOSURE] + p[LINEAR_MAX_CLOSURE_STRAIN] * h0;
-  return {linear_normal_opening(sigma, p[LINEAR_KN], vm, p[LINEAR_CLOSURE_MODULUS] / h0),
+  const Closure closure = linear_closure(p, h0);
+  return {linear_normal_opening(sigma, p[LINEAR_KN], closure.vm, closure.k_max),
           tau / p[LINEAR_KS]};
 }
 
@@ -45,25 +78,10 @@ double joint_preload_energy(const JointModel& m, double h0, const std::array<dou
   if (m.model == FractureModel::cohesive)
     return cohesive_point_energy(preload[0], preload[1], h0, p[COHESIVE_PENALTY], p[COHESIVE_FT],
                                  p[COHESIVE_COHESION], p[COHESIVE_TAN_PHI], 0);
-  return linear_point_energy(preload[0], preload[1], p[LINEAR_KN], p[LINEAR_KS],
-                             p[LINEAR_MAX_CLOSURE] + p[LINEAR_MAX_CLOSURE_STRAIN] * h0,
-                             p[LINEAR_CLOSURE_MODULUS] / h0, failed, 0);
+  const Closure closure = linear_closure(p, h0);
+  return linear_point_energy(preload[0], preload[1], p[LINEAR_KN], p[LINEAR_KS], closure.vm,
+                             closure.k_max, failed, 0);
 }
-
-namespace {
-
-// Whether a point of model m carries the traction (sigma, tau) intact: below the linear law's
-// Mohr-Coulomb envelope and tensile strength, or below the cohesive law's peaks.
-bool within_strength(const JointModel& m, double sigma, double tau) {
-  const auto& p = m.values;
-  if (m.model == FractureModel::cohesive)
-    return sigma < p[COHESIVE_FT] &&
-           std::abs(tau) < p[COHESIVE_COHESION] + p[COHESIVE_TAN_PHI] * std::max(-sigma, 0.0);
-  return sigma <= p[LINEAR_FT] &&
-         std::abs(tau) <= p[LINEAR_COHESION] + p[LINEAR_TAN_PHI] * std::max(-sigma, 0.0);
-}
-
-} // namespace
 
 std::vector<std::string> joint_preload_notes(const Model& model) {
   if (model.sigma0.empty() || model.joints.empty()) return {};
@@ -73,8 +91,10 @@ std::vector<std::string> joint_preload_notes(const Model& model) {
     const Joint4& e = model.joints[j];
     closure = std::max(closure, -e.preload[0]);
     slip = std::max(slip, std::abs(e.preload[1]));
-    const auto q = in_situ_traction(model, e);
-    if (!e.failed && !within_strength(model.joint_models[e.model], q[0], q[1]) && beyond++ == 0)
+    if (!e.failed &&
+        !within_strength(model.joint_models[e.model], std::hypot(e.ref[0], e.ref[1]),
+                         in_situ_traction(model, e), e.preload) &&
+        beyond++ == 0)
       first = j;
   }
   std::vector<std::string> notes{
@@ -85,8 +105,8 @@ std::vector<std::string> joint_preload_notes(const Model& model) {
     const auto& x = model.X[model.joints[first].nodes[0]];
     notes.push_back(fmt::format(
         "WARNING: {} joint elements carry more in-situ traction than their strength (the first "
-        "at ({:.6g}, {:.6g})) and fail in the first step; a stress the rock mass cannot hold is "
-        "released at once",
+        "at ({:.6g}, {:.6g})): a linear joint fails in the first step, a cohesive one starts at "
+        "its peak; a stress the rock mass cannot hold is released at once",
         beyond, x[0], x[1]));
   }
   return notes;

@@ -35,8 +35,9 @@ double joint_preload_energy(const JointModel& m, double h0, const std::array<dou
                             bool failed);
 
 // What `fdemcl info` says of the preloads of a model with an initial stress (empty without): the
-// largest closure and slip, and a warning naming the joints whose in-situ traction exceeds their
-// strength (they fail in the first step; the first such joint's position is given).
+// largest closure and slip, and a warning counting the joints whose in-situ traction exceeds their
+// strength (linear ones fail in the first step, cohesive ones start at their peak; the first such
+// joint's position is given).
 std::vector<std::string> joint_preload_notes(const Model& model);
 
 } // namespace fdemcl
