@@ -86,17 +86,18 @@ constexpr TrafficRow traffic_table[] = {
   {k_joint, Per::joint_fracture, "v: 4 x REAL2 gathered, read (work)",       0,  8, 0},
   {k_joint, Per::joint_fracture, "slot_force: 2 x REAL2 read (last forces, work)", 0, 4, 0},
   {k_joint, Per::joint_fracture, "joint_work: ACC, read + write",            0,  0, 2},
-  // compute_contact_forces (contact.cl), per candidate pair in contact (no acting joint):
-  // 44 + 76 REAL + 2 ACC. A pair an acting joint joins reads joint_flags (4), not X, u or the
-  // springs (it writes them zero): 48 + 30 REAL + 2 ACC; counted as a full pair here.
-  {k_contact, Per::pair, "pairs: int2, read",                                8,  0, 0},
-  {k_contact, Per::pair, "pair_joint: int, read",                            4,  0, 0},
-  {k_contact, Per::pair, "tri_nodes: 2 x int4 gathered, read",              32,  0, 0},
+  // compute_contact_forces (contact.cl), per candidate pair that pushes: 40 + 76 REAL + 2
+  // ACC, an upper bound. A pair that neither pushes nor pushed last step (most candidates)
+  // reads its entry, contact_loaded, X, u and its state and writes nothing that has not
+  // changed: 36 + 32 REAL. A pair an acting joint joins reads its entry, joint_flags and its
+  // springs: 40 + 6 REAL. Both are counted as pairs that push here.
+  {k_contact, Per::pair, "pair_nodes: int8 (six nodes, joint), read",       32,  0, 0},
   {k_contact, Per::pair, "X: 6 x REAL2 gathered, read",                      0, 12, 0},
   {k_contact, Per::pair, "u: 6 x REAL2 gathered, read",                      0, 12, 0},
-  {k_contact, Per::pair, "v: 6 x REAL2 gathered, read (twice, once from DRAM)", 0, 12, 0},
+  {k_contact, Per::pair, "v: 6 x REAL2 gathered, read (by a pair that pushes or pushed)", 0, 12, 0},
   {k_contact, Per::pair, "friction: CONTACT_STATE (8) x REAL, read + write", 0, 2 * CONTACT_STATE, 0},
   {k_contact, Per::pair, "contact_force: 6 x REAL2, read (work) + write",    0, 24, 0},
+  {k_contact, Per::pair, "contact_loaded: int, read + write",                8,  0, 0},
   {k_contact, Per::pair, "contact_work: ACC, read + write",                  0,  0, 2},
   // integrate_nodes (nodes.cl): per node 8 + 9 REAL, per gathered slot 4 + 2 REAL (a joint's
   // slot is gathered twice: by its a nodes and, negated, by its b nodes)

@@ -14,7 +14,6 @@ ContactPhase<Real, Acc>::ContactPhase(Device& device, cl_program program, const 
   forces_ = Kernel(program, "compute_contact_forces");
   reduce_ = Kernel(program, "reduce_sum");
   forces_.set("joint_flags", joint_flags_)
-      .set("tri_nodes", dm.tri_nodes)
       .set("X", dm.X)
       .set("u", dm.u)
       .set("v", dm.v)
@@ -79,21 +78,32 @@ void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>
                                       const std::vector<Real2>& force,
                                       const std::vector<Acc>& work) {
   const std::size_t nn = model_.n_nodes(), n = next.pairs.size();
-  // node -> contact slots: pair p writes CONTACT_SLOTS p + k for the nodes of its first triangle
-  // and CONTACT_SLOTS p + 3 + k for those of its second
+  // each pair's six nodes and joint (CONTACT_PAIR_INTS), and node -> contact slots: pair p
+  // writes CONTACT_SLOTS p + k for the nodes of its first triangle and CONTACT_SLOTS p + 3 + k
+  // for those of its second
+  std::vector<std::array<int, CONTACT_PAIR_INTS>> entries(n);
   std::vector<std::vector<int>> slots(nn);
-  for (std::size_t p = 0; p < n; ++p)
+  for (std::size_t p = 0; p < n; ++p) {
+    entries[p].fill(0);
+    entries[p][CONTACT_PAIR_JOINT] = next.joint[p];
     for (int side = 0; side < 2; ++side)
-      for (int k = 0; k < 3; ++k)
-        slots[model_.triangles[next.pairs[p][side]][k]].push_back(
-            static_cast<int>(CONTACT_SLOTS * p + 3 * side + k));
+      for (int k = 0; k < 3; ++k) {
+        const int node = model_.triangles[next.pairs[p][side]][k];
+        entries[p][3 * side + k] = node;
+        slots[node].push_back(static_cast<int>(CONTACT_SLOTS * p + 3 * side + k));
+      }
+  }
   std::vector<int> offset{0}, index;
   for (const auto& sl : slots) {
     index.insert(index.end(), sl.begin(), sl.end());
     offset.push_back(static_cast<int>(index.size()));
   }
-  pairs_buffer_ = {device_, next.pairs};
-  pair_joint_ = {device_, next.joint};
+  pair_nodes_ = {device_, entries};
+  std::vector<int> loaded(n, 0);
+  for (std::size_t p = 0; p < n; ++p)
+    for (int k = 0; k < CONTACT_SLOTS; ++k)
+      loaded[p] |= force[CONTACT_SLOTS * p + k][0] != 0 || force[CONTACT_SLOTS * p + k][1] != 0;
+  loaded_ = {device_, loaded};
   springs_ = {device_, springs};
   force_ = {device_, force};
   work_ = {device_, work};
@@ -103,10 +113,10 @@ void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>
   groups_ = (n + wg - 1) / wg;
   ring_ = {device_, ring_rows_ * groups_};
   forces_.set("n_pairs", static_cast<int>(n))
-      .set("pairs", pairs_buffer_)
-      .set("pair_joint", pair_joint_)
+      .set("pair_nodes", pair_nodes_)
       .set("friction", springs_)
       .set("contact_force", force_)
+      .set("contact_loaded", loaded_)
       .set("contact_work", work_);
   reduce_.set("n", static_cast<int>(n)).set("values", work_).set("partial", ring_);
   pairs_ = std::move(next);

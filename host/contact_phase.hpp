@@ -59,8 +59,8 @@ private:
   double dt_;
   int ring_rows_;
   ContactPairs pairs_;
-  DeviceArray<std::array<int, 2>> pairs_buffer_;
-  DeviceArray<int> pair_joint_, offset_, index_;
+  DeviceArray<std::array<int, CONTACT_PAIR_INTS>> pair_nodes_;
+  DeviceArray<int> loaded_, offset_, index_; // loaded_: any of a pair's slots nonzero
   DeviceArray<Real> springs_;
   DeviceArray<Real2> force_;
   DeviceArray<Acc> work_, ring_;

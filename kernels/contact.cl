@@ -21,42 +21,67 @@ FDEM_FN void area_coordinates(Vec2 p, Vec2 a, Vec2 b, Vec2 c, REAL l[3]) {
   l[2] = l2;
 }
 
-__kernel void compute_contact_forces(const int n_pairs, __global const int2* pairs,
-                                     __global const fdem_int* pair_joint,
-                                     __global const fdem_int* joint_flags,
-                                     __global const int4* tri_nodes, __global const REAL2* X,
+/* Stores a pair's state only where it changes: most candidate pairs hold zero springs step
+ * after step, and a cache line not written is not written back. (The springs and potentials
+ * this kernel computes are never -0, so != tells every change.) */
+FDEM_FN void store_state(__global REAL* state, REAL value) {
+  if (*state != value) *state = value;
+}
+
+/* The machine epsilon of REAL squared: an overlap potential (an area) at most this fraction of
+ * the target's area is an overlap no deeper than the rounding of the triangle's size. */
+#define CONTACT_NEGLIGIBLE_OVERLAP (sizeof(REAL) == 4 ? 1.42e-14f : 4.93e-32f)
+
+/* The velocities of a pair's six nodes, gathered only by the pairs that need them: those that
+ * push (friction) or pushed last step (the work); most candidate pairs do neither. */
+FDEM_FN void gather_velocities(__global const REAL2* v, const int node[6], REAL2 vel[6]) {
+  for (int k = 0; k < 6; ++k)
+    vel[k] = v[node[k]];
+}
+
+__kernel void compute_contact_forces(const int n_pairs, __global const int8* pair_nodes,
+                                     __global const fdem_int* joint_flags, __global const REAL2* X,
                                      __global const REAL2* u, __global const REAL2* v,
                                      const REAL pc, const REAL pt, const REAL mu, const REAL dt,
                                      __global REAL* friction, __global REAL2* contact_force,
-                                     __global ACC* contact_work) {
+                                     __global int* contact_loaded, __global ACC* contact_work) {
   const int p = get_global_id(0);
-  if (p >= n_pairs) return;
+  const bool active = p < n_pairs;
+  /* Stage 1, the gathers: the pair's six nodes and their positions, relative to the pair's first
+   * node (differences keep float usable, SPEC 1). The barrier after it ends the stage for the
+   * whole work group: a CPU runtime runs each stage as one loop over the group's items, so the
+   * gathers of its pairs overlap their cache misses instead of each pair's waiting behind the
+   * last one's clipping (README "Performance": this took the fractured bench's contact kernel
+   * from 11.9 to 8.0 ms a step); on a GPU it costs one barrier. No item returns before it. */
+  int node[6] = {0, 0, 0, 0, 0, 0};
+  Vec2 x[6];
+  bool acting_joint = true; /* a joint that still acts keeps the pair out of contact (SPEC 4) */
+  if (active) {
+    const int8 entry = pair_nodes[p];
+    node[0] = entry.s0;
+    node[1] = entry.s1;
+    node[2] = entry.s2;
+    node[3] = entry.s3;
+    node[4] = entry.s4;
+    node[5] = entry.s5;
+    const int joint = entry.s6; /* CONTACT_PAIR_JOINT */
+    acting_joint = joint >= 0 && !(joint_flags[joint] & JOINT_HANDED);
+    const REAL2 x0 = X[node[0]], u0 = u[node[0]];
+    for (int k = 0; k < 6; ++k)
+      x[k] = vec2((X[node[k]] - x0) + (u[node[k]] - u0));
+  }
+  barrier(CLK_LOCAL_MEM_FENCE);
+  if (!active) return;
+
+  /* Stage 2, the forces */
   __global REAL2* slot = contact_force + CONTACT_SLOTS * p;
   __global REAL* spring = friction + CONTACT_STATE * p;
   __global REAL* ignored = spring + CONTACT_SPRINGS; /* potential each way started with */
-  const int joint = pair_joint[p];
   REAL2 f[6] = {(REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0),
                 (REAL2)(0, 0), (REAL2)(0, 0), (REAL2)(0, 0)};
-  int node[6];
-  const int2 pr = pairs[p];
-  const int4 na = tri_nodes[pr.x], nb = tri_nodes[pr.y];
-  node[0] = na.x;
-  node[1] = na.y;
-  node[2] = na.z;
-  node[3] = nb.x;
-  node[4] = nb.y;
-  node[5] = nb.z;
-  /* a joint that still acts keeps the pair out of contact (SPEC 4) */
-  const bool acting_joint = joint >= 0 && !(joint_flags[joint] & JOINT_HANDED);
+  REAL2 vel[6];
+  bool have_vel = false;
   if (!acting_joint) {
-    /* positions relative to the pair's first node: differences keep float usable (SPEC 1) */
-    const REAL2 x0 = X[node[0]], u0 = u[node[0]];
-    Vec2 x[6];
-    REAL2 vel[6];
-    for (int k = 0; k < 6; ++k) {
-      x[k] = vec2((X[node[k]] - x0) + (u[node[k]] - u0));
-      vel[k] = v[node[k]];
-    }
     /* Triangles whose bounding boxes are apart exert no force on each other: such candidate
      * pairs (near, within the broad phase's buffer) skip the clipping, and their springs reset
      * as the clipping would reset them (throw_blast's histories are bitwise the same). */
@@ -72,19 +97,24 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
        * by 1 - e0 / e, a function of e alone, so it stays the gradient of a potential and does no
        * net work over a cycle; e0 = min(e0, e) follows the overlap down as it shrinks, with no
        * force there, so the contact never fires such faces apart (docs/physics.md 4). e0 is 0
-       * for a pair that met from outside, and then e is not needed. */
+       * for a pair that met from outside, and then e is not needed. An e0 of rounding size,
+       * CONTACT_NEGLIGIBLE_OVERLAP of the target's area or less (an overlap no deeper than
+       * the rounding of its size: faces that meet exactly, as blocks side by side or a closed
+       * joint's), is none, so that such pairs do not compute e at every step. */
+      const REAL area2 = contact_target_area2(x[t], x[t + 1], x[t + 2]);
       REAL keep = 1;
       REAL e0 = ignored[dir];
       if (e0 != 0) {
         const Vec2 tc[3] = {x[c], x[c + 1], x[c + 2]}, tt[3] = {x[t], x[t + 1], x[t + 2]};
         const REAL energy = triangle_contact_potential(tc, tt);
         e0 = e0 == CONTACT_UNSET ? energy : fmin(e0, energy);
-        ignored[dir] = e0;
+        if (e0 <= (REAL)CONTACT_NEGLIGIBLE_OVERLAP * (REAL)0.5 * area2) e0 = 0;
+        store_state(&ignored[dir], e0);
         keep = energy > e0 ? 1 - e0 / energy : 0;
       }
       /* the area coordinates of the contactor's corners in the target, each shared by two
-       * edges; a contactor wholly outside one of the target's sides touches it with no edge */
-      const REAL area2 = contact_target_area2(x[t], x[t + 1], x[t + 2]);
+       * edges; a contactor wholly outside one of the target's sides, or on its line, touches
+       * it with no edge (each edge has l_i <= 0 at both ends: edge_contact_at) */
       REAL l_corner[3][3];
       bool outside = !(area2 > 0);
       if (!outside) {
@@ -92,7 +122,7 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
         for (int k = 0; k < 3; ++k)
           target_coordinates(x[c + k], x[t], x[t + 1], x[t + 2], inv2a, l_corner[k]);
         for (int i = 0; i < 3; ++i)
-          outside = outside || (l_corner[0][i] < 0 && l_corner[1][i] < 0 && l_corner[2][i] < 0);
+          outside = outside || (l_corner[0][i] <= 0 && l_corner[1][i] <= 0 && l_corner[2][i] <= 0);
       }
       for (int e = 0; e < 3; ++e) {
         const int i0 = c + e, i1 = c + (e + 1) % 3;
@@ -103,6 +133,8 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
         const REAL pushed = keep * ec.magnitude;
         if (pushed > 0) {
           s = spring[3 * dir + e];
+          if (!have_vel) gather_velocities(v, node, vel);
+          have_vel = true;
           f[i0] += keep * (REAL2)(ec.f_edge[0].x, ec.f_edge[0].y);
           f[i1] += keep * (REAL2)(ec.f_edge[1].x, ec.f_edge[1].y);
           for (int k = 0; k < 3; ++k)
@@ -131,23 +163,30 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int2* pai
           for (int k = 0; k < 3; ++k)
             f[t + k] -= l[k] * fv;
         }
-        spring[3 * dir + e] = s;
+        store_state(&spring[3 * dir + e], s);
       }
     }
     if (apart) {
-      for (int k = 0; k < CONTACT_SPRINGS; ++k)
-        spring[k] = 0;
-      ignored[0] = ignored[1] = 0;
+      for (int k = 0; k < CONTACT_STATE; ++k)
+        store_state(&spring[k], 0); /* the ignored potentials too */
     }
   } else {
     for (int k = 0; k < CONTACT_SPRINGS; ++k)
-      spring[k] = 0; /* the ignored potentials stay unset until the joint lets go */
+      store_state(&spring[k], 0); /* the ignored potentials stay unset until the joint lets go */
   }
-  /* work done on the contact, trapezoidal with last step's forces (as in nodes.cl) */
+  /* work done on the contact, trapezoidal with last step's forces (as in nodes.cl). A pair
+   * with no force now nor last step (contact_loaded: any of its slots nonzero) does none and
+   * keeps its zero slots, without reading them. */
+  bool loaded = false;
+  for (int k = 0; k < 6; ++k)
+    loaded = loaded || f[k].x != 0 || f[k].y != 0;
+  if (!loaded && !contact_loaded[p]) return;
+  if (!have_vel) gather_velocities(v, node, vel);
   ACC w = 0;
   for (int k = 0; k < 6; ++k)
-    w += (ACC)dot(v[node[k]], slot[k] + f[k]);
+    w += (ACC)dot(vel[k], slot[k] + f[k]);
   contact_work[p] -= (ACC)0.5 * (ACC)dt * w;
   for (int k = 0; k < 6; ++k)
     slot[k] = f[k];
+  if (contact_loaded[p] != loaded) contact_loaded[p] = loaded;
 }

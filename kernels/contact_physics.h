@@ -112,19 +112,23 @@ FDEM_FN EdgeContact edge_contact_at(Vec2 p0, Vec2 p1, const REAL a[3], const REA
   const Vec2 d = contact_sub(p1, p0);
   const REAL len2 = contact_dot(d, d);
   if (!(len2 > 0)) return contact_none(p0, contact_vec2(0, 0));
-  const REAL len = sqrt(len2);
-  const Vec2 n = contact_vec2(d.y / len, -d.x / len);
+  /* the normal of an edge that pushes nothing is only its result's (the kernel never reads
+   * it): computed there, not before the tests that most edges fail */
 
-  /* clip to the inside, all l_i >= 0: an interval [s_lo, s_hi] of [0, 1] */
+  /* clip to the inside, all l_i >= 0: an interval [s_lo, s_hi] of [0, 1]. An edge with
+   * l_i <= 0 at both ends has phi = 0 along all of it (a product of a non-positive and a
+   * non-negative factor, and the sum of two such, round to non-positive): no force, and no need
+   * to integrate. That takes the edges lying on a target's side (l_i exactly 0, as blocks that
+   * touch along a line have) out early with the result the integration would give. */
   REAL s_lo = 0, s_hi = 1;
   for (int i = 0; i < 3; ++i) {
-    if (a[i] < 0 && c[i] < 0) return contact_none(p0, n);
+    if (a[i] <= 0 && c[i] <= 0) return contact_none(p0, contact_edge_normal(p0, p1));
     if (a[i] < 0)
       s_lo = fmax(s_lo, a[i] / (a[i] - c[i])); /* enters: c[i] >= 0 > a[i] */
     else if (c[i] < 0)
       s_hi = fmin(s_hi, a[i] / (a[i] - c[i])); /* leaves: a[i] >= 0 > c[i] */
   }
-  if (!(s_hi > s_lo)) return contact_none(p0, n);
+  if (!(s_hi > s_lo)) return contact_none(p0, contact_edge_normal(p0, p1));
 
   /* knots: the ends and every s inside where two l_i are equal (the breakpoints of the minimum
    * are among them; a knot where the minimum does not turn only splits a linear piece) */
@@ -151,16 +155,20 @@ FDEM_FN EdgeContact edge_contact_at(Vec2 p0, Vec2 p1, const REAL a[3], const REA
   /* exact integrals over the linear pieces, in s (dl = len ds): trapezoid for phi, Simpson for
    * phi (1 - s) and phi s (quadratic on each piece) */
   REAL i_phi = 0, i_first0 = 0, i_first1 = 0;
+  REAL pb = contact_phi(a, c, knot[0]); /* each knot's phi serves the pieces on both sides */
   for (int k = 0; k + 1 < m; ++k) {
     const REAL sa = knot[k], sb = knot[k + 1], h = sb - sa, sm = (sa + sb) / 2;
-    const REAL pa = contact_phi(a, c, sa), pb = contact_phi(a, c, sb);
+    const REAL pa = pb;
+    pb = contact_phi(a, c, sb);
     const REAL pm = contact_phi(a, c, sm);
     i_phi += h * (pa + pb) / 2;
     i_first0 += h * (pa * (1 - sa) + 4 * pm * (1 - sm) + pb * (1 - sb)) / 6;
     i_first1 += h * (pa * sa + 4 * pm * sm + pb * sb) / 6;
   }
-  if (!(i_phi > 0)) return contact_none(p0, n);
+  if (!(i_phi > 0)) return contact_none(p0, contact_edge_normal(p0, p1));
 
+  const REAL len = sqrt(len2);
+  const Vec2 n = contact_vec2(d.y / len, -d.x / len);
   EdgeContact r;
   r.magnitude = pc * len * i_phi;
   r.normal = n;

@@ -183,6 +183,11 @@ typedef struct {
 #define CONTACT_IGNORED 2
 #define CONTACT_STATE (CONTACT_SPRINGS + CONTACT_IGNORED)
 #define CONTACT_UNSET (-1)
+/* A pair's entry in the kernel's list (an int8, built at each rebuild): the six nodes in slot
+ * order in s0-s5, the joint across the two triangles (-1: none) in s6; s7 is padding. The nodes
+ * come with the pair so that its gathers of positions wait on one read, not on two. */
+#define CONTACT_PAIR_JOINT 6
+#define CONTACT_PAIR_INTS 8
 
 /* A gas chamber's constants in chamber_real (CHAMBER_REALS each, SPEC 7): its gas amount
  * sum (P0 r)^(1/gamma) V0, gamma, the venting start and time constant (vent_time <= 0: none),

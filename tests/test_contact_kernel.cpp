@@ -1,8 +1,12 @@
-// The contact kernel (kernels/contact.cl) on one pair of triangles moved along prescribed closed
-// paths: the force's work over a cycle, against the potential it is the gradient of.
+// The contact kernel (kernels/contact.cl) on one pair of triangles: moved along prescribed closed
+// paths, the force's work over a cycle against the potential it is the gradient of; meeting
+// overlapped, the overlap it ignores.
 #include "device.hpp"
 #include "kernels/fdem_shared.h"
 #include "solver.hpp"
+
+#define REAL double
+#include "kernels/overlap_physics.h"
 
 #include <gtest/gtest.h>
 
@@ -29,9 +33,8 @@ struct Cycle {
 // so the kernel's trapezoidal work is the work of its forces along the path. No friction.
 Cycle one_cycle(Device& device, cl_program program, int sense) {
   const std::vector<Real2> X{{0, 0}, {1, 0}, {0.5, 0.9}, {0, 0.75}, {1, 0.75}, {0.5, 1.65}};
-  const std::vector<cl_int4> tri{{{0, 1, 2, 0}}, {{3, 4, 5, 0}}};
-  const std::vector<cl_int2> pairs{{{0, 1}}};
-  const std::vector<fdem_int> pair_joint{-1}, joint_flags{0};
+  const std::vector<cl_int8> pair_nodes{{{0, 1, 2, 3, 4, 5, -1, 0}}}; // CONTACT_PAIR_JOINT: none
+  const std::vector<fdem_int> joint_flags{0};
   std::vector<double> state(CONTACT_STATE, 0.0);
   for (int k = 0; k < CONTACT_IGNORED; ++k)
     state[CONTACT_SPRINGS + k] = CONTACT_UNSET;
@@ -49,17 +52,18 @@ Cycle one_cycle(Device& device, cl_program program, int sense) {
     }
     return u;
   };
-  Buffer b_pairs = device.buffer(pairs), b_joint = device.buffer(pair_joint),
-         b_flags = device.buffer(joint_flags), b_tri = device.buffer(tri), b_x = device.buffer(X),
-         b_u = device.buffer(6 * sizeof(Real2)), b_v = device.buffer(6 * sizeof(Real2)),
-         b_state = device.buffer(state),
+  Buffer b_pairs = device.buffer(pair_nodes), b_flags = device.buffer(joint_flags),
+         b_x = device.buffer(X), b_u = device.buffer(6 * sizeof(Real2)),
+         b_v = device.buffer(6 * sizeof(Real2)), b_state = device.buffer(state),
          b_force = device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
+         b_loaded = device.buffer(std::vector<cl_int>(1, 0)),
          b_work = device.buffer(std::vector<double>(1, 0.0));
   Kernel k(program, "compute_contact_forces");
-  k.set("n_pairs", cl_int(1)).set("pairs", b_pairs).set("pair_joint", b_joint);
-  k.set("joint_flags", b_flags).set("tri_nodes", b_tri).set("X", b_x).set("u", b_u);
+  k.set("n_pairs", cl_int(1)).set("pair_nodes", b_pairs);
+  k.set("joint_flags", b_flags).set("X", b_x).set("u", b_u);
   k.set("v", b_v).set("pc", pc).set("pt", 0.0).set("mu", 0.0).set("dt", dt);
-  k.set("friction", b_state).set("contact_force", b_force).set("contact_work", b_work);
+  k.set("friction", b_state).set("contact_force", b_force).set("contact_loaded", b_loaded);
+  k.set("contact_work", b_work);
   Cycle c;
   std::vector<Real2> previous = displacement(0), force(CONTACT_SLOTS);
   for (int n = 0; n <= steps; ++n) {
@@ -99,6 +103,76 @@ TEST(ContactKernel, OverlappedPairDoesNoNetWorkRoundAClosedPath) {
     const double scale = c.peak_force * 0.04;
     EXPECT_NEAR(c.work, 0.0, 1e-6 * scale) << "sense " << sense;
   }
+}
+
+// The state a new pair keeps after its first step: A = (0, 0), (0, 0.1), (-0.1, 0.05) and B with
+// its left side on x = -depth, overlapping A by a sliver that deep. At rest, no friction.
+struct FirstMeet {
+  std::array<double, CONTACT_IGNORED> ignored{};
+  double largest_force = 0;
+  double potential = 0; // A's potential in B (the first direction), computed here
+};
+
+FirstMeet first_meet(Device& device, cl_program program, double depth) {
+  const std::vector<Real2> X{{0, 0},        {0, 0.1},    {-0.1, 0.05},
+                             {-depth, 0.1}, {-depth, 0}, {0.1, 0.05}};
+  const std::vector<cl_int8> pair_nodes{{{0, 1, 2, 3, 4, 5, -1, 0}}};
+  std::vector<double> state(CONTACT_STATE, 0.0);
+  for (int k = 0; k < CONTACT_IGNORED; ++k)
+    state[CONTACT_SPRINGS + k] = CONTACT_UNSET;
+  Buffer b_pairs = device.buffer(pair_nodes), b_flags = device.buffer(std::vector<fdem_int>{0}),
+         b_x = device.buffer(X), b_zero = device.buffer(std::vector<Real2>(6, Real2{0, 0})),
+         b_state = device.buffer(state),
+         b_force = device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
+         b_loaded = device.buffer(std::vector<cl_int>(1, 0)),
+         b_work = device.buffer(std::vector<double>(1, 0.0));
+  Kernel k(program, "compute_contact_forces");
+  k.set("n_pairs", cl_int(1)).set("pair_nodes", b_pairs).set("joint_flags", b_flags);
+  k.set("X", b_x).set("u", b_zero).set("v", b_zero).set("pc", 1e10).set("pt", 1e9);
+  k.set("mu", 0.5).set("dt", 1e-6).set("friction", b_state).set("contact_force", b_force);
+  k.set("contact_loaded", b_loaded).set("contact_work", b_work);
+  device.launch(k, 1);
+  FirstMeet m;
+  device.read(b_state, state);
+  for (int k2 = 0; k2 < CONTACT_IGNORED; ++k2)
+    m.ignored[k2] = state[CONTACT_SPRINGS + k2];
+  std::vector<Real2> force(CONTACT_SLOTS);
+  device.read(b_force, force);
+  for (const auto& f : force)
+    m.largest_force = std::max(m.largest_force, std::hypot(f[0], f[1]));
+  Vec2 a[3], b[3];
+  for (int i = 0; i < 3; ++i) {
+    a[i] = contact_vec2(X[i][0], X[i][1]);
+    b[i] = contact_vec2(X[3 + i][0], X[3 + i][1]);
+  }
+  m.potential = triangle_contact_potential(a, b);
+  return m;
+}
+
+// Fact: faces that meet exactly (blocks side by side, a closed joint's) overlap by nothing but
+// rounding, and such a pair counts as met from outside: it keeps no overlap to ignore (and so
+// computes no potential at later steps), while a pair that meets 1e-12 m deep, a real overlap,
+// keeps it and pushes nothing at first (docs/physics.md 4).
+TEST(ContactKernel, RoundingSizeOverlapIsNoneAndARealOneIsIgnored) {
+  Device device(select_device("cpu", "test"));
+  if (!device.info().fp64) GTEST_SKIP() << "no fp64 on the CPU device";
+  FeaturePlan plan;
+  plan.contact = true;
+  cl_program program = device.build({"contact.cl"}, build_options(plan, Precision::double_, true));
+  const FirstMeet rounding = first_meet(device, program, 1e-20);
+  ASSERT_GT(rounding.potential, 0)
+      << "the sliver must have a potential for the test to mean anything";
+  ASSERT_LT(rounding.potential, 4.93e-32 * 0.005) << "below the rounding of the 0.005 m^2 target";
+  EXPECT_EQ(rounding.ignored[0], 0.0);
+  EXPECT_EQ(rounding.ignored[1], 0.0);
+  // it pushes as a pair met from outside, against a 1e-20 m sliver: pc 3 depth / height of A
+  // over its 0.1 m side, 3e-10 N
+  EXPECT_LT(rounding.largest_force, 1e-9);
+  const FirstMeet real = first_meet(device, program, 1e-12);
+  EXPECT_GT(real.ignored[0], 4.93e-32 * 0.005);
+  EXPECT_NEAR(real.ignored[0], real.potential, 1e-12 * real.potential)
+      << "the overlap it met with, to ignore";
+  EXPECT_EQ(real.largest_force, 0.0);
 }
 
 } // namespace
