@@ -86,13 +86,13 @@ constexpr TrafficRow traffic_table[] = {
   {k_joint, Per::joint_fracture, "v: 4 x REAL2 gathered, read (work)",       0,  8, 0},
   {k_joint, Per::joint_fracture, "slot_force: 2 x REAL2 read (last forces, work)", 0, 4, 0},
   {k_joint, Per::joint_fracture, "joint_work: ACC, read + write",            0,  0, 2},
-  // compute_contact_forces (contact.cl), per candidate pair that pushes: 40 + 76 REAL + 2
+  // compute_contact_forces (contact.cl), per candidate pair that pushes: 40 + 74 REAL + 2
   // ACC, an upper bound. A pair that neither pushes nor pushed last step (most candidates)
-  // reads its entry, contact_loaded, X, u and its state and writes nothing that has not
-  // changed: 36 + 32 REAL. A pair an acting joint joins reads its entry, joint_flags and its
-  // springs: 40 + 6 REAL. Both are counted as pairs that push here.
+  // reads its entry, contact_loaded, its reference offsets, u and its state and writes nothing
+  // that has not changed: 36 + 30 REAL. A pair an acting joint joins reads its entry,
+  // joint_flags and its springs: 40 + 6 REAL. Both are counted as pairs that push here.
   {k_contact, Per::pair, "pair_nodes: int8 (six nodes, joint), read",       32,  0, 0},
-  {k_contact, Per::pair, "X: 6 x REAL2 gathered, read",                      0, 12, 0},
+  {k_contact, Per::pair, "pair_ref: 5 x REAL2, read",                        0, 10, 0},
   {k_contact, Per::pair, "u: 6 x REAL2 gathered, read",                      0, 12, 0},
   {k_contact, Per::pair, "v: 6 x REAL2 gathered, read (by a pair that pushes or pushed)", 0, 12, 0},
   {k_contact, Per::pair, "friction: CONTACT_STATE (8) x REAL, read + write", 0, 2 * CONTACT_STATE, 0},

@@ -14,7 +14,6 @@ ContactPhase<Real, Acc>::ContactPhase(Device& device, cl_program program, const 
   forces_ = Kernel(program, "compute_contact_forces");
   reduce_ = Kernel(program, "reduce_sum");
   forces_.set("joint_flags", joint_flags_)
-      .set("X", dm.X)
       .set("u", dm.u)
       .set("v", dm.v)
       .set("pc", Real(parameters.penalty))
@@ -82,6 +81,7 @@ void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>
   // writes CONTACT_SLOTS p + k for the nodes of its first triangle and CONTACT_SLOTS p + 3 + k
   // for those of its second
   std::vector<std::array<int, CONTACT_PAIR_INTS>> entries(n);
+  std::vector<Real2> refs(CONTACT_PAIR_REFS * n);
   std::vector<std::vector<int>> slots(nn);
   for (std::size_t p = 0; p < n; ++p) {
     entries[p].fill(0);
@@ -92,6 +92,13 @@ void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>
         entries[p][3 * side + k] = node;
         slots[node].push_back(static_cast<int>(CONTACT_SLOTS * p + 3 * side + k));
       }
+    // in REAL, as the device would subtract its own copy of X (so the same bits)
+    const auto& X = model_.X;
+    const int first = entries[p][0];
+    for (int k = 1; k < 6; ++k)
+      for (int c = 0; c < 2; ++c)
+        refs[CONTACT_PAIR_REFS * p + k - 1][c] =
+            static_cast<Real>(X[entries[p][k]][c]) - static_cast<Real>(X[first][c]);
   }
   std::vector<int> offset{0}, index;
   for (const auto& sl : slots) {
@@ -99,6 +106,7 @@ void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>
     offset.push_back(static_cast<int>(index.size()));
   }
   pair_nodes_ = {device_, entries};
+  pair_ref_ = {device_, refs};
   std::vector<int> loaded(n, 0);
   for (std::size_t p = 0; p < n; ++p)
     for (int k = 0; k < CONTACT_SLOTS; ++k)
@@ -114,6 +122,7 @@ void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>
   ring_ = {device_, ring_rows_ * groups_};
   forces_.set("n_pairs", static_cast<int>(n))
       .set("pair_nodes", pair_nodes_)
+      .set("pair_ref", pair_ref_)
       .set("friction", springs_)
       .set("contact_force", force_)
       .set("contact_loaded", loaded_)

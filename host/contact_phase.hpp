@@ -60,6 +60,7 @@ private:
   int ring_rows_;
   ContactPairs pairs_;
   DeviceArray<std::array<int, CONTACT_PAIR_INTS>> pair_nodes_;
+  DeviceArray<Real2> pair_ref_;              // CONTACT_PAIR_REFS per pair
   DeviceArray<int> loaded_, offset_, index_; // loaded_: any of a pair's slots nonzero
   DeviceArray<Real> springs_;
   DeviceArray<Real2> force_;

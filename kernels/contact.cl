@@ -40,15 +40,17 @@ FDEM_FN void gather_velocities(__global const REAL2* v, const int node[6], REAL2
 }
 
 __kernel void compute_contact_forces(const int n_pairs, __global const int8* pair_nodes,
-                                     __global const fdem_int* joint_flags, __global const REAL2* X,
-                                     __global const REAL2* u, __global const REAL2* v,
-                                     const REAL pc, const REAL pt, const REAL mu, const REAL dt,
-                                     __global REAL* friction, __global REAL2* contact_force,
-                                     __global int* contact_loaded, __global ACC* contact_work) {
+                                     __global const REAL2* pair_ref,
+                                     __global const fdem_int* joint_flags, __global const REAL2* u,
+                                     __global const REAL2* v, const REAL pc, const REAL pt,
+                                     const REAL mu, const REAL dt, __global REAL* friction,
+                                     __global REAL2* contact_force, __global int* contact_loaded,
+                                     __global ACC* contact_work) {
   const int p = get_global_id(0);
   const bool active = p < n_pairs;
-  /* Stage 1, the gathers: the pair's six nodes and their positions, relative to the pair's first
-   * node (differences keep float usable, SPEC 1). The barrier after it ends the stage for the
+  /* Stage 1, the gathers: the pair's six nodes and their positions relative to the pair's first
+   * node, its reference part from the pair's entry (CONTACT_PAIR_REFS). The barrier after it
+   * ends the stage for the
    * whole work group: a CPU runtime runs each stage as one loop over the group's items, so the
    * gathers of its pairs overlap their cache misses instead of each pair's waiting behind the
    * last one's clipping (README "Performance": this took the fractured bench's contact kernel
@@ -66,9 +68,11 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int8* pai
     node[5] = entry.s5;
     const int joint = entry.s6; /* CONTACT_PAIR_JOINT */
     acting_joint = joint >= 0 && !(joint_flags[joint] & JOINT_HANDED);
-    const REAL2 x0 = X[node[0]], u0 = u[node[0]];
-    for (int k = 0; k < 6; ++k)
-      x[k] = vec2((X[node[k]] - x0) + (u[node[k]] - u0));
+    __global const REAL2* ref = pair_ref + CONTACT_PAIR_REFS * p;
+    const REAL2 u0 = u[node[0]];
+    x[0] = vec2((REAL2)(0, 0));
+    for (int k = 1; k < 6; ++k)
+      x[k] = vec2(ref[k - 1] + (u[node[k]] - u0));
   }
   barrier(CLK_LOCAL_MEM_FENCE);
   if (!active) return;

@@ -188,6 +188,10 @@ typedef struct {
  * come with the pair so that its gathers of positions wait on one read, not on two. */
 #define CONTACT_PAIR_JOINT 6
 #define CONTACT_PAIR_INTS 8
+/* With it, per pair, the reference part of its nodes' positions relative to its first node,
+ * X_k - X_0 for k = 1..5 (SPEC 1: differences keep float usable), read in sequence rather than
+ * gathered. */
+#define CONTACT_PAIR_REFS 5
 
 /* A gas chamber's constants in chamber_real (CHAMBER_REALS each, SPEC 7): its gas amount
  * sum (P0 r)^(1/gamma) V0, gamma, the venting start and time constant (vent_time <= 0: none),

@@ -64,11 +64,12 @@ TEST(BenchTraffic, JointKernel) {
 }
 
 TEST(BenchTraffic, ContactAndNodes) {
-  // a pair that pushes: its int8 entry (six nodes, joint); 6 REAL2 each of X, u, v; the 8 REAL
-  // friction state (6 springs, 2 ignored potentials: kernels/contact.cl) and 6 REAL2 forces
-  // read + written; the int loaded flag and ACC work read + write
+  // a pair that pushes: its int8 entry (six nodes, joint) and 5 REAL2 reference offsets; 6
+  // REAL2 each of u and v; the 8 REAL friction state (6 springs, 2 ignored potentials:
+  // kernels/contact.cl) and 6 REAL2 forces read + written; the int loaded flag and ACC work
+  // read + write
   EXPECT_EQ(per_item(traffic_per_item(8, 8), "compute_contact_forces", "pair"),
-            32 + 8 * (12 + 12 + 12) + 8 * 16 + 8 * 24 + 8 + 16);
+            32 + 8 * (10 + 12 + 12) + 8 * 16 + 8 * 24 + 8 + 16);
   StepCounts c;
   c.triangles = 2;
   c.nodes = 4;

@@ -21,6 +21,14 @@ namespace {
 
 using Real2 = std::array<double, 2>;
 
+// A pair's reference offsets X_k - X_0, k = 1..5 (CONTACT_PAIR_REFS), as the host builds them.
+std::vector<Real2> pair_ref(const std::vector<Real2>& X) {
+  std::vector<Real2> ref;
+  for (int k = 1; k < 6; ++k)
+    ref.push_back({X[k][0] - X[0][0], X[k][1] - X[0][1]});
+  return ref;
+}
+
 struct Cycle {
   double work = 0;       // work done on the contact over the cycle (J/m: > 0 absorbed)
   double peak_force = 0; // the largest node force on the way
@@ -53,14 +61,14 @@ Cycle one_cycle(Device& device, cl_program program, int sense) {
     return u;
   };
   Buffer b_pairs = device.buffer(pair_nodes), b_flags = device.buffer(joint_flags),
-         b_x = device.buffer(X), b_u = device.buffer(6 * sizeof(Real2)),
+         b_ref = device.buffer(pair_ref(X)), b_u = device.buffer(6 * sizeof(Real2)),
          b_v = device.buffer(6 * sizeof(Real2)), b_state = device.buffer(state),
          b_force = device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
          b_loaded = device.buffer(std::vector<cl_int>(1, 0)),
          b_work = device.buffer(std::vector<double>(1, 0.0));
   Kernel k(program, "compute_contact_forces");
   k.set("n_pairs", cl_int(1)).set("pair_nodes", b_pairs);
-  k.set("joint_flags", b_flags).set("X", b_x).set("u", b_u);
+  k.set("pair_ref", b_ref).set("joint_flags", b_flags).set("u", b_u);
   k.set("v", b_v).set("pc", pc).set("pt", 0.0).set("mu", 0.0).set("dt", dt);
   k.set("friction", b_state).set("contact_force", b_force).set("contact_loaded", b_loaded);
   k.set("contact_work", b_work);
@@ -121,14 +129,14 @@ FirstMeet first_meet(Device& device, cl_program program, double depth) {
   for (int k = 0; k < CONTACT_IGNORED; ++k)
     state[CONTACT_SPRINGS + k] = CONTACT_UNSET;
   Buffer b_pairs = device.buffer(pair_nodes), b_flags = device.buffer(std::vector<fdem_int>{0}),
-         b_x = device.buffer(X), b_zero = device.buffer(std::vector<Real2>(6, Real2{0, 0})),
-         b_state = device.buffer(state),
+         b_ref = device.buffer(pair_ref(X)),
+         b_zero = device.buffer(std::vector<Real2>(6, Real2{0, 0})), b_state = device.buffer(state),
          b_force = device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
          b_loaded = device.buffer(std::vector<cl_int>(1, 0)),
          b_work = device.buffer(std::vector<double>(1, 0.0));
   Kernel k(program, "compute_contact_forces");
   k.set("n_pairs", cl_int(1)).set("pair_nodes", b_pairs).set("joint_flags", b_flags);
-  k.set("X", b_x).set("u", b_zero).set("v", b_zero).set("pc", 1e10).set("pt", 1e9);
+  k.set("pair_ref", b_ref).set("u", b_zero).set("v", b_zero).set("pc", 1e10).set("pt", 1e9);
   k.set("mu", 0.5).set("dt", 1e-6).set("friction", b_state).set("contact_force", b_force);
   k.set("contact_loaded", b_loaded).set("contact_work", b_work);
   device.launch(k, 1);
