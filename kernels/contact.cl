@@ -53,8 +53,8 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int8* pai
    * ends the stage for the
    * whole work group: a CPU runtime runs each stage as one loop over the group's items, so the
    * gathers of its pairs overlap their cache misses instead of each pair's waiting behind the
-   * last one's clipping (README "Performance": this took the fractured bench's contact kernel
-   * from 11.9 to 8.0 ms a step); on a GPU it costs one barrier. No item returns before it. */
+   * last one's clipping (README "Performance": the largest single gain, a quarter of the
+   * fractured bench's contact kernel); on a GPU it costs one barrier. No item returns before it. */
   int node[6] = {0, 0, 0, 0, 0, 0};
   Vec2 x[6];
   bool acting_joint = true; /* a joint that still acts keeps the pair out of contact (SPEC 4) */

@@ -21,6 +21,13 @@ namespace {
 
 using Real2 = std::array<double, 2>;
 
+// The contact kernel's program in double, as a run with contact builds it.
+cl_program contact_program(Device& device) {
+  FeaturePlan plan;
+  plan.contact = true;
+  return device.build({"contact.cl"}, build_options(plan, Precision::double_, true));
+}
+
 // A pair's reference offsets X_k - X_0, k = 1..5 (CONTACT_PAIR_REFS), as the host builds them.
 std::vector<Real2> pair_ref(const std::vector<Real2>& X) {
   std::vector<Real2> ref;
@@ -101,9 +108,7 @@ Cycle one_cycle(Device& device, cl_program program, int sense) {
 TEST(ContactKernel, OverlappedPairDoesNoNetWorkRoundAClosedPath) {
   Device device(select_device("cpu", "test"));
   if (!device.info().fp64) GTEST_SKIP() << "no fp64 on the CPU device";
-  FeaturePlan plan;
-  plan.contact = true;
-  cl_program program = device.build({"contact.cl"}, build_options(plan, Precision::double_, true));
+  cl_program program = contact_program(device);
   for (int sense : {1, -1}) {
     const Cycle c = one_cycle(device, program, sense);
     ASSERT_GT(c.peak_force, 1e5) << "the path must load the contact";
@@ -164,9 +169,7 @@ FirstMeet first_meet(Device& device, cl_program program, double depth) {
 TEST(ContactKernel, RoundingSizeOverlapIsNoneAndARealOneIsIgnored) {
   Device device(select_device("cpu", "test"));
   if (!device.info().fp64) GTEST_SKIP() << "no fp64 on the CPU device";
-  FeaturePlan plan;
-  plan.contact = true;
-  cl_program program = device.build({"contact.cl"}, build_options(plan, Precision::double_, true));
+  cl_program program = contact_program(device);
   const FirstMeet rounding = first_meet(device, program, 1e-20);
   ASSERT_GT(rounding.potential, 0)
       << "the sliver must have a potential for the test to mean anything";
