@@ -77,28 +77,32 @@ void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>
                                       const std::vector<Real2>& force,
                                       const std::vector<Acc>& work) {
   const std::size_t nn = model_.n_nodes(), n = next.pairs.size();
-  // each pair's six nodes and joint (CONTACT_PAIR_INTS), and node -> contact slots: pair p
-  // writes CONTACT_SLOTS p + k for the nodes of its first triangle and CONTACT_SLOTS p + 3 + k
-  // for those of its second
+  // each pair's entry (six nodes and joint, CONTACT_PAIR_INTS), the reference offsets of its
+  // nodes (CONTACT_PAIR_REFS: in REAL, as the device would subtract its own copy of X, so the
+  // same bits) and whether its slots hold a force; node -> contact slots: pair p writes
+  // CONTACT_SLOTS p + k for the nodes of its first triangle and CONTACT_SLOTS p + 3 + k for
+  // those of its second
+  const auto& X = model_.X;
   std::vector<std::array<int, CONTACT_PAIR_INTS>> entries(n);
   std::vector<Real2> refs(CONTACT_PAIR_REFS * n);
+  std::vector<int> loaded(n, 0);
   std::vector<std::vector<int>> slots(nn);
   for (std::size_t p = 0; p < n; ++p) {
-    entries[p].fill(0);
-    entries[p][CONTACT_PAIR_JOINT] = next.joint[p];
+    auto& entry = entries[p];
+    entry.fill(0);
+    entry[CONTACT_PAIR_JOINT] = next.joint[p];
     for (int side = 0; side < 2; ++side)
       for (int k = 0; k < 3; ++k) {
         const int node = model_.triangles[next.pairs[p][side]][k];
-        entries[p][3 * side + k] = node;
+        entry[3 * side + k] = node;
         slots[node].push_back(static_cast<int>(CONTACT_SLOTS * p + 3 * side + k));
       }
-    // in REAL, as the device would subtract its own copy of X (so the same bits)
-    const auto& X = model_.X;
-    const int first = entries[p][0];
     for (int k = 1; k < 6; ++k)
       for (int c = 0; c < 2; ++c)
         refs[CONTACT_PAIR_REFS * p + k - 1][c] =
-            static_cast<Real>(X[entries[p][k]][c]) - static_cast<Real>(X[first][c]);
+            static_cast<Real>(X[entry[k]][c]) - static_cast<Real>(X[entry[0]][c]);
+    for (int k = 0; k < CONTACT_SLOTS; ++k)
+      loaded[p] |= force[CONTACT_SLOTS * p + k][0] != 0 || force[CONTACT_SLOTS * p + k][1] != 0;
   }
   std::vector<int> offset{0}, index;
   for (const auto& sl : slots) {
@@ -107,10 +111,6 @@ void ContactPhase<Real, Acc>::install(ContactPairs next, const std::vector<Real>
   }
   pair_nodes_ = {device_, entries};
   pair_ref_ = {device_, refs};
-  std::vector<int> loaded(n, 0);
-  for (std::size_t p = 0; p < n; ++p)
-    for (int k = 0; k < CONTACT_SLOTS; ++k)
-      loaded[p] |= force[CONTACT_SLOTS * p + k][0] != 0 || force[CONTACT_SLOTS * p + k][1] != 0;
   loaded_ = {device_, loaded};
   springs_ = {device_, springs};
   force_ = {device_, force};

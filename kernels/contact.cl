@@ -49,12 +49,12 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int8* pai
   const int p = get_global_id(0);
   const bool active = p < n_pairs;
   /* Stage 1, the gathers: the pair's six nodes and their positions relative to the pair's first
-   * node, its reference part from the pair's entry (CONTACT_PAIR_REFS). The barrier after it
-   * ends the stage for the
-   * whole work group: a CPU runtime runs each stage as one loop over the group's items, so the
-   * gathers of its pairs overlap their cache misses instead of each pair's waiting behind the
-   * last one's clipping (README "Performance": the largest single gain, a quarter of the
-   * fractured bench's contact kernel); on a GPU it costs one barrier. No item returns before it. */
+   * node, whose reference part the pair carries (CONTACT_PAIR_REFS). The barrier after it ends
+   * the stage for the whole work group: a CPU runtime runs each stage as one loop over the
+   * group's items, so the gathers of its pairs overlap their cache misses instead of each
+   * pair's waiting behind the last one's clipping (README "Performance": the largest single
+   * gain, a quarter of the fractured bench's contact kernel); on a GPU it costs one barrier.
+   * No item returns before it. */
   int node[6] = {0, 0, 0, 0, 0, 0};
   Vec2 x[6];
   bool acting_joint = true; /* a joint that still acts keeps the pair out of contact (SPEC 4) */
