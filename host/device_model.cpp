@@ -77,7 +77,7 @@ DeviceModel<Real, Acc>::DeviceModel(Device& device, const Model& m, const Featur
       vhist.insert(vhist.end(), {h[0], h[1]});
   node_velocity_history = {device, vhist};
   reaction_work = {device, nn};
-  if (plan.contact || plan.gas || plan.overlap) X = {device, to_real<Real>(m.X)};
+  if (plan.gas || plan.overlap) X = {device, to_real<Real>(m.X)};
 
   // the model's slot numbering; with plan.discrete the triangles' 3 nt slots stay unused (zero)
   slot_force = {device, static_cast<std::size_t>(m.n_slots)};

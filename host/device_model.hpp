@@ -36,7 +36,7 @@ template <class Real, class Acc> struct DeviceModel {
   DeviceArray<Real> inv_mass;
   DeviceArray<int> node_fix, node_velocity_history;
   DeviceArray<Acc> reaction_work;
-  DeviceArray<Real2> X; // reference positions: for contact, the gas chambers and overlap check
+  DeviceArray<Real2> X; // reference positions: for the gas chambers and the overlap check
 
   // the gather (DESIGN.md): each element writes its node forces into slots, each node sums its
   // slots in a fixed order; on a fully discrete mesh, per triangle corner (corner_gather)
