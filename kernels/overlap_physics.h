@@ -40,10 +40,26 @@ FDEM_FN int clip_to_triangle(const Vec2 a[3], Vec2 b0, Vec2 b1, Vec2 b2, Vec2 po
   return n;
 }
 
+/* Whether the corners of p all lie strictly outside one side of the counter-clockwise
+ * triangle q (right of its directed line): then the side's line separates the two. */
+FDEM_FN bool outside_a_side(const Vec2 p[3], const Vec2 q[3]) {
+  for (int e = 0; e < 3; ++e) {
+    const Vec2 o = q[e], d = contact_sub(q[e == 2 ? 0 : e + 1], o);
+    if (contact_cross(d, contact_sub(p[0], o)) < 0 && contact_cross(d, contact_sub(p[1], o)) < 0 &&
+        contact_cross(d, contact_sub(p[2], o)) < 0)
+      return true;
+  }
+  return false;
+}
+
 /* Area of the intersection of counter-clockwise triangles a and b; 0 when either is inverted
- * or degenerate (an inverted triangle stops the run by itself). */
+ * or degenerate (an inverted triangle stops the run by itself). Two convex polygons that do not
+ * meet are parted by the line of one of their sides, so triangles strictly on the two sides of
+ * such a line skip the clipping: most of the diagnostic's pairs are near but apart, and the
+ * clipping would find n = 0 for them too. */
 FDEM_FN REAL triangle_overlap_area(const Vec2 a[3], const Vec2 b[3]) {
   if (!(doubled_area(a[0], a[1], a[2]) > 0) || !(doubled_area(b[0], b[1], b[2]) > 0)) return 0;
+  if (outside_a_side(a, b) || outside_a_side(b, a)) return 0;
   Vec2 poly[9];
   const int n = clip_to_triangle(a, b[0], b[1], b[2], poly);
   REAL twice = 0;

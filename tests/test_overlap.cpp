@@ -91,6 +91,25 @@ TEST(TriangleOverlap, CornerContactAndDisjointTrianglesHaveNoArea) {
   EXPECT_EQ(overlap(t, tri(5, 5, 6, 5, 5, 6)), 0.0) << "apart";
 }
 
+// Two convex polygons that do not meet are parted by the line of one of their sides: the test
+// that lets the diagnostic skip the clipping for near pairs must find that line when the
+// bounding boxes overlap, and must not find one for a sliver of overlap.
+TEST(TriangleOverlap, ASideLineThatPartsTwoTrianglesIsFoundAndASliverIsMeasured) {
+  const Tri t = tri(0, 0, 1, 0, 0, 1);
+  const Tri beyond = tri(0.6, 0.6, 1.6, 0.6, 0.6, 1.6); // past t's hypotenuse, boxes overlap
+  EXPECT_TRUE(outside_a_side(beyond.data(), t.data()));
+  EXPECT_EQ(overlap(t, beyond), 0.0);
+  EXPECT_EQ(overlap(beyond, t), 0.0);
+  const Tri sliver = tri(0.4, 0.4, 1.4, 0.4, 0.4, 1.4); // covers t's corner (0.4 .. 0.6)^2 / 2
+  EXPECT_FALSE(outside_a_side(sliver.data(), t.data()));
+  EXPECT_FALSE(outside_a_side(t.data(), sliver.data()));
+  EXPECT_NEAR(overlap(t, sliver), 0.02, 1e-15);
+  EXPECT_NEAR(overlap(sliver, t), 0.02, 1e-15);
+  const Tri along = tri(1, 0, 1, 1, 0, 1); // the square's other half: on the line, not past it
+  EXPECT_FALSE(outside_a_side(along.data(), t.data()));
+  EXPECT_EQ(overlap(t, along), 0.0);
+}
+
 TEST(TriangleOverlap, IndependentOfOrderAndOfARigidMotion) {
   const Tri a = tri(0, 0, 3, 0.5, 1, 2), b = tri(0.5, -1, 2.5, 1.5, -0.5, 1);
   const double ab = overlap(a, b);
