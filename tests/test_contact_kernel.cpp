@@ -1,6 +1,6 @@
 // The contact kernel (kernels/contact.cl) on one pair of triangles: moved along prescribed closed
 // paths, the force's work over a cycle against the potential it is the gradient of; meeting
-// overlapped, the overlap it ignores.
+// overlapped, the overlap it ignores; sliding, the tangential spring that holds its slip.
 #include "device.hpp"
 #include "kernels/fdem_shared.h"
 #include "solver.hpp"
@@ -184,6 +184,58 @@ TEST(ContactKernel, RoundingSizeOverlapIsNoneAndARealOneIsIgnored) {
   EXPECT_NEAR(real.ignored[0], real.potential, 1e-12 * real.potential)
       << "the overlap it met with, to ignore";
   EXPECT_EQ(real.largest_force, 0.0);
+}
+
+// Fact: the tangential spring of a contact (SPEC 4) holds the slip of every step since the
+// faces met, so under a steady slip below the Coulomb cap its force grows by the same amount
+// each step: after two steps it is twice that after one. The pair's state must carry the spring
+// from step to step (a spring read as zero would give the same force twice). B (first_meet's
+// geometry, 1 mm deep into A, met from outside: nothing ignored) slides along the shared face
+// at 0.01 m/s.
+TEST(ContactKernel, FrictionSpringAddsTheSlipOfEachStep) {
+  Device device(select_device("cpu", "test"));
+  if (!device.info().fp64) GTEST_SKIP() << "no fp64 on the CPU device";
+  cl_program program = contact_program(device);
+  const double depth = 1e-3, dt = 1e-6;
+  const std::vector<Real2> X{{0, 0},        {0, 0.1},    {-0.1, 0.05},
+                             {-depth, 0.1}, {-depth, 0}, {0.1, 0.05}};
+  const std::vector<cl_int8> pair_nodes{{{0, 1, 2, 3, 4, 5, -1, 0}}};
+  std::vector<Real2> v(6, Real2{0, 0});
+  for (int i = 3; i < 6; ++i)
+    v[i] = {0, 0.01};
+  Buffer b_pairs = device.buffer(pair_nodes), b_flags = device.buffer(std::vector<fdem_int>{0}),
+         b_ref = device.buffer(pair_ref(X)),
+         b_u = device.buffer(std::vector<Real2>(6, Real2{0, 0})), b_v = device.buffer(v),
+         b_state = device.buffer(std::vector<double>(CONTACT_STATE, 0.0)),
+         b_force = device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
+         b_loaded = device.buffer(std::vector<cl_int>(1, 0)),
+         b_work = device.buffer(std::vector<double>(1, 0.0));
+  Kernel k(program, "compute_contact_forces");
+  k.set("n_pairs", cl_int(1)).set("pair_nodes", b_pairs).set("joint_flags", b_flags);
+  k.set("pair_ref", b_ref).set("u", b_u).set("v", b_v).set("pc", 1e10).set("pt", 1e9);
+  k.set("mu", 0.5).set("dt", dt).set("friction", b_state).set("contact_force", b_force);
+  k.set("contact_loaded", b_loaded).set("contact_work", b_work);
+  std::array<std::vector<double>, 2> springs;
+  std::array<double, 2> along{}; // the y force on B's nodes: the friction, against the slip
+  for (int step = 0; step < 2; ++step) {
+    device.launch(k, 1);
+    springs[step].resize(CONTACT_STATE);
+    device.read(b_state, springs[step]);
+    std::vector<Real2> force(CONTACT_SLOTS);
+    device.read(b_force, force);
+    for (int i = 3; i < 6; ++i)
+      along[step] += force[i][1];
+  }
+  int held = 0;
+  for (int e = 0; e < CONTACT_SPRINGS; ++e) {
+    if (springs[0][e] == 0) continue;
+    ++held;
+    EXPECT_NEAR(springs[1][e], 2 * springs[0][e], 1e-12 * std::fabs(springs[0][e]))
+        << "spring " << e;
+  }
+  ASSERT_GT(held, 0) << "the slip must load a spring for the test to mean anything";
+  ASSERT_LT(along[0], 0) << "friction on B against its slip";
+  EXPECT_NEAR(along[1], 2 * along[0], 1e-9 * std::fabs(along[0]));
 }
 
 } // namespace
