@@ -36,6 +36,42 @@ std::vector<Real2> pair_ref(const std::vector<Real2>& X) {
   return ref;
 }
 
+// One pair with its buffers, as the kernel takes it: A (nodes 0-2) and B (nodes 3-5) at X, no
+// joint between them, the given state (CONTACT_STATE reals), u and v, no force last step.
+struct OnePair {
+  Buffer pairs, joint_flags, ref, u, v, state, force, loaded, work;
+  Kernel kernel;
+};
+
+OnePair one_pair(Device& device, cl_program program, const std::vector<Real2>& X,
+                 const std::vector<double>& state, const std::vector<Real2>& u,
+                 const std::vector<Real2>& v, double pc, double pt, double mu, double dt) {
+  const std::vector<cl_int8> pair_nodes{{{0, 1, 2, 3, 4, 5, -1, 0}}}; // CONTACT_PAIR_JOINT: none
+  OnePair o{device.buffer(pair_nodes),
+            device.buffer(std::vector<fdem_int>{0}),
+            device.buffer(pair_ref(X)),
+            device.buffer(u),
+            device.buffer(v),
+            device.buffer(state),
+            device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
+            device.buffer(std::vector<cl_int>(1, 0)),
+            device.buffer(std::vector<double>(1, 0.0)),
+            Kernel(program, "compute_contact_forces")};
+  o.kernel.set("n_pairs", cl_int(1)).set("pair_nodes", o.pairs).set("joint_flags", o.joint_flags);
+  o.kernel.set("pair_ref", o.ref).set("u", o.u).set("v", o.v).set("pc", pc).set("pt", pt);
+  o.kernel.set("mu", mu).set("dt", dt).set("friction", o.state).set("contact_force", o.force);
+  o.kernel.set("contact_loaded", o.loaded).set("contact_work", o.work);
+  return o;
+}
+
+// The state of a pair that has not met yet: springs relaxed, the overlaps to ignore unset.
+std::vector<double> unmet_state() {
+  std::vector<double> state(CONTACT_STATE, 0.0);
+  for (int k = 0; k < CONTACT_IGNORED; ++k)
+    state[CONTACT_SPRINGS + k] = CONTACT_UNSET;
+  return state;
+}
+
 struct Cycle {
   double work = 0;       // work done on the contact over the cycle (J/m: > 0 absorbed)
   double peak_force = 0; // the largest node force on the way
@@ -48,11 +84,6 @@ struct Cycle {
 // so the kernel's trapezoidal work is the work of its forces along the path. No friction.
 Cycle one_cycle(Device& device, cl_program program, int sense) {
   const std::vector<Real2> X{{0, 0}, {1, 0}, {0.5, 0.9}, {0, 0.75}, {1, 0.75}, {0.5, 1.65}};
-  const std::vector<cl_int8> pair_nodes{{{0, 1, 2, 3, 4, 5, -1, 0}}}; // CONTACT_PAIR_JOINT: none
-  const std::vector<fdem_int> joint_flags{0};
-  std::vector<double> state(CONTACT_STATE, 0.0);
-  for (int k = 0; k < CONTACT_IGNORED; ++k)
-    state[CONTACT_SPRINGS + k] = CONTACT_UNSET;
   const int steps = 4000;
   const double pc = 1e10, dt = 1e-6, w = 2 * std::numbers::pi / (steps * dt);
   const double cx = 0.5, cy = (0.75 + 0.75 + 1.65) / 3;
@@ -67,18 +98,8 @@ Cycle one_cycle(Device& device, cl_program program, int sense) {
     }
     return u;
   };
-  Buffer b_pairs = device.buffer(pair_nodes), b_flags = device.buffer(joint_flags),
-         b_ref = device.buffer(pair_ref(X)), b_u = device.buffer(6 * sizeof(Real2)),
-         b_v = device.buffer(6 * sizeof(Real2)), b_state = device.buffer(state),
-         b_force = device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
-         b_loaded = device.buffer(std::vector<cl_int>(1, 0)),
-         b_work = device.buffer(std::vector<double>(1, 0.0));
-  Kernel k(program, "compute_contact_forces");
-  k.set("n_pairs", cl_int(1)).set("pair_nodes", b_pairs);
-  k.set("pair_ref", b_ref).set("joint_flags", b_flags).set("u", b_u);
-  k.set("v", b_v).set("pc", pc).set("pt", 0.0).set("mu", 0.0).set("dt", dt);
-  k.set("friction", b_state).set("contact_force", b_force).set("contact_loaded", b_loaded);
-  k.set("contact_work", b_work);
+  const std::vector<Real2> zero(6, Real2{0, 0});
+  OnePair pair = one_pair(device, program, X, unmet_state(), zero, zero, pc, 0, 0, dt);
   Cycle c;
   std::vector<Real2> previous = displacement(0), force(CONTACT_SLOTS);
   for (int n = 0; n <= steps; ++n) {
@@ -86,16 +107,16 @@ Cycle one_cycle(Device& device, cl_program program, int sense) {
     std::vector<Real2> v(6);
     for (int i = 0; i < 6; ++i)
       v[i] = {(u[i][0] - previous[i][0]) / dt, (u[i][1] - previous[i][1]) / dt};
-    device.write(b_u, u.data(), u.size() * sizeof(Real2));
-    device.write(b_v, v.data(), v.size() * sizeof(Real2));
-    device.launch(k, 1);
-    device.read(b_force, force);
+    device.write(pair.u, u.data(), u.size() * sizeof(Real2));
+    device.write(pair.v, v.data(), v.size() * sizeof(Real2));
+    device.launch(pair.kernel, 1);
+    device.read(pair.force, force);
     for (const auto& f : force)
       c.peak_force = std::max(c.peak_force, std::hypot(f[0], f[1]));
     previous = u;
   }
   std::vector<double> work(1);
-  device.read(b_work, work);
+  device.read(pair.work, work);
   c.work = work[0];
   return c;
 }
@@ -129,28 +150,16 @@ struct FirstMeet {
 FirstMeet first_meet(Device& device, cl_program program, double depth) {
   const std::vector<Real2> X{{0, 0},        {0, 0.1},    {-0.1, 0.05},
                              {-depth, 0.1}, {-depth, 0}, {0.1, 0.05}};
-  const std::vector<cl_int8> pair_nodes{{{0, 1, 2, 3, 4, 5, -1, 0}}};
-  std::vector<double> state(CONTACT_STATE, 0.0);
-  for (int k = 0; k < CONTACT_IGNORED; ++k)
-    state[CONTACT_SPRINGS + k] = CONTACT_UNSET;
-  Buffer b_pairs = device.buffer(pair_nodes), b_flags = device.buffer(std::vector<fdem_int>{0}),
-         b_ref = device.buffer(pair_ref(X)),
-         b_zero = device.buffer(std::vector<Real2>(6, Real2{0, 0})), b_state = device.buffer(state),
-         b_force = device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
-         b_loaded = device.buffer(std::vector<cl_int>(1, 0)),
-         b_work = device.buffer(std::vector<double>(1, 0.0));
-  Kernel k(program, "compute_contact_forces");
-  k.set("n_pairs", cl_int(1)).set("pair_nodes", b_pairs).set("joint_flags", b_flags);
-  k.set("pair_ref", b_ref).set("u", b_zero).set("v", b_zero).set("pc", 1e10).set("pt", 1e9);
-  k.set("mu", 0.5).set("dt", 1e-6).set("friction", b_state).set("contact_force", b_force);
-  k.set("contact_loaded", b_loaded).set("contact_work", b_work);
-  device.launch(k, 1);
+  const std::vector<Real2> zero(6, Real2{0, 0});
+  std::vector<double> state = unmet_state();
+  OnePair pair = one_pair(device, program, X, state, zero, zero, 1e10, 1e9, 0.5, 1e-6);
+  device.launch(pair.kernel, 1);
   FirstMeet m;
-  device.read(b_state, state);
+  device.read(pair.state, state);
   for (int k2 = 0; k2 < CONTACT_IGNORED; ++k2)
     m.ignored[k2] = state[CONTACT_SPRINGS + k2];
   std::vector<Real2> force(CONTACT_SLOTS);
-  device.read(b_force, force);
+  device.read(pair.force, force);
   for (const auto& f : force)
     m.largest_force = std::max(m.largest_force, std::hypot(f[0], f[1]));
   Vec2 a[3], b[3];
@@ -199,30 +208,20 @@ TEST(ContactKernel, FrictionSpringAddsTheSlipOfEachStep) {
   const double depth = 1e-3, dt = 1e-6;
   const std::vector<Real2> X{{0, 0},        {0, 0.1},    {-0.1, 0.05},
                              {-depth, 0.1}, {-depth, 0}, {0.1, 0.05}};
-  const std::vector<cl_int8> pair_nodes{{{0, 1, 2, 3, 4, 5, -1, 0}}};
   std::vector<Real2> v(6, Real2{0, 0});
   for (int i = 3; i < 6; ++i)
     v[i] = {0, 0.01};
-  Buffer b_pairs = device.buffer(pair_nodes), b_flags = device.buffer(std::vector<fdem_int>{0}),
-         b_ref = device.buffer(pair_ref(X)),
-         b_u = device.buffer(std::vector<Real2>(6, Real2{0, 0})), b_v = device.buffer(v),
-         b_state = device.buffer(std::vector<double>(CONTACT_STATE, 0.0)),
-         b_force = device.buffer(std::vector<Real2>(CONTACT_SLOTS, Real2{0, 0})),
-         b_loaded = device.buffer(std::vector<cl_int>(1, 0)),
-         b_work = device.buffer(std::vector<double>(1, 0.0));
-  Kernel k(program, "compute_contact_forces");
-  k.set("n_pairs", cl_int(1)).set("pair_nodes", b_pairs).set("joint_flags", b_flags);
-  k.set("pair_ref", b_ref).set("u", b_u).set("v", b_v).set("pc", 1e10).set("pt", 1e9);
-  k.set("mu", 0.5).set("dt", dt).set("friction", b_state).set("contact_force", b_force);
-  k.set("contact_loaded", b_loaded).set("contact_work", b_work);
+  const std::vector<double> met_from_outside(CONTACT_STATE, 0.0);
+  OnePair pair = one_pair(device, program, X, met_from_outside, std::vector<Real2>(6, Real2{0, 0}),
+                          v, 1e10, 1e9, 0.5, dt);
   std::array<std::vector<double>, 2> springs;
   std::array<double, 2> along{}; // the y force on B's nodes: the friction, against the slip
   for (int step = 0; step < 2; ++step) {
-    device.launch(k, 1);
+    device.launch(pair.kernel, 1);
     springs[step].resize(CONTACT_STATE);
-    device.read(b_state, springs[step]);
+    device.read(pair.state, springs[step]);
     std::vector<Real2> force(CONTACT_SLOTS);
-    device.read(b_force, force);
+    device.read(pair.force, force);
     for (int i = 3; i < 6; ++i)
       along[step] += force[i][1];
   }
