@@ -53,10 +53,9 @@ FDEM_FN bool outside_a_side(const Vec2 p[3], const Vec2 q[3]) {
 }
 
 /* Area of the intersection of counter-clockwise triangles a and b; 0 when either is inverted
- * or degenerate (an inverted triangle stops the run by itself). Two convex polygons that do not
- * meet are parted by the line of one of their sides, so triangles strictly on the two sides of
- * such a line skip the clipping: most of the diagnostic's pairs are near but apart, and the
- * clipping would find n = 0 for them too. */
+ * or degenerate (an inverted triangle stops the run by itself). A triangle whose corners all lie
+ * strictly beyond the line of one of the other's sides cannot meet it (both are convex), so
+ * such pairs skip the clipping: most of the diagnostic's pairs are near but apart so. */
 FDEM_FN REAL triangle_overlap_area(const Vec2 a[3], const Vec2 b[3]) {
   if (!(doubled_area(a[0], a[1], a[2]) > 0) || !(doubled_area(b[0], b[1], b[2]) > 0)) return 0;
   if (outside_a_side(a, b) || outside_a_side(b, a)) return 0;

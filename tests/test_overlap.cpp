@@ -91,9 +91,10 @@ TEST(TriangleOverlap, CornerContactAndDisjointTrianglesHaveNoArea) {
   EXPECT_EQ(overlap(t, tri(5, 5, 6, 5, 5, 6)), 0.0) << "apart";
 }
 
-// Two convex polygons that do not meet are parted by the line of one of their sides: the test
-// that lets the diagnostic skip the clipping for near pairs must find that line when the
-// bounding boxes overlap, and must not find one for a sliver of overlap.
+// A triangle whose corners all lie strictly beyond the line of one of the other's sides cannot
+// meet it (both are convex): the test that lets the diagnostic skip the clipping for near pairs
+// must find that line when the bounding boxes overlap, and must not find one for a sliver of
+// overlap.
 TEST(TriangleOverlap, ASideLineThatPartsTwoTrianglesIsFoundAndASliverIsMeasured) {
   const Tri t = tri(0, 0, 1, 0, 0, 1);
   const Tri beyond = tri(0.6, 0.6, 1.6, 0.6, 0.6, 1.6); // past t's hypotenuse, boxes overlap
