@@ -184,7 +184,8 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int8* pai
   bool loaded = false;
   for (int k = 0; k < 6; ++k)
     loaded = loaded || f[k].x != 0 || f[k].y != 0;
-  if (!loaded && !contact_loaded[p]) return;
+  const int was_loaded = contact_loaded[p];
+  if (!loaded && !was_loaded) return;
   if (!have_vel) gather_velocities(v, node, vel);
   ACC w = 0;
   for (int k = 0; k < 6; ++k)
@@ -192,5 +193,5 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int8* pai
   contact_work[p] -= (ACC)0.5 * (ACC)dt * w;
   for (int k = 0; k < 6; ++k)
     slot[k] = f[k];
-  if (contact_loaded[p] != loaded) contact_loaded[p] = loaded;
+  if (was_loaded != loaded) contact_loaded[p] = loaded;
 }

@@ -101,7 +101,8 @@ TEST(TriangleOverlap, ASideLineThatPartsTwoTrianglesIsFoundAndASliverIsMeasured)
   EXPECT_TRUE(outside_a_side(beyond.data(), t.data()));
   EXPECT_EQ(overlap(t, beyond), 0.0);
   EXPECT_EQ(overlap(beyond, t), 0.0);
-  const Tri sliver = tri(0.4, 0.4, 1.4, 0.4, 0.4, 1.4); // covers t's corner (0.4 .. 0.6)^2 / 2
+  // meets t in the triangle (0.4, 0.4), (0.6, 0.4), (0.4, 0.6): 0.2^2 / 2
+  const Tri sliver = tri(0.4, 0.4, 1.4, 0.4, 0.4, 1.4);
   EXPECT_FALSE(outside_a_side(sliver.data(), t.data()));
   EXPECT_FALSE(outside_a_side(t.data(), sliver.data()));
   EXPECT_NEAR(overlap(t, sliver), 0.02, 1e-15);
