@@ -51,9 +51,9 @@ bool within_strength(const JointModel& m, double h0, const std::array<double, 2>
   const Closure closure = linear_closure(p, h0);
   int failed = 0, mode = MODE_NONE;
   double slip = 0;
-  linear_joint_point(preload[0], preload[1], p[LINEAR_KN], p[LINEAR_KS], closure.vm, closure.k_max,
-                     p[LINEAR_FT], p[LINEAR_COHESION], p[LINEAR_TAN_PHI], p[LINEAR_TAN_PHI_R],
-                     &failed, &slip, &mode);
+  linear_joint_point(preload[0], preload[1], closure_law(p[LINEAR_KN], closure.vm, closure.k_max),
+                     p[LINEAR_KS], p[LINEAR_FT], p[LINEAR_COHESION], p[LINEAR_TAN_PHI],
+                     p[LINEAR_TAN_PHI_R], &failed, &slip, &mode);
   return !failed;
 }
 

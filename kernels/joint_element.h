@@ -76,6 +76,13 @@ FDEM_FN void joint_forces(int j, const int slot_base, __global const int4* joint
 #if WITH_FRACTURE
   Traction q[3];
   int flags = joint_flags[j];
+  /* the linear law's constants once for the three points (a cohesive joint's parameters are
+   * others) */
+  const ClosureLaw law =
+      (flags & JOINT_COHESIVE)
+          ? closure_law(0, 0, 0)
+          : closure_law(pr[LINEAR_KN], pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * h0,
+                        pr[LINEAR_CLOSURE_MODULUS] / h0);
   REAL4 st = joint_state[j];
   REAL state[3] = {st.x, st.y, st.z};
   const int before = popcount(flags & JOINT_POINTS);
@@ -97,9 +104,7 @@ FDEM_FN void joint_forces(int j, const int slot_base, __global const int4* joint
 #endif
     {
       int failed = (flags >> k) & 1;
-      q[k] = linear_joint_point(o, s, pr[LINEAR_KN], pr[LINEAR_KS],
-                                pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * h0,
-                                pr[LINEAR_CLOSURE_MODULUS] / h0, pr[LINEAR_FT], pr[LINEAR_COHESION],
+      q[k] = linear_joint_point(o, s, law, pr[LINEAR_KS], pr[LINEAR_FT], pr[LINEAR_COHESION],
                                 pr[LINEAR_TAN_PHI], pr[LINEAR_TAN_PHI_R], &failed, &state[k],
                                 &new_mode);
       flags |= failed << k;
@@ -146,15 +151,12 @@ FDEM_FN void joint_forces(int j, const int slot_base, __global const int4* joint
   const REAL vm = pr[LINEAR_MAX_CLOSURE] + pr[LINEAR_MAX_CLOSURE_STRAIN] * h0;
   REAL2 fa0, fa1;
   if (vm > 0) { /* the closure law is not linear in the separation: the three Simpson points */
-    const REAL k_max = pr[LINEAR_CLOSURE_MODULUS] / h0;
+    const ClosureLaw law = closure_law(pr[LINEAR_KN], vm, pr[LINEAR_CLOSURE_MODULUS] / h0);
     const REAL2 osm = joint_separation(g, 1, preload);
     const REAL om = osm.x, sm = osm.y;
-    const REAL2 qv0 =
-        linear_normal_traction(o0, pr[LINEAR_KN], vm, k_max) * g.n + pr[LINEAR_KS] * s0 * g.t;
-    const REAL2 qvm =
-        linear_normal_traction(om, pr[LINEAR_KN], vm, k_max) * g.n + pr[LINEAR_KS] * sm * g.t;
-    const REAL2 qv1 =
-        linear_normal_traction(o1, pr[LINEAR_KN], vm, k_max) * g.n + pr[LINEAR_KS] * s1 * g.t;
+    const REAL2 qv0 = closure_traction(law, o0) * g.n + pr[LINEAR_KS] * s0 * g.t;
+    const REAL2 qvm = closure_traction(law, om) * g.n + pr[LINEAR_KS] * sm * g.t;
+    const REAL2 qv1 = closure_traction(law, o1) * g.n + pr[LINEAR_KS] * s1 * g.t;
     fa0 = w * (qv0 + 2 * qvm);
     fa1 = w * (qv1 + 2 * qvm);
   } else {

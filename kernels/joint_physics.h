@@ -25,19 +25,43 @@ FDEM_FN REAL softening_z(REAL d) {
   return (1 - (a + b - 1) / (a + b) * e) * (a * (1 - d) + b * pow(1 - d, cc));
 }
 
-/* Normal traction of a linear joint (SPEC 3.1 and the closure bound of docs/physics.md) at
- * opening o; the closure is c = -o > 0. With vm = 0 the seed's linear kn o. With a maximum
- * closure vm > 0, Bandis and Barton's hyperbolic closure sigma = -kn c / (1 - c / vm) in
- * compression: its tangent kn / (1 - c / vm)^2 grows without bound as c nears vm, so from the
- * closure c* where the tangent reaches k_max (10 E / h0, E the rock's modulus) the joint goes on
- * linearly with k_max. The stable step follows k_max, and the closure beyond c* is no more than the
- * shortening of a layer of the rock h0 / 10 thick under the same stress. */
+/* The normal law of a linear joint (SPEC 3.1 and the closure bound of docs/physics.md): its
+ * normal stiffness kn, maximum closure vm and, with vm > 0, the constants that depend on the
+ * joint's length alone, so that a step computes them once per joint rather than at each point.
+ * The closure is c = -o > 0. With vm = 0 the seed's linear kn o. With a maximum closure vm > 0,
+ * Bandis and Barton's hyperbolic closure sigma = -kn c / (1 - c / vm) in compression: its tangent
+ * kn / (1 - c / vm)^2 grows without bound as c nears vm, so from the closure c* where the tangent
+ * reaches k_max (10 E / h0, E the rock's modulus) the joint goes on linearly with k_max. The
+ * stable step follows k_max, and the closure beyond c* is no more than the shortening of a layer
+ * of the rock h0 / 10 thick under the same stress. */
+typedef struct {
+  REAL kn, vm;
+  REAL k;      /* the linear stiffness beyond c*, max(k_max, kn) */
+  REAL r;      /* 1 - c* / vm = sqrt(kn / k) */
+  REAL c_star; /* the closure where the tangent reaches k */
+} ClosureLaw;
+
+FDEM_FN ClosureLaw closure_law(REAL kn, REAL vm, REAL k_max) {
+  ClosureLaw law;
+  law.kn = kn;
+  law.vm = vm;
+  law.k = fmax(k_max, kn);
+  law.r = vm > 0 ? sqrt(kn / law.k) : 1;
+  law.c_star = vm * (1 - law.r);
+  return law;
+}
+
+/* The normal traction of that law at opening o. */
+FDEM_FN REAL closure_traction(ClosureLaw law, REAL o) {
+  if (!(law.vm > 0) || o >= 0) return law.kn * o;
+  const REAL c = -o;
+  if (c <= law.c_star) return -law.kn * c / (1 - c / law.vm);
+  return -(law.kn * law.c_star / law.r + law.k * (c - law.c_star));
+}
+
+/* closure_traction of the law of kn, vm and k_max. */
 FDEM_FN REAL linear_normal_traction(REAL o, REAL kn, REAL vm, REAL k_max) {
-  if (!(vm > 0) || o >= 0) return kn * o;
-  const REAL k = fmax(k_max, kn), r = sqrt(kn / k); /* r = 1 - c* / vm */
-  const REAL c = -o, c_star = vm * (1 - r);
-  if (c <= c_star) return -kn * c / (1 - c / vm);
-  return -(kn * c_star / r + k * (c - c_star));
+  return closure_traction(closure_law(kn, vm, k_max), o);
 }
 
 /* Energy per unit length stored by that normal law at opening o: the integral of the traction
@@ -61,15 +85,15 @@ FDEM_FN REAL linear_normal_opening(REAL sigma, REAL kn, REAL vm, REAL k_max) {
   return -(c_star + (p - sigma_star) / k);
 }
 
-/* Linear joint point (SPEC 3.1) with the normal law above (kn, vm, k_max). `failed` and
+/* Linear joint point (SPEC 3.1) with the normal law `law` and shear stiffness ks. `failed` and
  * `slip_p` (plastic slip) are the point's state, updated here; `new_mode` is set to
  * MODE_TENSILE or MODE_SHEAR when the point fails now. */
-FDEM_FN Traction linear_joint_point(REAL o, REAL s, REAL kn, REAL ks, REAL vm, REAL k_max, REAL ft,
-                                    REAL c, REAL tan_phi, REAL tan_phi_r, int* failed, REAL* slip_p,
+FDEM_FN Traction linear_joint_point(REAL o, REAL s, ClosureLaw law, REAL ks, REAL ft, REAL c,
+                                    REAL tan_phi, REAL tan_phi_r, int* failed, REAL* slip_p,
                                     int* new_mode) {
   Traction q;
   if (!*failed) {
-    q.sigma = linear_normal_traction(o, kn, vm, k_max);
+    q.sigma = closure_traction(law, o);
     q.tau = ks * s;
     const REAL shear_strength = c + tan_phi * fmax(-q.sigma, (REAL)0);
     if (q.sigma > ft)
@@ -81,7 +105,7 @@ FDEM_FN Traction linear_joint_point(REAL o, REAL s, REAL kn, REAL ks, REAL vm, R
     *failed = 1;
   }
   /* failed: no tension; Coulomb friction with plastic slip memory (return mapping) */
-  q.sigma = linear_normal_traction(fmin(o, (REAL)0), kn, vm, k_max);
+  q.sigma = closure_traction(law, fmin(o, (REAL)0));
   q.tau = ks * (s - *slip_p);
   const REAL limit = tan_phi_r * fmax(-q.sigma, (REAL)0);
   if (fabs(q.tau) > limit) {

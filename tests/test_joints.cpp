@@ -40,8 +40,8 @@ struct LinearPoint {
   int mode = MODE_NONE; // the mode of the latest failure reported by the law
   Traction at(double o, double s) {
     int new_mode = MODE_NONE;
-    const Traction q = linear_joint_point(o, s, kn, ks, vm, k_max, ft, cohesion, tan_phi, tan_phi_r,
-                                          &failed, &slip_p, &new_mode);
+    const Traction q = linear_joint_point(o, s, closure_law(kn, vm, k_max), ks, ft, cohesion,
+                                          tan_phi, tan_phi_r, &failed, &slip_p, &new_mode);
     if (new_mode != MODE_NONE) mode = new_mode;
     return q;
   }
