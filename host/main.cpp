@@ -153,7 +153,7 @@ int info(const std::string& scene_file, const std::vector<std::string>& override
         : scene.boreholes[i].gas_in_cracks ? "detonation gas in the cracks it reaches"
                                            : "detonation gas in the hole alone (enters no crack)");
   print_thinnest_triangle(model);
-  std::printf("  stable dt: %.6g s (Gershgorin bound %.6g s x safety %g), set by %s\n", step.dt,
+  std::printf("  stable dt: %.6g s (stable step %.6g s x safety %g), set by %s\n", step.dt,
               step.dt_critical, scene.run.dt_safety, step.limit.c_str());
   for (const auto& warning : setup->warnings)
     std::printf("  WARNING: %s (run needs --force-dt)\n", warning.c_str());

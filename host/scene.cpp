@@ -188,6 +188,9 @@ RunSettings read_run(const Reader& r) {
   s.end_time = r.number("end_time", positive);
   s.dt = r.number_or_auto("dt", positive);
   s.dt_safety = r.number_or("dt_safety", s.dt_safety, Range{0.0, 1.0, false, true});
+  s.stable_step = r.choice<StepBound>(
+      "stable_step", {{"gershgorin", StepBound::gershgorin}, {"eigenvalue", StepBound::eigenvalue}},
+      s.stable_step);
   s.status_interval = r.integer_or("status_interval", s.status_interval, 1);
   // the device keeps the history samples of one interval (diagnostics.cpp): bounded so the
   // buffer fits any device (2147483647 overflowed its size to 1.7e7 TiB)

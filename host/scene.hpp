@@ -24,11 +24,15 @@ enum class WaveKind { P, S };
 // Bit mask of fixed displacement components.
 enum FixMask : int { fix_none = 0, fix_x = 1, fix_y = 2, fix_xy = 3 };
 
+// How the stable step bounds the largest eigenvalue of M^-1 K (stable_step.hpp).
+enum class StepBound { gershgorin, eigenvalue };
+
 struct RunSettings {
   std::string name;
   double end_time = 0.0;
   std::optional<double> dt; // empty = "auto"
   double dt_safety = 0.8;
+  StepBound stable_step = StepBound::gershgorin;
   int status_interval = 50;
   Precision precision = Precision::double_;
   std::string device = "auto";

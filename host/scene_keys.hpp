@@ -15,8 +15,8 @@ inline const Keys root_keys = {
     "run",      "mesh",       "material",       "joint",    "joint_set", "contact",
     "boundary", "constraint", "initial_stress", "borehole", "monitor",   "initial_velocity",
     "gravity",  "output"};
-inline const Keys run_keys = {"name",      "end_time", "dt", "dt_safety", "status_interval",
-                              "precision", "device"};
+inline const Keys run_keys = {"name",        "end_time",        "dt",        "dt_safety",
+                              "stable_step", "status_interval", "precision", "device"};
 inline const Keys mesh_keys = {"file", "size", "parameters", "max_triangles"};
 // The joint law's parameters, shared by [[material]] (fracture regions) and [[joint]].
 inline const Keys joint_law_keys = {"kn",
@@ -36,8 +36,8 @@ inline Keys with_joint_law_keys(Keys keys) {
   return keys;
 }
 
-inline const Keys material_keys =
-    with_joint_law_keys({"region", "density", "young", "poisson", "damping", "viscosity", "fracture"});
+inline const Keys material_keys = with_joint_law_keys(
+    {"region", "density", "young", "poisson", "damping", "viscosity", "fracture"});
 inline const Keys joint_keys = with_joint_law_keys({"curve", "model", "state"});
 // A joint set is generated (angle, spacing, ...) or explicit (segments or file); its joints have
 // one law, with the keys of [[joint]].

@@ -654,8 +654,8 @@ std::unique_ptr<RunSetup> prepare_run(const Scene& scene, bool force_dt, bool fu
     setup->broad.emplace(model, setup->contact.buffer);
     contact = contact_stiffness(model, setup->broad->triangles(), setup->contact.penalty);
   }
-  setup->step =
-      stable_step(model, scene.run.dt_safety, scene.run.dt, force_dt, scene.file, contact);
+  setup->step = stable_step(model, scene.run.dt_safety, scene.run.dt, force_dt, scene.file, contact,
+                            scene.run.stable_step);
   // A step count beyond this cannot finish (a year at 3e4 steps a second), and far beyond it
   // the count would overflow: such an end_time or dt is a mistake.
   setup->warnings = check_loads_resolved(scene, setup->step.dt, force_dt);

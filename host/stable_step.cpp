@@ -4,7 +4,10 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -87,6 +90,161 @@ Eigen::VectorXd absolute_row_sums(const Eigen::SparseMatrix<double>& k) {
   return row_sum;
 }
 
+// A reproducible start vector for Lanczos: splitmix64 of each index, in [-1, 1), so that every
+// standard library and every run takes the same steps and finds the same dt.
+Eigen::VectorXd start_vector(Eigen::Index n) {
+  Eigen::VectorXd x(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    std::uint64_t z = static_cast<std::uint64_t>(i) + 0x9e3779b97f4a7c15ull;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    x[i] = static_cast<double>(z >> 11) * 0x1.0p-52 - 1;
+  }
+  return x;
+}
+
+struct Mode {
+  double lambda = 0; // the largest eigenvalue of S A S, plus the residual bound of its estimate
+  Eigen::VectorXd x; // its mode, in the coordinates of S A S (unit length)
+  int steps = 0;     // Lanczos steps taken
+  bool converged = false;
+};
+
+// The largest eigenvalue of the symmetric S A S (S = M^-1/2, zero on fixed dofs, so that the
+// constrained system's) by Lanczos without reorthogonalisation, whose largest Ritz value
+// converges to it from below in a few hundred steps however large the mesh; lost orthogonality
+// only repeats converged Ritz values. It stops once the residual bound beta_j |s_j| of the
+// largest Ritz value theta is below 1e-6 theta (some eigenvalue lies within it of theta) or
+// after `most_steps`, and returns theta plus that bound. A second pass over the same steps sums
+// the Ritz vector, the mode, for the report of where it lies.
+Mode largest_mode(const Eigen::SparseMatrix<double>& a, const Eigen::VectorXd& s, int most_steps) {
+  const Eigen::Index n = a.rows();
+  auto apply = [&](const Eigen::VectorXd& q) {
+    return Eigen::VectorXd(s.cwiseProduct(a * s.cwiseProduct(q)));
+  };
+  const Eigen::VectorXd start =
+      start_vector(n).cwiseProduct((s.array() > 0).cast<double>().matrix());
+  Mode mode;
+  if (!(start.norm() > 0)) return mode; // every dof fixed
+  std::vector<double> alpha, beta;
+  Eigen::VectorXd ritz;
+  // one pass of Lanczos; with `y` the Ritz vector's coefficients, sums it
+  auto lanczos = [&](int steps, const Eigen::VectorXd* y) {
+    Eigen::VectorXd q_prev = Eigen::VectorXd::Zero(n), q = start.normalized();
+    if (y) mode.x = Eigen::VectorXd::Zero(n);
+    double b = 0;
+    for (int j = 0; j < steps; ++j) {
+      if (y) mode.x += (*y)[j] * q;
+      Eigen::VectorXd w = apply(q) - b * q_prev;
+      const double al = q.dot(w);
+      w -= al * q;
+      b = w.norm();
+      if (!y) {
+        alpha.push_back(al);
+        beta.push_back(b);
+        const int m = j + 1;
+        if (m % 10 == 0 || m == steps || !(b > 0)) {
+          // the Ritz values every 10 steps; the residual (the Ritz vector's last component)
+          // once the largest has settled to 1e-9, since the eigenvectors of T cost m^3
+          const Eigen::Map<Eigen::VectorXd> diag(alpha.data(), m), sub(beta.data(), m - 1);
+          Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> t;
+          t.computeFromTridiagonal(diag, sub, Eigen::EigenvaluesOnly);
+          const double theta = t.eigenvalues()[m - 1];
+          const bool settled = std::abs(theta - mode.lambda) <= 1e-9 * theta;
+          mode.lambda = theta;
+          mode.steps = m;
+          if (settled || m == steps || !(b > 0)) {
+            t.computeFromTridiagonal(diag, sub, Eigen::ComputeEigenvectors);
+            ritz = t.eigenvectors().col(m - 1);
+            const double residual = b * std::abs(ritz[m - 1]);
+            mode.lambda = theta + residual;
+            mode.converged = residual <= 1e-6 * theta;
+            if (mode.converged || !(b > 0)) return;
+            mode.lambda = theta; // not yet: go on from the Ritz value
+          }
+        }
+      }
+      if (!(b > 0)) return;
+      q_prev = q;
+      q = w / b;
+    }
+  };
+  lanczos(most_steps, nullptr);
+  lanczos(mode.steps, &ritz);
+  mode.x.normalize();
+  return mode;
+}
+
+// The stable step from the largest eigenvalue of M^-1 (K + D), D the contact rows as a diagonal:
+// a contact's stiffness matrix is at most the diagonal of its absolute row sums (their
+// difference is diagonally dominant, so positive semidefinite), so the contact rows bound the
+// share of the spectrum of any contact within them, as they bound its rows. Damping as in
+// Gershgorin's bound, row by row, with each row's frequency bound omega_r capped at the largest
+// frequency: every mode's frequency is below both. Both this step and Gershgorin's bound the
+// true critical step from below; s keeps the longer, and says which.
+void eigenvalue_step(const Model& model, const Eigen::SparseMatrix<double>& k,
+                     const Eigen::VectorXd& row_sum, const Eigen::VectorXd& contact_rows,
+                     double xi_material, const std::vector<double>& dashpot,
+                     const Eigen::VectorXd& viscous, StableStep& s) {
+  const Eigen::Index n = k.rows();
+  Triplets diagonal;
+  for (Eigen::Index r = 0; r < n; ++r)
+    if (contact_rows[r] > 0) diagonal.emplace_back(r, r, contact_rows[r]);
+  const Eigen::SparseMatrix<double> a = k + assemble(model, diagonal);
+  Eigen::VectorXd scale = Eigen::VectorXd::Zero(n); // M^-1/2 on the free dofs
+  for (Eigen::Index r = 0; r < n; ++r)
+    if (!(model.fix[r / 2] & (r % 2 ? FIX_Y : FIX_X))) scale[r] = 1 / std::sqrt(model.mass[r / 2]);
+  const Mode mode = largest_mode(a, scale, 2000);
+  const double omega_max = std::sqrt(mode.lambda);
+  if (!(omega_max > 0)) return;
+  double dt = 2 / omega_max, factor = 1;
+  Eigen::Index damped = -1;
+  for (Eigen::Index r = 0; r < n; ++r) {
+    if (!(scale[r] > 0)) continue;
+    const double m = model.mass[r / 2];
+    const double omega = std::min(std::sqrt(row_sum[r] / m), omega_max);
+    if (!(omega > 0)) continue;
+    const double xi = xi_material + (dashpot[r / 2] + viscous[r]) / (2 * m * omega);
+    const double row_factor = std::sqrt(1 + xi * xi) - xi;
+    if (2 / omega * row_factor < dt) {
+      dt = 2 / omega * row_factor;
+      factor = row_factor;
+      damped = r;
+    }
+  }
+  const std::string method =
+      fmt::format("the largest eigenvalue of M^-1 K (Lanczos, {} steps{})", mode.steps,
+                  mode.converged ? "" : ", not converged: its bound taken");
+  if (!(dt > s.dt_critical)) {
+    s.limit += fmt::format("; Gershgorin's bound, longer than that of {} ({:.6g} s)", method, dt);
+    return;
+  }
+  // where the mode lies (the node of its largest share) and which stiffness carries it
+  Eigen::Index node = 0;
+  for (Eigen::Index i = 0; i < n / 2; ++i)
+    if (mode.x.segment<2>(2 * i).squaredNorm() > mode.x.segment<2>(2 * node).squaredNorm())
+      node = i;
+  const Eigen::VectorXd y = scale.cwiseProduct(mode.x);
+  Triplets joint_triplets;
+  add_joints(model, joint_triplets);
+  const double total = y.dot(a * y), in_contact = y.dot(contact_rows.cwiseProduct(y));
+  const double in_joints = model.joints.empty() ? 0.0 : y.dot(assemble(model, joint_triplets) * y);
+  const char* part = in_contact > 0.5 * total  ? "contact"
+                     : in_joints > 0.5 * total ? "joints"
+                                               : "triangles";
+  const auto& x = model.X[node];
+  s.dt_critical = dt;
+  s.damping_factor = factor;
+  s.limit = fmt::format("{}: its mode, mostly {}, largest at node {} ({:.6g}, {:.6g})", method,
+                        part, node, x[0], x[1]);
+  if (damped >= 0) {
+    const auto& xd = model.X[damped / 2];
+    s.limit += fmt::format(", reduced to {:.3f} of it by the damping at node {} ({:.6g}, {:.6g})",
+                           factor, damped / 2, xd[0], xd[1]);
+  }
+}
+
 } // namespace
 
 Eigen::SparseMatrix<double> assemble_stiffness(const Model& model) {
@@ -141,13 +299,15 @@ Eigen::VectorXd viscous_damping_rows(const Model& model) {
 }
 
 StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
-                       const std::filesystem::path& scene_file, const ContactStiffness& contact) {
+                       const std::filesystem::path& scene_file, const ContactStiffness& contact,
+                       StepBound bound) {
   // Gershgorin: the eigenvalues of M^-1 K lie within the discs of its rows, so row i bounds
   // omega_i^2 = sum_j |K_ij| / m_i. Fixed dofs are kept: constraining only lowers them.
   // Damping (SPEC 5) multiplies a row's step 2 / omega_i by sqrt(1 + xi^2) - xi, with xi the
   // material's damping plus the node's dashpots, c / (2 m omega), which the explicit velocity
   // of the viscous boundary needs (a run at the undamped bound with dashpots diverges).
-  Eigen::VectorXd row_sum = absolute_row_sums(assemble_stiffness(model));
+  const Eigen::SparseMatrix<double> k = assemble_stiffness(model);
+  Eigen::VectorXd row_sum = absolute_row_sums(k);
   Eigen::VectorXd contact_rows = Eigen::VectorXd::Zero(row_sum.size());
   for (std::size_t n = 0; n < contact.size(); ++n)
     contact_rows[2 * n] = contact_rows[2 * n + 1] = contact[n];
@@ -195,6 +355,8 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
                            worst_xi_dashpot > 0 && worst_xi_damping > 0 ? "damping and dashpots"
                            : worst_xi_dashpot > 0 ? "viscous-boundary dashpots"
                                                   : "damping");
+  if (bound == StepBound::eigenvalue)
+    eigenvalue_step(model, k, row_sum, contact_rows, xi_material, c, viscous, s);
   // A zero or undefined bound is a stiffness that is not finite (a modulus, kn or penalty of
   // 1e308): no step is stable, and a run with dt = 0 would never advance.
   if (!(s.dt_critical > 0))

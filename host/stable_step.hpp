@@ -1,4 +1,5 @@
-// The stable time step of SPEC 5: Gershgorin's bound on the largest eigenvalue of M^-1 K.
+// The stable time step of SPEC 5: Gershgorin's bound on the largest eigenvalue of M^-1 K, or
+// that eigenvalue itself (run.stable_step = "eigenvalue").
 #pragma once
 
 #include "model.hpp"
@@ -11,7 +12,7 @@
 namespace fdemcl {
 
 struct StableStep {
-  double dt_critical = 0;    // guaranteed bound 2 / sqrt(max row sum / m), with damping's factor
+  double dt_critical = 0;    // 2 / sqrt(max row sum / m) or 2 / sqrt(lambda_max), damping's factor
   double dt = 0;             // safety * dt_critical, or the user's dt
   std::string limit;         // what sets it, e.g. "triangles at node 12 (75.0, 0.5)"
   double damping_factor = 1; // sqrt(1 + xi^2) - xi of the most damped material
@@ -33,10 +34,12 @@ using ContactStiffness = std::vector<double>;
 ContactStiffness contact_stiffness(const Model& model, const std::vector<int>& triangles,
                                    double penalty);
 
-// Gershgorin bound and its limiting part. `user_dt` (if set) above dt_critical is an InputError
-// naming run.dt unless `force`.
+// Gershgorin's bound and its limiting part; with StepBound::eigenvalue the step of the largest
+// eigenvalue (Lanczos) where that is longer. `user_dt` (if set) above dt_critical is an
+// InputError naming run.dt unless `force`.
 StableStep stable_step(const Model& model, double safety, std::optional<double> user_dt, bool force,
                        const std::filesystem::path& scene_file,
-                       const ContactStiffness& contact = {});
+                       const ContactStiffness& contact = {},
+                       StepBound bound = StepBound::gershgorin);
 
 } // namespace fdemcl

@@ -54,6 +54,53 @@ TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
   EXPECT_GT(ke.back() + el.back(), 0.95 * input); // nothing dissipates: no artificial decay
 }
 
+// The eigenvalue's step (run.stable_step = "eigenvalue") is the true critical step, not a bound
+// below it: the same body runs 10,000 steps bounded at 0.95 of it, and at 1.05 of it the highest
+// mode grows until the run stops as unstable.
+TEST(BoundedRun, TheEigenvalueStepSeparatesStableFromUnstable) {
+  const auto file = fdemcl::testing::write_scene(
+      "eigen_bounded",
+      "[run]\nname = \"eigen_bounded\"\nend_time = 1.0\nstable_step = \"eigenvalue\"\n"
+      "status_interval = 200\n"
+      "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/square.geo\"\nsize = 0.08\n"
+      "[[material]]\nregion = \"rock\"\ndensity = 2650.0\nyoung = 20.0e9\npoisson = 0.25\n"
+      "[[boundary]]\ncurve = \"left\"\ntype = \"pressure\"\n"
+      "pressure = { shape = \"half_sine\", frequency = 5000.0, amplitude = 1.0e6 }\n"
+      "[output]\nhistory_interval = 1.0e-5\nframe_interval = 0.0\n");
+  const Scene scene = load_scene(file);
+  const double dt_critical = stable_step(build_model(scene), 1.0, std::nullopt, false, scene.file,
+                                         {}, StepBound::eigenvalue)
+                                 .dt_critical;
+  auto run_at = [&](double fraction, const char* name) {
+    Scene at = scene;
+    at.run.dt = fraction * dt_critical;
+    at.run.end_time = 10000 * *at.run.dt;
+    RunOptions options;
+    options.out_dir = file.parent_path() / name;
+    options.quiet = true;
+    options.force_dt = fraction > 1;
+    return run_scene(at, options);
+  };
+  const RunResult below = run_at(0.95, "below");
+  ASSERT_TRUE(below.completed) << below.message;
+  const auto h =
+      fdemcl::testing::read_histories_csv(file.parent_path() / "below" / "histories.csv");
+  double input = 0, largest = 0;
+  for (std::size_t i = 0; i < h.at("time").size(); ++i)
+    if (h.at("time")[i] > 1.2e-4) {
+      input = std::max(input, h.at("energy_external_work")[i]);
+      largest = std::max(largest, h.at("energy_kinetic")[i] + h.at("energy_elastic")[i]);
+    }
+  ASSERT_GT(input, 0);
+  EXPECT_LT(largest, 1.02 * input);
+  const RunResult above = run_at(1.05, "above");
+  std::printf("at 1.05 of the eigenvalue step: %s after %lld steps: %s\n",
+              above.completed ? "completed" : "stopped", static_cast<long long>(above.steps),
+              above.message.c_str());
+  EXPECT_FALSE(above.completed);
+  EXPECT_LT(above.steps, 10000);
+}
+
 namespace {
 
 // A 10 m x 10 m rock column of 0.5 m structured triangles under gravity and the geostatic stress

@@ -1,5 +1,5 @@
-// The stable step of SPEC 5 on an irregular mesh: Gershgorin's bound against the true critical
-// step 2 / sqrt(lambda_max(M^-1 K)), and a run at the bound that stays bounded.
+// The stable step of SPEC 5 on an irregular mesh: Gershgorin's bound and the eigenvalue's (Lanczos)
+// against the true critical step 2 / sqrt(lambda_max(M^-1 K)), with and without damping.
 #include "mesh.hpp"
 #include "model.hpp"
 #include "scene.hpp"
@@ -68,6 +68,29 @@ TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
   EXPECT_LE(ratio, 1.0);
 }
 
+// run.stable_step = "eigenvalue": Lanczos finds the largest eigenvalue itself, so its step is the
+// true critical step of the undamped system (to its 1e-6 convergence), longer than Gershgorin's.
+TEST(StableStep, EigenvalueStepIsTheTrueCriticalStep) {
+  const Scene scene = load_scene(fdemcl::testing::write_scene("eigenvalue", square_scene("")));
+  const Model model = build_model(scene);
+  const auto k = assemble_stiffness(model);
+  Eigen::VectorXd inv_sqrt_m(k.rows());
+  for (Eigen::Index i = 0; i < k.rows(); ++i)
+    inv_sqrt_m[i] = 1 / std::sqrt(model.mass[i / 2]);
+  const Eigen::MatrixXd a = inv_sqrt_m.asDiagonal() * Eigen::MatrixXd(k) * inv_sqrt_m.asDiagonal();
+  const double dt_true =
+      2 / std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a).eigenvalues().maxCoeff());
+  const StableStep gershgorin = stable_step(model, 1.0, std::nullopt, false, scene.file);
+  const StableStep eigen =
+      stable_step(model, 1.0, std::nullopt, false, scene.file, {}, StepBound::eigenvalue);
+  std::printf("eigenvalue step %.9g s (%s), true %.9g s, Gershgorin %.6g s\n", eigen.dt_critical,
+              eigen.limit.c_str(), dt_true, gershgorin.dt_critical);
+  EXPECT_NEAR(eigen.dt_critical / dt_true, 1.0, 1e-6);
+  EXPECT_GT(eigen.dt_critical, gershgorin.dt_critical);
+  EXPECT_NE(eigen.limit.find("largest eigenvalue"), std::string::npos) << eigen.limit;
+  EXPECT_DOUBLE_EQ(eigen.dt, eigen.dt_critical); // safety 1
+}
+
 TEST(StableStep, UserDtAboveTheBoundIsRefusedUnlessForced) {
   const Scene scene = load_scene(fdemcl::testing::write_scene("userdt", square_scene("")));
   const Model model = build_model(scene);
@@ -131,6 +154,8 @@ TEST(StableStep, ViscousBoundIsStableAndWithinAFactorTwoOfTheTrueCriticalStep) {
       return amp.eigenvalues().cwiseAbs().maxCoeff();
     };
     const double bound = stable_step(model, 1, {}, false, scene.file).dt_critical;
+    const double eigen =
+        stable_step(model, 1, {}, false, scene.file, {}, StepBound::eigenvalue).dt_critical;
     double stable = bound, unstable = 4 * bound;
     ASSERT_GT(radius(unstable), 1 + 1e-6);
     for (int it = 0; it < 14; ++it) { // to 2e-4 of the bound
@@ -141,12 +166,16 @@ TEST(StableStep, ViscousBoundIsStableAndWithinAFactorTwoOfTheTrueCriticalStep) {
     double h_min = INFINITY;
     for (const auto& tri : model.triangles)
       h_min = std::min(h_min, smallest_altitude(model.X[tri[0]], model.X[tri[1]], model.X[tri[2]]));
-    std::printf("eta %g Pa s (element damping ratio up to %.3g): bound %.4g s, true critical "
-                "%.4g s (ratio %.3f)\n",
+    std::printf("eta %g Pa s (element damping ratio up to %.3g): bound %.4g s, eigenvalue "
+                "bound %.4g s, true critical %.4g s (ratios %.3f, %.3f)\n",
                 eta, eta / (h_min * std::sqrt(mat.density * (mat.lambda + 2 * mat.mu))), bound,
-                stable, bound / stable);
+                eigen, stable, bound / stable, eigen / stable);
     EXPECT_LE(radius(bound), 1 + 1e-6) << eta;
     EXPECT_GE(bound / stable, 0.5) << eta;
     EXPECT_LE(bound / stable, 1.0) << eta;
+    // the eigenvalue's step with the same damping rows: stable, and no shorter
+    EXPECT_LE(radius(eigen), 1 + 1e-6) << eta;
+    EXPECT_GE(eigen, bound) << eta;
+    EXPECT_LE(eigen / stable, 1.0) << eta;
   }
 }
