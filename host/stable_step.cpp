@@ -160,7 +160,7 @@ Mode largest_mode(const Eigen::SparseMatrix<double>& a, const Eigen::VectorXd& s
             const double residual = b * std::abs(ritz[m - 1]);
             mode.lambda = theta + residual;
             mode.converged = residual <= 1e-6 * theta;
-            if (mode.converged || !(b > 0)) return;
+            if (mode.converged || !(b > 0) || m == steps) return;
             mode.lambda = theta; // not yet: go on from the Ritz value
           }
         }

@@ -8,11 +8,12 @@ Runs these configurations of cases/throw_blast/scene.toml into results/throw_bla
   no_gas         --set borehole.0.gas=false: the stress wave only (the wall pressure pulse)
   gas_refresh_half   --set borehole.0.refresh_interval=2: SPEC 7's check that halving the refresh
                  interval does not change the result materially (fracture count within 5 %)
-  gas_dt99, gas_dt98, gas_refresh_half_dt99, gas_refresh_half_dt98
-                 the same two with the step 1 and 2 % shorter (run.dt_safety 0.792 and 0.784
+  gas_dt99 ... gas_dt91, gas_refresh_half_dt99 ... gas_refresh_half_dt91
+                 the same two with the step 1 to 9 % shorter (run.dt_safety 0.792 ... 0.728
                  instead of 0.8). The fracture count of one run moves by several per cent with
                  so small a change (651, 721 and 635 on 2026-12-24), more than the refresh check
-                 allows, so the check compares the means of the three steps, beside their spread.
+                 allows, so the check compares the means of the ten steps of each interval,
+                 with the 95 % confidence interval of the difference (Welch's t).
 
 then draws the figures into cases/throw_blast/ with tools/throw_blast_figures.py (fractures.png,
 velocity_A.png, chamber.png, frames.png, passing.png, ppv.png) and rewrites the tables between
@@ -45,8 +46,10 @@ START, END = "<!-- results start -->", "<!-- results end -->"
 REFRESH_TOLERANCE = 0.05                   # SPEC 7 / the issue: < 5 % change in fracture count
 
 REFRESH_HALF = ["--set", "borehole.0.refresh_interval=2"]
-# the scene's dt_safety (0.8) and 1 and 2 % less: the spread of one run's result
-DT_SAFETY = {"": None, "_dt99": "0.792", "_dt98": "0.784"}
+# the scene's dt_safety (0.8) and 1 to 9 % less: the spread of one run's result
+DT_SAFETY = {"": None}
+DT_SAFETY.update({"_dt%d" % (100 - k): "%.3f" % (0.8 * (1 - k / 100)) for k in range(1, 10)})
+SAFETY_LIST = ", ".join(["0.8"] + [v for v in DT_SAFETY.values() if v])
 RUNS = {"no_gas": ["--set", "borehole.0.gas=false"]}
 for suffix, safety in DT_SAFETY.items():
     step = ["--set", "run.dt_safety=" + safety] if safety else []
@@ -94,12 +97,29 @@ def mean(values):
     return sum(values) / len(values)
 
 
-def spread(values):
-    return (max(values) - min(values)) / mean(values)
+def std(values):
+    m = mean(values)
+    return (sum((x - m) ** 2 for x in values) / (len(values) - 1)) ** 0.5
+
+
+# two-sided 97.5 % quantiles of Student's t by degrees of freedom (1 ... 30; beyond, 2.0)
+T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
+        2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
+        2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
+
+
+def change_interval(a, b):
+    """Relative change of the mean from sample a to sample b with its 95 % confidence
+    interval (Welch's t, the standard error of the difference over the mean of a)."""
+    va, vb = std(a) ** 2 / len(a), std(b) ** 2 / len(b)
+    se = (va + vb) ** 0.5
+    dof = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1)) if se else 1
+    t = T975[min(max(int(dof), 1), len(T975)) - 1]
+    return rel(mean(b), mean(a)), t * se / mean(a)
 
 
 def ensemble_counts(res, refresh):
-    """The fracture counts of the three steps, refresh every 4 and every 2 steps, or None
+    """The fracture counts of the ten steps, refresh every 4 and every 2 steps, or None
     while a run of them is missing."""
     four = [res["gas"]] + [refresh.get("gas" + k) for k in DT_SAFETY if k]
     two = [refresh.get("gas_refresh_half" + k) for k in DT_SAFETY]
@@ -205,14 +225,18 @@ def results_text(res, refresh, meta):
     ensemble = ensemble_counts(res, refresh)
     if ensemble:
         four, two = ensemble
-        ok = abs(rel(mean(two), mean(four))) < REFRESH_TOLERANCE
-        lines.append("| fractures at dt_safety 0.8, 0.792, 0.784 | %s | %s | |"
-                     % (", ".join(map(thousands, four)), ", ".join(map(thousands, two))))
-        lines.append("| &nbsp;&nbsp;mean (spread: largest less smallest, of the mean) | %.0f (%s) "
+        change, half_width = change_interval(four, two)
+        ok = abs(change) < REFRESH_TOLERANCE
+        lines.append("| fractures at dt_safety %s | %s | %s | |"
+                     % (SAFETY_LIST, ", ".join(map(thousands, four)),
+                        ", ".join(map(thousands, two))))
+        lines.append("| &nbsp;&nbsp;mean (standard deviation, of the mean) | %.0f (%s) "
                      "| %.0f (%s) | %s (%s) |"
-                     % (mean(four), pct(spread(four)), mean(two), pct(spread(two)),
-                        pct(rel(mean(two), mean(four)), 2),
+                     % (mean(four), pct(std(four) / mean(four)).lstrip("+"), mean(two),
+                        pct(std(two) / mean(two)).lstrip("+"), pct(change, 2),
                         "within 5 %" if ok else "**not within 5 %**"))
+        lines.append("| &nbsp;&nbsp;95 %% confidence interval of the change (Welch's t) | | | "
+                     "%s ... %s |" % (pct(change - half_width, 1), pct(change + half_width, 1)))
     return "\n".join(lines)
 
 
@@ -255,12 +279,12 @@ def main():
         ensemble = ensemble_counts(res, refresh)
         if ensemble:
             four, two = ensemble
-            change = rel(mean(two), mean(four))
-            print("  over dt_safety 0.8, 0.792, 0.784: mean %.0f -> %.0f (%+.2f %%; %s), spread "
-                  "%.1f %% and %.1f %%" % (mean(four), mean(two), 100 * change,
-                                           "within 5 %" if abs(change) < REFRESH_TOLERANCE
-                                           else "NOT within 5 %",
-                                           100 * spread(four), 100 * spread(two)))
+            change, half_width = change_interval(four, two)
+            print("  over dt_safety %s: mean %.0f -> %.0f (%+.2f %% +- %.2f %% at 95 %%; %s), "
+                  "standard deviation %.1f %% and %.1f %%"
+                  % (SAFETY_LIST, mean(four), mean(two), 100 * change, 100 * half_width,
+                     "within 5 %" if abs(change) < REFRESH_TOLERANCE else "NOT within 5 %",
+                     100 * std(four) / mean(four), 100 * std(two) / mean(two)))
     else:
         refresh = None
     provenance.write_between_markers(CASE_README, START, END, results_text(res, refresh, meta))

@@ -10,6 +10,8 @@ Runs into results/throw_blast/ (beside the runs of tools/throw_blast_study.py, w
   gas_in_hole                         --set borehole.0.gas_in_cracks=false (issue 13 item 5: the
                                       gas's equation of state on the hole alone, a second
                                       no-gas model beside the pulse)
+  eigenvalue_gas, eigenvalue_no_gas   --set run.stable_step="eigenvalue" (the step of the largest
+                                      eigenvalue, 1.35 times Gershgorin's here: docs/physics.md 5.2)
 
 and rewrites the tables between `<!-- variants start -->` and `<!-- variants end -->` in
 cases/throw_blast/README.md: for each run its time step, wall time, fractures, crack length,
@@ -44,6 +46,8 @@ RUNS = {
     "mesh_015_gas": ["--set", "mesh.size=0.15"],
     "mesh_011_gas": ["--set", "mesh.size=0.11"],
     "gas_in_hole": ["--set", "borehole.0.gas_in_cracks=false"],
+    "eigenvalue_gas": ["--set", 'run.stable_step="eigenvalue"'],
+    "eigenvalue_no_gas": ["--set", 'run.stable_step="eigenvalue"'] + NO_GAS,
 }
 ROWS = [  # (label, run, reference run of the same scenario)
     ("the case, with gas", "gas", None),
@@ -53,6 +57,8 @@ ROWS = [  # (label, run, reference run of the same scenario)
     ("size_hole 0.04 m, with gas", "size_hole_004_gas", "gas"),
     ("size_hole 0.04 m, without gas", "size_hole_004_no_gas", "no_gas"),
     ("gas in the hole alone (`gas_in_cracks = false`)", "gas_in_hole", "no_gas"),
+    ("the eigenvalue's step (`stable_step = \"eigenvalue\"`), with gas", "eigenvalue_gas", "gas"),
+    ("the eigenvalue's step, without gas", "eigenvalue_no_gas", "no_gas"),
 ]
 MESH = [("0.21 (the case)", "gas"), ("0.15", "mesh_015_gas"), ("0.11", "mesh_011_gas")]
 
