@@ -12,6 +12,9 @@ Runs into results/throw_blast/ (beside the runs of tools/throw_blast_study.py, w
                                       no-gas model beside the pulse)
   eigenvalue_gas, eigenvalue_no_gas   --set run.stable_step="eigenvalue" (the step of the largest
                                       eigenvalue, 1.35 times Gershgorin's here: docs/physics.md 5.2)
+  eigenvalue_gas_dt99 ... _dt91       the same with the step 1 to 9 % shorter, as the study's
+                                      gas_dt99 ... gas_dt91: the change of the mean fracture count
+                                      against Gershgorin's step, with its confidence interval
 
 and rewrites the tables between `<!-- variants start -->` and `<!-- variants end -->` in
 cases/throw_blast/README.md: for each run its time step, wall time, fractures, crack length,
@@ -28,7 +31,7 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import provenance  # noqa: E402
 import throw_blast_figures as figs  # noqa: E402
-from throw_blast_study import num, thousands  # noqa: E402
+from throw_blast_study import DT_SAFETY, change_interval, mean, num, std, thousands  # noqa: E402
 
 ROOT = provenance.ROOT
 SCENE = "cases/throw_blast/scene.toml"
@@ -49,6 +52,10 @@ RUNS = {
     "eigenvalue_gas": ["--set", 'run.stable_step="eigenvalue"'],
     "eigenvalue_no_gas": ["--set", 'run.stable_step="eigenvalue"'] + NO_GAS,
 }
+for _suffix, _safety in DT_SAFETY.items():
+    if _safety:
+        RUNS["eigenvalue_gas" + _suffix] = (RUNS["eigenvalue_gas"]
+                                            + ["--set", "run.dt_safety=" + _safety])
 ROWS = [  # (label, run, reference run of the same scenario)
     ("the case, with gas", "gas", None),
     ("the case, without gas", "no_gas", None),
@@ -76,17 +83,24 @@ def checks(r):
             num(r["energy_balance_error_relative"], "%.1e")]
 
 
+def batches(meta):
+    """The batches of runs behind the tables, oldest first: a run of every variant starts the
+    list again, a run of some (--only) adds to it."""
+    if not meta:
+        return []
+    return meta if isinstance(meta, list) else [meta]
+
+
 def tables(res, meta):
     lines = []
     if not meta:
         lines.append("Tables written %s by `%s` from the results in `%s` (source %s)."
                      % (datetime.date.today().isoformat(), provenance.this_command(), STUDY,
                         provenance.revision()))
-    else:
+    for m in batches(meta):
         lines.append("Runs of %s by `%s` (source tree at %s; fdemcl %s; load average %.2f "
-                     "before the runs)." % (meta["date"].replace("T", " "), meta["command"],
-                                            meta["revision"], meta["fdemcl_id"],
-                                            meta["loadavg"][0]))
+                     "before the runs)." % (m["date"].replace("T", " "), m["command"],
+                                            m["revision"], m["fdemcl_id"], m["loadavg"][0]))
     device = next((r.get("device") for r in res.values() if r.get("device")), "unknown")
     lines.append(provenance.machine(device) + " Every run to 0.1 s.")
     lines.append("")
@@ -114,6 +128,20 @@ def tables(res, meta):
                      "pulse on the wall, %.2f against the gas in the hole alone." % (
                          gas["fractures_total"] / pulse["fractures_total"],
                          gas["fractures_total"] / hole["fractures_total"]))
+    ensembles = [[res.get(base + k) for k in DT_SAFETY] for base in ("gas", "eigenvalue_gas")]
+    if all(r is not None for e in ensembles for r in e):
+        counts = [[r["fractures_total"] for r in e] for e in ensembles]
+        change, half = change_interval(*counts)
+        lines.append("")
+        lines.append("The eigenvalue's step against Gershgorin's, with gas, over the ten steps "
+                     "of the refresh check (dt_safety 0.8 ... 0.728; Gershgorin's runs are the "
+                     "study's): fractures %s against %s, mean %.0f (standard deviation %.1f %%) "
+                     "against %.0f (%.1f %%), %+.1f %% (95 %% confidence interval %+.1f ... "
+                     "%+.1f %%)."
+                     % (", ".join(map(thousands, counts[1])), ", ".join(map(thousands, counts[0])),
+                        mean(counts[1]), 100 * std(counts[1]) / mean(counts[1]), mean(counts[0]),
+                        100 * std(counts[0]) / mean(counts[0]), 100 * change,
+                        100 * (change - half), 100 * (change + half)))
     lines.append("")
     lines.append("Mesh study (with gas; far size `mesh.size`, the wall at 0.08 m in all three):")
     lines.append("")
@@ -149,8 +177,10 @@ def main():
         meta = provenance.run_meta(os.path.abspath(args.fdemcl))
         for name in args.only:
             provenance.run_fdemcl(meta["fdemcl"], SCENE, os.path.join(STUDY, name), RUNS[name])
-        provenance.save_json(META, meta)
-    names = [n for _, n, _ in ROWS] + [n for _, n in MESH]
+        earlier = [] if set(args.only) >= set(RUNS) else batches(provenance.load_json(META))
+        provenance.save_json(META, earlier + [meta])
+    names = ([n for _, n, _ in ROWS] + [n for _, n in MESH]
+             + [base + k for base in ("gas", "eigenvalue_gas") for k in DT_SAFETY])
     res = {n: figs.collect(run_dir(n)) for n in dict.fromkeys(names)
            if os.path.exists(os.path.join(run_dir(n), "summary.json"))}
     provenance.write_between_markers(CASE_README, START, END,
