@@ -52,10 +52,8 @@ RUNS = {
     "eigenvalue_gas": ["--set", 'run.stable_step="eigenvalue"'],
     "eigenvalue_no_gas": ["--set", 'run.stable_step="eigenvalue"'] + NO_GAS,
 }
-for _suffix, _safety in DT_SAFETY.items():
-    if _safety:
-        RUNS["eigenvalue_gas" + _suffix] = (RUNS["eigenvalue_gas"]
-                                            + ["--set", "run.dt_safety=" + _safety])
+RUNS.update({"eigenvalue_gas" + suffix: RUNS["eigenvalue_gas"] + ["--set", "run.dt_safety=" + v]
+             for suffix, v in DT_SAFETY.items() if v})
 ROWS = [  # (label, run, reference run of the same scenario)
     ("the case, with gas", "gas", None),
     ("the case, without gas", "no_gas", None),
