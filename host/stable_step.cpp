@@ -184,9 +184,10 @@ Mode largest_mode(const Eigen::SparseMatrix<double>& a, const Eigen::VectorXd& s
 // frequency: every mode's frequency is below both. Both this step and Gershgorin's bound the
 // true critical step from below; s keeps the longer, and says which.
 void eigenvalue_step(const Model& model, const Eigen::SparseMatrix<double>& k,
-                     const Eigen::VectorXd& row_sum, const Eigen::VectorXd& contact_rows,
-                     double xi_material, const std::vector<double>& dashpot,
-                     const Eigen::VectorXd& viscous, StableStep& s) {
+                     const Eigen::SparseMatrix<double>& k_joints, const Eigen::VectorXd& row_sum,
+                     const Eigen::VectorXd& contact_rows, double xi_material,
+                     const std::vector<double>& dashpot, const Eigen::VectorXd& viscous,
+                     StableStep& s) {
   const Eigen::Index n = k.rows();
   Triplets diagonal;
   for (Eigen::Index r = 0; r < n; ++r)
@@ -226,10 +227,8 @@ void eigenvalue_step(const Model& model, const Eigen::SparseMatrix<double>& k,
     if (mode.x.segment<2>(2 * i).squaredNorm() > mode.x.segment<2>(2 * node).squaredNorm())
       node = i;
   const Eigen::VectorXd y = scale.cwiseProduct(mode.x);
-  Triplets joint_triplets;
-  add_joints(model, joint_triplets);
   const double total = y.dot(a * y), in_contact = y.dot(contact_rows.cwiseProduct(y));
-  const double in_joints = model.joints.empty() ? 0.0 : y.dot(assemble(model, joint_triplets) * y);
+  const double in_joints = y.dot(k_joints * y);
   const char* part = in_contact > 0.5 * total  ? "contact"
                      : in_joints > 0.5 * total ? "joints"
                                                : "triangles";
@@ -343,8 +342,8 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
   // which part sets it: the larger share of the limiting row
   Triplets joint_triplets;
   add_joints(model, joint_triplets);
-  const double joint_share =
-      model.joints.empty() ? 0.0 : absolute_row_sums(assemble(model, joint_triplets))[worst];
+  const Eigen::SparseMatrix<double> k_joints = assemble(model, joint_triplets);
+  const double joint_share = absolute_row_sums(k_joints)[worst];
   const char* part = contact_rows[worst] > 0.5 * row_sum[worst] ? "contact"
                      : joint_share > 0.5 * row_sum[worst]       ? "joints"
                                                                 : "triangles";
@@ -356,7 +355,7 @@ StableStep stable_step(const Model& model, double safety, std::optional<double> 
                            : worst_xi_dashpot > 0 ? "viscous-boundary dashpots"
                                                   : "damping");
   if (bound == StepBound::eigenvalue)
-    eigenvalue_step(model, k, row_sum, contact_rows, xi_material, c, viscous, s);
+    eigenvalue_step(model, k, k_joints, row_sum, contact_rows, xi_material, c, viscous, s);
   // A zero or undefined bound is a stiffness that is not finite (a modulus, kn or penalty of
   // 1e308): no step is stable, and a run with dt = 0 would never advance.
   if (!(s.dt_critical > 0))

@@ -68,10 +68,10 @@ FDEM_FN REAL linear_normal_traction(REAL o, REAL kn, REAL vm, REAL k_max) {
  * over the closure, kn vm^2 (-y - ln(1 - y)) with y = c / vm up to c*, the linear part beyond. */
 FDEM_FN REAL linear_normal_energy(REAL o, REAL kn, REAL vm, REAL k_max) {
   if (!(vm > 0) || o >= 0) return (REAL)0.5 * kn * o * o;
-  const REAL k = fmax(k_max, kn), r = sqrt(kn / k);
-  const REAL c = -o, c_star = vm * (1 - r), y = fmin(c, c_star) / vm;
+  const ClosureLaw law = closure_law(kn, vm, k_max);
+  const REAL c = -o, c_star = law.c_star, y = fmin(c, c_star) / vm;
   REAL e = kn * vm * vm * (-y - log1p(-y));
-  if (c > c_star) e += (c - c_star) * (kn * c_star / r + (REAL)0.5 * k * (c - c_star));
+  if (c > c_star) e += (c - c_star) * (kn * c_star / law.r + (REAL)0.5 * law.k * (c - c_star));
   return e;
 }
 
@@ -79,10 +79,10 @@ FDEM_FN REAL linear_normal_energy(REAL o, REAL kn, REAL vm, REAL k_max) {
  * in a rock under initial stress (joint_preload). */
 FDEM_FN REAL linear_normal_opening(REAL sigma, REAL kn, REAL vm, REAL k_max) {
   if (!(vm > 0) || sigma >= 0) return sigma / kn;
-  const REAL k = fmax(k_max, kn), r = sqrt(kn / k);
-  const REAL c_star = vm * (1 - r), sigma_star = kn * c_star / r, p = -sigma;
+  const ClosureLaw law = closure_law(kn, vm, k_max);
+  const REAL c_star = law.c_star, sigma_star = kn * c_star / law.r, p = -sigma;
   if (p <= sigma_star) return -p * vm / (kn * vm + p); /* c = p / (kn + p / vm) */
-  return -(c_star + (p - sigma_star) / k);
+  return -(c_star + (p - sigma_star) / law.k);
 }
 
 /* Linear joint point (SPEC 3.1) with the normal law `law` and shear stiffness ks. `failed` and
