@@ -12,19 +12,53 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 using namespace fdemcl;
 
+namespace {
+
+// The body of the runs at the stable step: a free square of irregular triangles, a short
+// pressure pulse on its left side (over by 1e-4 s), and `run_extra` in [run].
+std::filesystem::path pulsed_square(const std::string& name, const std::string& run_extra) {
+  return fdemcl::testing::write_scene(
+      name, "[run]\nname = \"" + name + "\"\nend_time = 1.0\nstatus_interval = 200\n" + run_extra +
+                "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/square.geo\"\nsize = 0.08\n"
+                "[[material]]\nregion = \"rock\"\ndensity = 2650.0\nyoung = 20.0e9\n"
+                "poisson = 0.25\n"
+                "[[boundary]]\ncurve = \"left\"\ntype = \"pressure\"\n"
+                "pressure = { shape = \"half_sine\", frequency = 5000.0, amplitude = 1.0e6 }\n"
+                "[output]\nhistory_interval = 1.0e-5\nframe_interval = 0.0\n");
+}
+
+// The work the pulse put in and the largest mechanical energy (kinetic + elastic) after it,
+// from a run's histories.csv.
+struct AfterThePulse {
+  double input = 0, largest = 0, last = 0; // last: the mechanical energy at the end
+};
+
+AfterThePulse after_the_pulse(const std::filesystem::path& histories) {
+  const auto h = fdemcl::testing::read_histories_csv(histories);
+  const auto& t = h.at("time");
+  const auto& ke = h.at("energy_kinetic");
+  const auto& el = h.at("energy_elastic");
+  const auto& work = h.at("energy_external_work");
+  AfterThePulse e;
+  // the pulse ends at 1e-4 s; from then on the energy put in is fixed
+  for (std::size_t i = 0; i < t.size(); ++i)
+    if (t[i] > 1.2e-4) {
+      e.input = std::max(e.input, work[i]);
+      e.largest = std::max(e.largest, ke[i] + el[i]);
+    }
+  e.last = ke.back() + el.back();
+  return e;
+}
+
+} // namespace
+
 TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
-  const auto file = fdemcl::testing::write_scene(
-      "bounded",
-      "[run]\nname = \"bounded\"\nend_time = 1.0\ndt_safety = 1.0\nstatus_interval = 200\n"
-      "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/square.geo\"\nsize = 0.08\n"
-      "[[material]]\nregion = \"rock\"\ndensity = 2650.0\nyoung = 20.0e9\npoisson = 0.25\n"
-      "[[boundary]]\ncurve = \"left\"\ntype = \"pressure\"\n"
-      "pressure = { shape = \"half_sine\", frequency = 5000.0, amplitude = 1.0e6 }\n"
-      "[output]\nhistory_interval = 1.0e-5\nframe_interval = 0.0\n");
+  const auto file = pulsed_square("bounded", "dt_safety = 1.0\n");
   // end_time is replaced by exactly 10,000 steps of the bound
   Scene scene = load_scene(file);
   const auto out = file.parent_path() / "out";
@@ -36,37 +70,19 @@ TEST(BoundedRun, TenThousandStepsAtTheStableBound) {
   const RunResult r = fdemcl::testing::run_quietly(scene, out);
   ASSERT_TRUE(r.completed) << r.message;
   EXPECT_EQ(r.steps, 10000);
-  const auto h = fdemcl::testing::read_histories_csv(out / "histories.csv");
-  const auto& t = h.at("time");
-  const auto& ke = h.at("energy_kinetic");
-  const auto& el = h.at("energy_elastic");
-  const auto& work = h.at("energy_external_work");
-  // the pulse ends at 1e-4 s; from then on the energy put in is fixed
-  double input = 0, largest = 0;
-  for (std::size_t i = 0; i < t.size(); ++i)
-    if (t[i] > 1.2e-4) {
-      input = std::max(input, work[i]);
-      largest = std::max(largest, ke[i] + el[i]);
-    }
-  std::printf("work in %.6g J, largest mechanical energy after the pulse %.6g J\n", input, largest);
-  ASSERT_GT(input, 0);
-  EXPECT_LT(largest, 1.02 * input);
-  EXPECT_GT(ke.back() + el.back(), 0.95 * input); // nothing dissipates: no artificial decay
+  const AfterThePulse e = after_the_pulse(out / "histories.csv");
+  std::printf("work in %.6g J, largest mechanical energy after the pulse %.6g J\n", e.input,
+              e.largest);
+  ASSERT_GT(e.input, 0);
+  EXPECT_LT(e.largest, 1.02 * e.input);
+  EXPECT_GT(e.last, 0.95 * e.input); // nothing dissipates: no artificial decay
 }
 
 // The eigenvalue's step (run.stable_step = "eigenvalue") is the true critical step, not a bound
 // below it: the same body runs 10,000 steps bounded at 0.95 of it, and at 1.05 of it the highest
 // mode grows until the run stops as unstable.
 TEST(BoundedRun, TheEigenvalueStepSeparatesStableFromUnstable) {
-  const auto file = fdemcl::testing::write_scene(
-      "eigen_bounded",
-      "[run]\nname = \"eigen_bounded\"\nend_time = 1.0\nstable_step = \"eigenvalue\"\n"
-      "status_interval = 200\n"
-      "[mesh]\nfile = \"" FDEMCL_SOURCE_DIR "/tests/data/square.geo\"\nsize = 0.08\n"
-      "[[material]]\nregion = \"rock\"\ndensity = 2650.0\nyoung = 20.0e9\npoisson = 0.25\n"
-      "[[boundary]]\ncurve = \"left\"\ntype = \"pressure\"\n"
-      "pressure = { shape = \"half_sine\", frequency = 5000.0, amplitude = 1.0e6 }\n"
-      "[output]\nhistory_interval = 1.0e-5\nframe_interval = 0.0\n");
+  const auto file = pulsed_square("eigen_bounded", "stable_step = \"eigenvalue\"\n");
   const Scene scene = load_scene(file);
   const double dt_critical = stable_step(build_model(scene), 1.0, std::nullopt, false, scene.file,
                                          {}, StepBound::eigenvalue)
@@ -83,16 +99,9 @@ TEST(BoundedRun, TheEigenvalueStepSeparatesStableFromUnstable) {
   };
   const RunResult below = run_at(0.95, "below");
   ASSERT_TRUE(below.completed) << below.message;
-  const auto h =
-      fdemcl::testing::read_histories_csv(file.parent_path() / "below" / "histories.csv");
-  double input = 0, largest = 0;
-  for (std::size_t i = 0; i < h.at("time").size(); ++i)
-    if (h.at("time")[i] > 1.2e-4) {
-      input = std::max(input, h.at("energy_external_work")[i]);
-      largest = std::max(largest, h.at("energy_kinetic")[i] + h.at("energy_elastic")[i]);
-    }
-  ASSERT_GT(input, 0);
-  EXPECT_LT(largest, 1.02 * input);
+  const AfterThePulse e = after_the_pulse(file.parent_path() / "below" / "histories.csv");
+  ASSERT_GT(e.input, 0);
+  EXPECT_LT(e.largest, 1.02 * e.input);
   const RunResult above = run_at(1.05, "above");
   std::printf("at 1.05 of the eigenvalue step: %s after %lld steps: %s\n",
               above.completed ? "completed" : "stopped", static_cast<long long>(above.steps),

@@ -43,6 +43,21 @@ double power_iteration(const Eigen::SparseMatrix<double>& k, const Eigen::Vector
   return lambda;
 }
 
+// M^-1/2 of every dof, for the symmetric M^-1/2 K M^-1/2 similar to M^-1 K.
+Eigen::VectorXd inverse_sqrt_mass(const Model& model) {
+  Eigen::VectorXd inv_sqrt_m(static_cast<Eigen::Index>(2 * model.n_nodes()));
+  for (Eigen::Index i = 0; i < inv_sqrt_m.size(); ++i)
+    inv_sqrt_m[i] = 1 / std::sqrt(model.mass[i / 2]);
+  return inv_sqrt_m;
+}
+
+// The largest eigenvalue of M^-1 K by the dense eigensolver.
+double dense_largest_eigenvalue(const Eigen::SparseMatrix<double>& k,
+                                const Eigen::VectorXd& inv_sqrt_m) {
+  const Eigen::MatrixXd a = inv_sqrt_m.asDiagonal() * Eigen::MatrixXd(k) * inv_sqrt_m.asDiagonal();
+  return Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a).eigenvalues().maxCoeff();
+}
+
 } // namespace
 
 TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
@@ -51,14 +66,10 @@ TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
   ASSERT_GT(model.n_triangles(), 200u);
   const StableStep bound = stable_step(model, 1.0, std::nullopt, false, scene.file);
   const auto k = assemble_stiffness(model);
-  Eigen::VectorXd inv_sqrt_m(k.rows());
-  for (Eigen::Index i = 0; i < k.rows(); ++i)
-    inv_sqrt_m[i] = 1 / std::sqrt(model.mass[i / 2]);
+  const Eigen::VectorXd inv_sqrt_m = inverse_sqrt_mass(model);
   const double lambda = power_iteration(k, inv_sqrt_m, 20000);
   // the dense eigensolver confirms that the power iteration converged
-  const Eigen::MatrixXd a = inv_sqrt_m.asDiagonal() * Eigen::MatrixXd(k) * inv_sqrt_m.asDiagonal();
-  const double lambda_exact =
-      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a).eigenvalues().maxCoeff();
+  const double lambda_exact = dense_largest_eigenvalue(k, inv_sqrt_m);
   EXPECT_NEAR(lambda, lambda_exact, 1e-3 * lambda_exact);
   const double dt_true = 2 / std::sqrt(lambda);
   const double ratio = bound.dt_critical / dt_true;
@@ -73,13 +84,8 @@ TEST(StableStep, GershgorinBoundIsBetween70And100PercentOfTheTrueCriticalStep) {
 TEST(StableStep, EigenvalueStepIsTheTrueCriticalStep) {
   const Scene scene = load_scene(fdemcl::testing::write_scene("eigenvalue", square_scene("")));
   const Model model = build_model(scene);
-  const auto k = assemble_stiffness(model);
-  Eigen::VectorXd inv_sqrt_m(k.rows());
-  for (Eigen::Index i = 0; i < k.rows(); ++i)
-    inv_sqrt_m[i] = 1 / std::sqrt(model.mass[i / 2]);
-  const Eigen::MatrixXd a = inv_sqrt_m.asDiagonal() * Eigen::MatrixXd(k) * inv_sqrt_m.asDiagonal();
   const double dt_true =
-      2 / std::sqrt(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(a).eigenvalues().maxCoeff());
+      2 / std::sqrt(dense_largest_eigenvalue(assemble_stiffness(model), inverse_sqrt_mass(model)));
   const StableStep gershgorin = stable_step(model, 1.0, std::nullopt, false, scene.file);
   const StableStep eigen =
       stable_step(model, 1.0, std::nullopt, false, scene.file, {}, StepBound::eigenvalue);
