@@ -102,7 +102,8 @@ def std(values):
     return (sum((x - m) ** 2 for x in values) / (len(values) - 1)) ** 0.5
 
 
-# two-sided 97.5 % quantiles of Student's t by degrees of freedom (1 ... 30; beyond, 2.0)
+# two-sided 97.5 % quantiles of Student's t by degrees of freedom, 1 ... 30 (beyond 30, that of 30:
+# 2.042 against 1.96 at infinity, a slightly wider interval)
 T975 = [12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179,
         2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064,
         2.060, 2.056, 2.052, 2.048, 2.045, 2.042]
