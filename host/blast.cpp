@@ -1,5 +1,7 @@
 #include "blast.hpp"
 
+#include "model_loads.hpp"
+
 #include "union_find.hpp"
 
 #include "../kernels/fdem_shared.h"
@@ -71,6 +73,16 @@ int Blast::face_index(const GasFace& f) const {
   return -1;
 }
 
+// The gas in the hole alone loads the wall faces within its cavity's reach (docs/physics.md
+// 7.3): a chamber of that hole takes the centre and reach; a chamber of cracks has none.
+namespace {
+void set_cavity(ChamberLoad& load, const Borehole& b) {
+  if (b.gas_in_cracks) return;
+  load.center = b.center;
+  load.reach = cavity_reach * b.radius;
+}
+} // namespace
+
 void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
                     const std::vector<int>& joint_flags) {
   const std::size_t nh = state_.holes.size();
@@ -123,6 +135,7 @@ void Blast::refresh(double t, const std::vector<std::array<double, 2>>& x,
         topologies.emplace_back(chamber_topology(members, chamber_joints, exact));
     double area = 0;
     ChamberLoad load;
+    set_cavity(load, scene_.boreholes[members.front()]);
     if (exact) {
       load.segments = topology.segments;
       area = loop_area(load.segments, x);
@@ -254,6 +267,9 @@ void Blast::checkpoint(CheckpointIO& io) {
     load.segments.assign(segments.begin() + offset[c], segments.begin() + offset[c + 1]);
     state_.chambers.push_back(std::move(load));
   }
+  for (std::size_t i = 0; i < state_.holes.size(); ++i) // the cavities follow from the scene
+    if (const int c = state_.holes[i].chamber; c >= 0 && c < static_cast<int>(loads.size()))
+      set_cavity(state_.chambers[c], scene_.boreholes[i]);
 }
 
 } // namespace fdemcl

@@ -35,6 +35,10 @@ struct ChamberLoad {
   double area = 0;                          // at the refresh (used as is by the approx method)
   double floor = 0;                         // smallest area the pressure is computed for
   std::vector<std::array<int, 2>> segments; // exact method: the loop; empty for approx
+  // the gas in the hole alone: the cavity's centre and reach (docs/physics.md 7.3), within
+  // which the wall faces carry the pressure; 0 for a chamber of cracks
+  std::array<double, 2> center{0, 0};
+  double reach = 0;
 };
 
 class Blast {

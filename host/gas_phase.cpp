@@ -35,6 +35,8 @@ GasPhase<Real, Acc>::GasPhase(Device& device, cl_program program, const Scene& s
       .set("face_ref", face_ref_)
       .set("face_chamber", face_chamber_)
       .set("chamber_pressure", pressure_)
+      .set("chamber_real", chamber_real_)
+      .set("X", dm.X)
       .set("u", dm.u)
       .set("v", dm.v)
       .set("dt", Real(dt))
@@ -124,9 +126,10 @@ template <class Real, class Acc> void GasPhase<Real, Acc>::upload() {
   for (const auto& c : blast_.chambers()) {
     segments.insert(segments.end(), c.segments.begin(), c.segments.end());
     offset.push_back(static_cast<int>(segments.size()));
-    // in the order of CHAMBER_AMOUNT ... CHAMBER_FLOOR
+    // in the order of CHAMBER_AMOUNT ... CHAMBER_REACH
     constants.insert(constants.end(), {Real(c.amount), Real(c.gamma), Real(c.vent_start),
-                                       Real(c.vent_time), Real(c.area), Real(c.floor)});
+                                       Real(c.vent_time), Real(c.area), Real(c.floor),
+                                       Real(c.center[0]), Real(c.center[1]), Real(c.reach)});
   }
   chambers_ = blast_.chambers().size();
   if (segments.size() > segment_capacity_) { // grow, never shrink: chambers only grow

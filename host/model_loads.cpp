@@ -138,14 +138,6 @@ void add_boundaries(const Scene& scene, const Mesh& mesh, Model& model) {
   }
 }
 
-// Without gas, a wall edge bounds the cavity while its midpoint lies within this many hole
-// radii of the centre (docs/physics.md 7.2): the pulse stands for the explosive's gas in the
-// hole, whose pressure would have fallen by 4^gamma (7 at gamma = 1.4) had the hole doubled
-// its radius, while a wall that stays in the rock moves by a fraction of R0 (the joints' closure
-// under P0, 3 cm at R0 = 5 cm in cases/throw_blast). Measured in R0, not in elements, so the
-// work a loose wall triangle takes does not shrink with the mesh.
-constexpr double cavity_reach = 2.0;
-
 namespace {
 
 // A borehole's center and radius describe its meshed hole: the gas's initial volume, the

@@ -11,6 +11,15 @@
 
 namespace fdemcl {
 
+// A hole wall's edge bounds the cavity while its midpoint lies within this many hole radii of
+// the centre (docs/physics.md 7.2, 7.3): the blast pulse without gas, and the gas in the hole
+// alone, act on it only then. The pulse stands for the explosive's gas in the hole, whose
+// pressure would have fallen by 4^gamma (7 at gamma = 1.4) had the hole doubled its radius,
+// while a wall that stays in the rock moves by a fraction of R0 (the joints' closure under P0,
+// 3 cm at R0 = 5 cm in cases/throw_blast). Measured in R0, not in elements, so the work a loose
+// wall triangle takes does not shrink with the mesh.
+inline constexpr double cavity_reach = 2.0;
+
 // "\"a\", \"b\"" or "none", for messages that list what the mesh has.
 std::string list_names(const std::vector<std::string>& names);
 

@@ -195,13 +195,18 @@ typedef struct {
 
 /* A gas chamber's constants in chamber_real (CHAMBER_REALS each, SPEC 7): its gas amount
  * sum (P0 r)^(1/gamma) V0, gamma, the venting start and time constant (vent_time <= 0: none),
- * the area at the last refresh and the smallest area the pressure law accepts. */
-#define CHAMBER_REALS 6
+ * the area at the last refresh, the smallest area the pressure law accepts, and for the gas in
+ * the hole alone the cavity's centre and reach (docs/physics.md 7.3; reach 0 for a chamber of
+ * cracks, which has none). */
+#define CHAMBER_REALS 9
 #define CHAMBER_AMOUNT 0
 #define CHAMBER_GAMMA 1
 #define CHAMBER_VENT_START 2
 #define CHAMBER_VENT_TIME 3
 #define CHAMBER_AREA 4
 #define CHAMBER_FLOOR 5
+#define CHAMBER_CENTER_X 6
+#define CHAMBER_CENTER_Y 7
+#define CHAMBER_REACH 8
 
 #endif

@@ -4,12 +4,26 @@
  * chambers' pressures. Two slots per face, so the gather needs no atomics. */
 #include "fdem_shared.h"
 
+/* Whether a wall face of the gas in the hole alone still bounds the cavity, as a wall edge under
+ * the pulse does (boundary_edge.h, docs/physics.md 7.2-7.3): its midpoint within the chamber's
+ * reach of the hole's centre, and its gas side (the outward n L) facing the centre. A wall
+ * triangle torn loose and thrown off, or turned round, then carries no pressure; with the gas on
+ * its wall face alone, and on none of its cracks, it would be driven like a piston. */
+FDEM_FN bool face_bounds_cavity(__global const REAL* cr, REAL2 xa, REAL2 xb, REAL2 outward) {
+  const REAL2 to_center =
+      (REAL2)(cr[CHAMBER_CENTER_X], cr[CHAMBER_CENTER_Y]) - (REAL)0.5 * (xa + xb);
+  const REAL reach = cr[CHAMBER_REACH];
+  return dot(to_center, to_center) <= reach * reach && dot(outward, to_center) > 0;
+}
+
 __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
                                  __global const int2* face_nodes, __global const REAL2* face_ref,
                                  __global const fdem_int* face_chamber,
-                                 __global const REAL* chamber_pressure, __global const REAL2* u,
-                                 __global const REAL2* v, const REAL dt, const int first_step,
-                                 __global ACC* face_work, __global REAL2* slot_force) {
+                                 __global const REAL* chamber_pressure,
+                                 __global const REAL* chamber_real, __global const REAL2* X,
+                                 __global const REAL2* u, __global const REAL2* v, const REAL dt,
+                                 const int first_step, __global ACC* face_work,
+                                 __global REAL2* slot_force) {
   const int f = get_global_id(0);
   if (f >= n_faces) return;
   const int2 n = face_nodes[f];
@@ -21,7 +35,11 @@ __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
   if (c >= 0) {
     /* -p n L on each half, n L = (dy, -dx) of the current a -> b (outward from the rock) */
     const REAL2 d = face_ref[f] + (u[n.y] - u[n.x]);
-    force = (REAL)-0.5 * chamber_pressure[c] * (REAL2)(d.y, -d.x);
+    const REAL2 outward = (REAL2)(d.y, -d.x);
+    __global const REAL* cr = chamber_real + CHAMBER_REALS * c;
+    if (!(cr[CHAMBER_REACH] > 0) ||
+        face_bounds_cavity(cr, X[n.x] + u[n.x], X[n.y] + u[n.y], outward))
+      force = (REAL)-0.5 * chamber_pressure[c] * outward;
   }
   /* work of the gas on the rock, trapezoidal with last step's forces (as in nodes.cl) */
   if (!first_step)
@@ -35,7 +53,7 @@ __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
  * chamber sums the cross products of its loop's segments (positions relative to the loop's
  * first node, for float), then P = (amount / V)^gamma, decaying once vented. Chambers without
  * segments (the approx method) keep the area of the refresh. chamber_real per chamber:
- * amount, gamma, vent_start, vent_time, area at the refresh, smallest area. */
+ * CHAMBER_AMOUNT ... CHAMBER_REACH. */
 __kernel void update_chambers(__global const fdem_int* segment_offset,
                               __global const int2* segments, __global const REAL2* X,
                               __global const REAL2* u, __global const REAL* chamber_real,
