@@ -99,7 +99,7 @@ def meta_path(name):
 
 
 def finished(name, fdemcl):
-    return provenance.study_finished(run_dir(name), fdemcl)
+    return provenance.study_finished(run_dir(name), fdemcl, SCENE, RUNS[name])
 
 
 def run_case(fdemcl, name):

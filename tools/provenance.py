@@ -157,19 +157,35 @@ def run_fdemcl(fdemcl, scene, out, options=(), check=False):
     return rc
 
 
-def study_finished(run_dir, fdemcl):
+def scene_id(scene, options):
+    """sha256 (12 digits) of what defines a study's run besides the binary: the scene's folder's
+    scene and mesh files (.toml, .geo, .msh) and the run's options, so that a run of a scene
+    since edited is not taken for a run of the scene as it is now."""
+    digest = hashlib.sha256(shlex.join(options).encode())
+    folder = os.path.dirname(os.path.join(ROOT, scene))
+    for name in sorted(os.listdir(folder)):
+        if name.endswith((".toml", ".geo", ".msh")):
+            digest.update(name.encode())
+            with open(os.path.join(folder, name), "rb") as f:
+                digest.update(f.read())
+    return digest.hexdigest()[:12]
+
+
+def study_finished(run_dir, fdemcl, scene, options):
     """True when a study's run in run_dir completed (summary.json) and its study_meta.json names
-    this fdemcl binary: such a run is not made again."""
+    this fdemcl binary and this scene and options (scene_id): such a run is not made again."""
     meta = load_json(os.path.join(run_dir, "study_meta.json"))
     summary = load_json(os.path.join(run_dir, "summary.json"))
     return (summary is not None and summary.get("status") == "completed" and meta is not None
-            and meta.get("fdemcl_id") == binary_id(fdemcl))
+            and meta.get("fdemcl_id") == binary_id(fdemcl)
+            and meta.get("scene_id") == scene_id(scene, options))
 
 
 def run_study_case(fdemcl, scene, out, options):
     """One run of a study: run_fdemcl into out (relative to the root), then, if it succeeded,
     its run_meta with the load after it as out/study_meta.json. Returns the exit status."""
     meta = run_meta(fdemcl)
+    meta["scene_id"] = scene_id(scene, options)
     rc = run_fdemcl(fdemcl, scene, out, options)
     meta["loadavg_after"] = list(os.getloadavg())
     if rc == 0:  # a refused or failed run leaves the record of the results there, if any

@@ -8,12 +8,14 @@ Runs these configurations of cases/throw_blast/scene.toml into results/throw_bla
   no_gas         --set borehole.0.gas=false: the stress wave only (the wall pressure pulse)
   gas_refresh_half   --set borehole.0.refresh_interval=2: SPEC 7's check that halving the refresh
                  interval does not change the result materially (fracture count within 5 %)
-  gas_dt99 ... gas_dt91, gas_refresh_half_dt99 ... gas_refresh_half_dt91
-                 the same two with the step 1 to 9 % shorter (run.dt_safety 0.792 ... 0.728
+  gas_dt99 ... gas_dt91, gas_refresh_half_dt99 ... gas_refresh_half_dt91, no_gas_dt99 ...
+                 no_gas_dt91
+                 the same three with the step 1 to 9 % shorter (run.dt_safety 0.792 ... 0.728
                  instead of 0.8). The fracture count of one run moves by several per cent with
-                 so small a change (651, 721 and 635 on 2026-12-24), more than the refresh check
+                 so small a change (734, 664 and 697 on 2026-12-24), more than the refresh check
                  allows, so the check compares the means of the ten steps of each interval,
-                 with the 95 % confidence interval of the difference (Welch's t).
+                 with the 95 % confidence interval of the difference (Welch's t), and the
+                 fracture ratio with and without gas is that of the two means.
 
 then draws the figures into cases/throw_blast/ with tools/throw_blast_figures.py (fractures.png,
 velocity_A.png, chamber.png, frames.png, passing.png, ppv.png) and rewrites the tables between
@@ -55,6 +57,8 @@ for suffix, safety in DT_SAFETY.items():
     step = ["--set", "run.dt_safety=" + safety] if safety else []
     RUNS["gas" + suffix] = step
     RUNS["gas_refresh_half" + suffix] = REFRESH_HALF + step
+    if safety:
+        RUNS["no_gas" + suffix] = RUNS["no_gas"] + step
 
 
 def run_dir(name):
@@ -66,7 +70,7 @@ def run_case(fdemcl, name):
 
 
 def finished(name, fdemcl):
-    return provenance.study_finished(run_dir(name), fdemcl)
+    return provenance.study_finished(run_dir(name), fdemcl, SCENE, RUNS[name])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -119,6 +123,16 @@ def change_interval(a, b):
     return rel(mean(b), mean(a)), t * se / mean(a)
 
 
+def ratio_interval(a, b):
+    """Ratio of the means of samples a and b with its 95 % confidence interval (the ratio's
+    relative variance as the sum of the means', Welch's degrees of freedom)."""
+    va, vb = std(a) ** 2 / len(a) / mean(a) ** 2, std(b) ** 2 / len(b) / mean(b) ** 2
+    dof = (va + vb) ** 2 / (va ** 2 / (len(a) - 1) + vb ** 2 / (len(b) - 1)) if va + vb else 1
+    t = T975[min(max(int(dof), 1), len(T975)) - 1]
+    ratio = mean(a) / mean(b)
+    return ratio, t * (va + vb) ** 0.5 * ratio
+
+
 def ensemble_counts(res, refresh):
     """The fracture counts of the ten steps, refresh every 4 and every 2 steps, or None
     while a run of them is missing."""
@@ -129,7 +143,7 @@ def ensemble_counts(res, refresh):
     return [x["fractures_total"] for x in four], [x["fractures_total"] for x in two]
 
 
-def results_text(res, refresh, meta):
+def results_text(res, refresh, no_gas_counts, meta):
     g, n = res["gas"], res["no_gas"]
     seed_g, seed_n = figs.SEED["gas"], figs.SEED["no_gas"]
     device = g.get("device") or n.get("device") or "unknown device"
@@ -164,6 +178,17 @@ def results_text(res, refresh, meta):
     row("fracture ratio, with / without gas",
         num(g["fractures_total"] / n["fractures_total"] if n["fractures_total"] else None,
             "%.2f"), "", "%.2f" % (seed_g / seed_n), "")
+    ensemble = ensemble_counts(res, refresh) if refresh else None
+    if ensemble and no_gas_counts:
+        four = ensemble[0]
+        row("fractures over the ten steps (dt_safety %s): mean (standard deviation)"
+            % SAFETY_LIST, "%.0f (%s)" % (mean(four), pct(std(four) / mean(four)).lstrip("+")),
+            "%.0f (%s)" % (mean(no_gas_counts),
+                           pct(std(no_gas_counts) / mean(no_gas_counts)).lstrip("+")), "", "")
+        ratio, half = ratio_interval(four, no_gas_counts)
+        row("&nbsp;&nbsp;ratio of the means, with / without gas (95 % confidence interval)",
+            "%.2f (%.2f ... %.2f)" % (ratio, ratio - half, ratio + half), "",
+            "%.2f" % (seed_g / seed_n), "")
     row("crack length (m)", num(g["crack_length"], "%.1f"), num(n["crack_length"], "%.1f"),
         "-", "-")
     row("peak speed at A (0, 1.99) (m/s)", num(g["peak_speed_A"], "%.2f"),
@@ -288,7 +313,18 @@ def main():
                      100 * std(four) / mean(four), 100 * std(two) / mean(two)))
     else:
         refresh = None
-    provenance.write_between_markers(CASE_README, START, END, results_text(res, refresh, meta))
+    no_gas = [figs.collect(run_dir("no_gas" + k)) for k in DT_SAFETY
+              if os.path.exists(os.path.join(run_dir("no_gas" + k), "summary.json"))]
+    no_gas_counts = ([r["fractures_total"] for r in no_gas] if len(no_gas) == len(DT_SAFETY)
+                     else None)
+    if refresh and no_gas_counts and ensemble_counts(res, refresh):
+        ratio, half = ratio_interval(ensemble_counts(res, refresh)[0], no_gas_counts)
+        print("without gas over dt_safety %s: mean %.0f, standard deviation %.1f %%; "
+              "ratio of the means with / without gas %.2f (%.2f ... %.2f at 95 %%)"
+              % (SAFETY_LIST, mean(no_gas_counts), 100 * std(no_gas_counts) / mean(no_gas_counts),
+                 ratio, ratio - half, ratio + half))
+    provenance.write_between_markers(CASE_README, START, END,
+                                     results_text(res, refresh, no_gas_counts, meta))
     print("figures in %s, tables in %s" % (os.path.relpath(CASE_DIR, ROOT),
                                            os.path.relpath(CASE_README, ROOT)))
 

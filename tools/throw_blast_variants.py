@@ -10,11 +10,14 @@ Runs into results/throw_blast/ (beside the runs of tools/throw_blast_study.py, w
   gas_in_hole                         --set borehole.0.gas_in_cracks=false (issue 13 item 5: the
                                       gas's equation of state on the hole alone, a second
                                       no-gas model beside the pulse)
-  eigenvalue_gas, eigenvalue_no_gas   --set run.stable_step="eigenvalue" (the step of the largest
-                                      eigenvalue, 1.35 times Gershgorin's here: docs/physics.md 5.2)
-  eigenvalue_gas_dt99 ... _dt91       the same with the step 1 to 9 % shorter, as the study's
-                                      gas_dt99 ... gas_dt91: the change of the mean fracture count
-                                      against Gershgorin's step, with its confidence interval
+  gershgorin_gas, gershgorin_no_gas   --set run.stable_step="gershgorin" (Gershgorin's bound on
+                                      the largest eigenvalue, the default of fdemcl: the case takes
+                                      the eigenvalue's step, 1.35 times longer: docs/physics.md 5.2)
+  gershgorin_gas_dt99 ... _dt91, gershgorin_no_gas_dt99 ... _dt91
+                                      the same with the step 1 to 9 % shorter, as the study's
+                                      gas_dt99 ... and no_gas_dt99 ...: the change of the mean
+                                      fracture count from Gershgorin's step to the eigenvalue's,
+                                      with its confidence interval
 
 and rewrites the tables between `<!-- variants start -->` and `<!-- variants end -->` in
 cases/throw_blast/README.md: for each run its time step, wall time, fractures, crack length,
@@ -49,11 +52,12 @@ RUNS = {
     "mesh_015_gas": ["--set", "mesh.size=0.15"],
     "mesh_011_gas": ["--set", "mesh.size=0.11"],
     "gas_in_hole": ["--set", "borehole.0.gas_in_cracks=false"],
-    "eigenvalue_gas": ["--set", 'run.stable_step="eigenvalue"'],
-    "eigenvalue_no_gas": ["--set", 'run.stable_step="eigenvalue"'] + NO_GAS,
+    "gershgorin_gas": ["--set", 'run.stable_step="gershgorin"'],
+    "gershgorin_no_gas": ["--set", 'run.stable_step="gershgorin"'] + NO_GAS,
 }
-RUNS.update({"eigenvalue_gas" + suffix: RUNS["eigenvalue_gas"] + ["--set", "run.dt_safety=" + v]
-             for suffix, v in DT_SAFETY.items() if v})
+RUNS.update({"gershgorin_" + scenario + suffix: RUNS["gershgorin_" + scenario]
+             + ["--set", "run.dt_safety=" + v]
+             for scenario in ("gas", "no_gas") for suffix, v in DT_SAFETY.items() if v})
 ROWS = [  # (label, run, reference run of the same scenario)
     ("the case, with gas", "gas", None),
     ("the case, without gas", "no_gas", None),
@@ -62,8 +66,8 @@ ROWS = [  # (label, run, reference run of the same scenario)
     ("size_hole 0.04 m, with gas", "size_hole_004_gas", "gas"),
     ("size_hole 0.04 m, without gas", "size_hole_004_no_gas", "no_gas"),
     ("gas in the hole alone (`gas_in_cracks = false`)", "gas_in_hole", "no_gas"),
-    ("the eigenvalue's step (`stable_step = \"eigenvalue\"`), with gas", "eigenvalue_gas", "gas"),
-    ("the eigenvalue's step, without gas", "eigenvalue_no_gas", "no_gas"),
+    ("Gershgorin's step (`stable_step = \"gershgorin\"`), with gas", "gershgorin_gas", "gas"),
+    ("Gershgorin's step, without gas", "gershgorin_no_gas", "no_gas"),
 ]
 MESH = [("0.21 (the case)", "gas"), ("0.15", "mesh_015_gas"), ("0.11", "mesh_011_gas")]
 
@@ -126,18 +130,21 @@ def tables(res, meta):
                      "pulse on the wall, %.2f against the gas in the hole alone." % (
                          gas["fractures_total"] / pulse["fractures_total"],
                          gas["fractures_total"] / hole["fractures_total"]))
-    ensembles = [[res.get(base + k) for k in DT_SAFETY] for base in ("gas", "eigenvalue_gas")]
-    if all(r is not None for e in ensembles for r in e):
+    for scenario, what in (("gas", "with gas"), ("no_gas", "without gas")):
+        ensembles = [[res.get(base + k) for k in DT_SAFETY]
+                     for base in ("gershgorin_" + scenario, scenario)]
+        if any(r is None for e in ensembles for r in e):
+            continue
         counts = [[r["fractures_total"] for r in e] for e in ensembles]
         change, half = change_interval(*counts)
         lines.append("")
-        lines.append("The eigenvalue's step against Gershgorin's, with gas, over the ten steps "
-                     "of the refresh check (dt_safety 0.8 ... 0.728; Gershgorin's runs are the "
-                     "study's): fractures %s against %s, mean %.0f (standard deviation %.1f %%) "
-                     "against %.0f (%.1f %%), %+.1f %% (95 %% confidence interval %+.1f ... "
-                     "%+.1f %%)."
-                     % (", ".join(map(thousands, counts[1])), ", ".join(map(thousands, counts[0])),
-                        mean(counts[1]), 100 * std(counts[1]) / mean(counts[1]), mean(counts[0]),
+        lines.append("The eigenvalue's step (the case's) against Gershgorin's, %s, over the ten "
+                     "steps dt_safety 0.8 ... 0.728 (the eigenvalue's runs are the study's): "
+                     "fractures %s against %s, mean %.0f (standard deviation %.1f %%) against "
+                     "%.0f (%.1f %%), %+.1f %% (95 %% confidence interval %+.1f ... %+.1f %%)."
+                     % (what, ", ".join(map(thousands, counts[1])),
+                        ", ".join(map(thousands, counts[0])), mean(counts[1]),
+                        100 * std(counts[1]) / mean(counts[1]), mean(counts[0]),
                         100 * std(counts[0]) / mean(counts[0]), 100 * change,
                         100 * (change - half), 100 * (change + half)))
     lines.append("")
@@ -178,7 +185,8 @@ def main():
         earlier = [] if set(args.only) >= set(RUNS) else batches(provenance.load_json(META))
         provenance.save_json(META, earlier + [meta])
     names = ([n for _, n, _ in ROWS] + [n for _, n in MESH]
-             + [base + k for base in ("gas", "eigenvalue_gas") for k in DT_SAFETY])
+             + [base + k for base in ("gas", "no_gas", "gershgorin_gas", "gershgorin_no_gas")
+                for k in DT_SAFETY])
     res = {n: figs.collect(run_dir(n)) for n in dict.fromkeys(names)
            if os.path.exists(os.path.join(run_dir(n), "summary.json"))}
     provenance.write_between_markers(CASE_README, START, END,
