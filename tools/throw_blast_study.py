@@ -153,6 +153,10 @@ def results_text(res, refresh, no_gas_counts, meta):
                 "before the runs)." % (meta["date"].replace("T", " "), meta["command"],
                                        meta["revision"], meta["fdemcl"], meta["fdemcl_id"],
                                        meta["loadavg"][0]))
+        if "made" in meta and len(meta["made"]) < len(RUNS):
+            head += (" That call made %d of the %d runs; the others, finished earlier by the same "
+                     "binary on the same scene, were kept (each run's `study_meta.json` has its "
+                     "date)." % (len(meta["made"]), len(RUNS)))
         if provenance.this_command() != meta["command"]:
             head += " Tables rebuilt %s by `%s`." % (datetime.date.today().isoformat(),
                                                     provenance.this_command())
@@ -280,9 +284,9 @@ def main():
 
     if not args.no_run:
         meta = provenance.run_meta(args.fdemcl)
-        failed = [name for name in RUNS if (args.rerun or not finished(name, args.fdemcl))
-                  and run_case(args.fdemcl, name) != 0]
-        meta["failed"] = failed
+        made = [name for name in RUNS if args.rerun or not finished(name, args.fdemcl)]
+        meta["failed"] = [name for name in made if run_case(args.fdemcl, name) != 0]
+        meta["made"] = made
         provenance.save_json(META, meta)
     meta = provenance.load_json(META)
 
