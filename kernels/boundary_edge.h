@@ -3,6 +3,7 @@
 #ifndef BOUNDARY_EDGE_H
 #define BOUNDARY_EDGE_H
 
+#include "cavity.h"
 #include "fdem_shared.h"
 #include "history.h"
 
@@ -30,15 +31,14 @@ FDEM_FN REAL2 viscous_input(__global const fdem_int* ei, __global const REAL* er
   return input;
 }
 
-/* Whether a hole-wall edge bounds the cavity (docs/physics.md 7.2), from the current positions:
- * its midpoint lies within the reach of the hole's centre and its outward normal (times length)
- * nl faces the centre. A wall triangle torn loose and driven into the rock, or turned round, then
- * has no cavity on its outer side, and the blast pulse stops acting on it. */
+/* Whether a hole-wall edge bounds the cavity (bounds_cavity_at), from the current positions:
+ * ua and ub are its nodes' displacements, nl its outward normal times length, and the edge's
+ * reals hold the vector from its reference midpoint to the hole's centre and the reach. The
+ * blast pulse acts on it only then. */
 FDEM_FN bool bounds_cavity(__global const REAL* er, REAL2 nl, REAL2 ua, REAL2 ub) {
   const REAL2 to_center =
       (REAL2)(er[EDGE_CENTER_X], er[EDGE_CENTER_Y]) - (REAL)0.5 * (ua + ub); /* midpoint -> c */
-  const REAL reach = er[EDGE_CAVITY_REACH];
-  return dot(to_center, to_center) <= reach * reach && dot(nl, to_center) > 0;
+  return bounds_cavity_at(to_center, er[EDGE_CAVITY_REACH], nl);
 }
 
 /* The loads of boundary edge e into its two slots, and its energies. */

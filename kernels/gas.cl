@@ -2,19 +2,8 @@
  * borehole-wall edge and both faces of every joint, each stored a -> b with the rock on its
  * left; the host's chamber refresh says which chamber (if any) loads each one and uploads the
  * chambers' pressures. Two slots per face, so the gather needs no atomics. */
+#include "cavity.h"
 #include "fdem_shared.h"
-
-/* Whether a wall face of the gas in the hole alone still bounds the cavity, as a wall edge under
- * the pulse does (boundary_edge.h, docs/physics.md 7.2-7.3): its midpoint within the chamber's
- * reach of the hole's centre, and its gas side (the outward n L) facing the centre. A wall
- * triangle torn loose and thrown off, or turned round, then carries no pressure; with the gas on
- * its wall face alone, and on none of its cracks, it would be driven like a piston. */
-FDEM_FN bool face_bounds_cavity(__global const REAL* cr, REAL2 xa, REAL2 xb, REAL2 outward) {
-  const REAL2 to_center =
-      (REAL2)(cr[CHAMBER_CENTER_X], cr[CHAMBER_CENTER_Y]) - (REAL)0.5 * (xa + xb);
-  const REAL reach = cr[CHAMBER_REACH];
-  return dot(to_center, to_center) <= reach * reach && dot(outward, to_center) > 0;
-}
 
 __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
                                  __global const int2* face_nodes, __global const REAL2* face_ref,
@@ -36,9 +25,14 @@ __kernel void apply_gas_pressure(const int n_faces, const int slot_base,
     /* -p n L on each half, n L = (dy, -dx) of the current a -> b (outward from the rock) */
     const REAL2 d = face_ref[f] + (u[n.y] - u[n.x]);
     const REAL2 outward = (REAL2)(d.y, -d.x);
+    /* the gas in the hole alone (a reach > 0) loads a wall face only while it bounds the
+     * cavity: a wall triangle torn loose keeps its wall face, and with the gas on that face
+     * alone, and on none of its cracks, it would be driven like a piston (docs/physics.md 7.3) */
     __global const REAL* cr = chamber_real + CHAMBER_REALS * c;
     if (!(cr[CHAMBER_REACH] > 0) ||
-        face_bounds_cavity(cr, X[n.x] + u[n.x], X[n.y] + u[n.y], outward))
+        bounds_cavity_at((REAL2)(cr[CHAMBER_CENTER_X], cr[CHAMBER_CENTER_Y]) -
+                             (REAL)0.5 * ((X[n.x] + u[n.x]) + (X[n.y] + u[n.y])),
+                         cr[CHAMBER_REACH], outward))
       force = (REAL)-0.5 * chamber_pressure[c] * outward;
   }
   /* work of the gas on the rock, trapezoidal with last step's forces (as in nodes.cl) */

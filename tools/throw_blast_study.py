@@ -145,6 +145,7 @@ def ensemble_counts(res, refresh):
 
 def results_text(res, refresh, no_gas_counts, meta):
     g, n = res["gas"], res["no_gas"]
+    ensemble = ensemble_counts(res, refresh) if refresh else None
     seed_g, seed_n = figs.SEED["gas"], figs.SEED["no_gas"]
     device = g.get("device") or n.get("device") or "unknown device"
     lines = []
@@ -182,7 +183,6 @@ def results_text(res, refresh, no_gas_counts, meta):
     row("fracture ratio, with / without gas",
         num(g["fractures_total"] / n["fractures_total"] if n["fractures_total"] else None,
             "%.2f"), "", "%.2f" % (seed_g / seed_n), "")
-    ensemble = ensemble_counts(res, refresh) if refresh else None
     if ensemble and no_gas_counts:
         four = ensemble[0]
         row("fractures over the ten steps (dt_safety %s): mean (standard deviation)"
@@ -252,7 +252,6 @@ def results_text(res, refresh, no_gas_counts, meta):
                          ("wall_time", "wall time (s)", "%.1f")):
         lines.append("| %s | %s | %s | %s |" % (what, num(g[key], f), num(r[key], f),
                                                  pct(rel(r[key], g[key]), 2)))
-    ensemble = ensemble_counts(res, refresh)
     if ensemble:
         four, two = ensemble
         change, half_width = change_interval(four, two)
@@ -306,23 +305,23 @@ def main():
         change = rel(refresh[""]["fractures_total"], res["gas"]["fractures_total"])
         print("refresh 4 -> 2 steps: fractures %d -> %d (%+.2f %%)"
               % (res["gas"]["fractures_total"], refresh[""]["fractures_total"], 100 * change))
-        ensemble = ensemble_counts(res, refresh)
-        if ensemble:
-            four, two = ensemble
-            change, half_width = change_interval(four, two)
-            print("  over dt_safety %s: mean %.0f -> %.0f (%+.2f %% +- %.2f %% at 95 %%; %s), "
-                  "standard deviation %.1f %% and %.1f %%"
-                  % (SAFETY_LIST, mean(four), mean(two), 100 * change, 100 * half_width,
-                     "within 5 %" if abs(change) < REFRESH_TOLERANCE else "NOT within 5 %",
-                     100 * std(four) / mean(four), 100 * std(two) / mean(two)))
     else:
         refresh = None
+    ensemble = ensemble_counts(res, refresh) if refresh else None
+    if ensemble:
+        four, two = ensemble
+        change, half_width = change_interval(four, two)
+        print("  over dt_safety %s: mean %.0f -> %.0f (%+.2f %% +- %.2f %% at 95 %%; %s), "
+              "standard deviation %.1f %% and %.1f %%"
+              % (SAFETY_LIST, mean(four), mean(two), 100 * change, 100 * half_width,
+                 "within 5 %" if abs(change) < REFRESH_TOLERANCE else "NOT within 5 %",
+                 100 * std(four) / mean(four), 100 * std(two) / mean(two)))
     no_gas = [figs.collect(run_dir("no_gas" + k)) for k in DT_SAFETY
               if os.path.exists(os.path.join(run_dir("no_gas" + k), "summary.json"))]
     no_gas_counts = ([r["fractures_total"] for r in no_gas] if len(no_gas) == len(DT_SAFETY)
                      else None)
-    if refresh and no_gas_counts and ensemble_counts(res, refresh):
-        ratio, half = ratio_interval(ensemble_counts(res, refresh)[0], no_gas_counts)
+    if ensemble and no_gas_counts:
+        ratio, half = ratio_interval(ensemble[0], no_gas_counts)
         print("without gas over dt_safety %s: mean %.0f, standard deviation %.1f %%; "
               "ratio of the means with / without gas %.2f (%.2f ... %.2f at 95 %%)"
               % (SAFETY_LIST, mean(no_gas_counts), 100 * std(no_gas_counts) / mean(no_gas_counts),
