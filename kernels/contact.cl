@@ -105,28 +105,40 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int8* pai
        * CONTACT_NEGLIGIBLE_OVERLAP of the target's area or less (an overlap no deeper than
        * the rounding of its size: faces that meet exactly, as blocks side by side or a closed
        * joint's), is none, so that such pairs do not compute e at every step. */
-      const REAL area2 = contact_target_area2(x[t], x[t + 1], x[t + 2]);
       REAL keep = 1;
       REAL e0 = ignored[dir];
       if (e0 != 0) {
         const Vec2 tc[3] = {x[c], x[c + 1], x[c + 2]}, tt[3] = {x[t], x[t + 1], x[t + 2]};
         const REAL energy = triangle_contact_potential(tc, tt);
         e0 = e0 == CONTACT_UNSET ? energy : fmin(e0, energy);
-        if (e0 <= (REAL)CONTACT_NEGLIGIBLE_OVERLAP * (REAL)0.5 * area2) e0 = 0;
+        if (e0 <= (REAL)CONTACT_NEGLIGIBLE_OVERLAP * (REAL)0.5 *
+                      contact_target_area2(x[t], x[t + 1], x[t + 2]))
+          e0 = 0;
         store_state(&ignored[dir], e0);
         keep = energy > e0 ? 1 - e0 / energy : 0;
       }
-      /* the area coordinates of the contactor's corners in the target, each shared by two
-       * edges; a contactor wholly outside one of the target's sides, or on its line, touches
-       * it with no edge (each edge has l_i <= 0 at both ends: edge_contact_at) */
+      /* The area coordinates of the contactor's corners in the target, each shared by two
+       * edges. A contactor wholly outside one of the target's sides, or on its line, touches
+       * it with no edge (each edge has l_i <= 0 at both ends: edge_contact_at); three in four
+       * directions of the pairs that touch are so (README "Performance"). So the target's
+       * sides are taken one at a time, on the doubled areas that target_coordinates scales by
+       * 1 / area2 > 0 (doubled_coordinate), which have the same signs; the first side with the
+       * contactor beyond it ends the test, before the other sides, the target's degeneracy test
+       * and the division. A contactor that is not outside gets target_coordinates' values. */
       REAL l_corner[3][3];
-      bool outside = !(area2 > 0);
+      bool outside = !(doubled_area(x[t], x[t + 1], x[t + 2]) > 0);
+      for (int i = 0; i < 3 && !outside; ++i) {
+        for (int k = 0; k < 3; ++k)
+          l_corner[k][i] = doubled_coordinate(x[c + k], x[t + (i + 1) % 3], x[t + (i + 2) % 3]);
+        outside = l_corner[0][i] <= 0 && l_corner[1][i] <= 0 && l_corner[2][i] <= 0;
+      }
+      const REAL area2 = outside ? 0 : contact_target_area2(x[t], x[t + 1], x[t + 2]);
+      outside = !(area2 > 0);
       if (!outside) {
         const REAL inv2a = 1 / area2;
         for (int k = 0; k < 3; ++k)
-          target_coordinates(x[c + k], x[t], x[t + 1], x[t + 2], inv2a, l_corner[k]);
-        for (int i = 0; i < 3; ++i)
-          outside = outside || (l_corner[0][i] <= 0 && l_corner[1][i] <= 0 && l_corner[2][i] <= 0);
+          for (int i = 0; i < 3; ++i)
+            l_corner[k][i] *= inv2a;
       }
       for (int e = 0; e < 3; ++e) {
         const int i0 = c + e, i1 = c + (e + 1) % 3;

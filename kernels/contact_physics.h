@@ -86,11 +86,17 @@ FDEM_FN REAL contact_phi(const REAL a[3], const REAL c[3], REAL s) {
   return 3 * fmax(fmin(l0, fmin(l1, l2)), (REAL)0);
 }
 
+/* Twice the signed area of triangle (p, ta, tb): the area coordinate of p against the side
+ * ta -> tb of a target, times the target's doubled area (so of the same sign). */
+FDEM_FN REAL doubled_coordinate(Vec2 p, Vec2 ta, Vec2 tb) {
+  return contact_cross(contact_sub(ta, p), contact_sub(tb, p));
+}
+
 /* Area coordinates of p in the counter-clockwise target (t0, t1, t2) of doubled area 1 / inv2a. */
 FDEM_FN void target_coordinates(Vec2 p, Vec2 t0, Vec2 t1, Vec2 t2, REAL inv2a, REAL l[3]) {
-  l[0] = contact_cross(contact_sub(t1, p), contact_sub(t2, p)) * inv2a;
-  l[1] = contact_cross(contact_sub(t2, p), contact_sub(t0, p)) * inv2a;
-  l[2] = contact_cross(contact_sub(t0, p), contact_sub(t1, p)) * inv2a;
+  l[0] = doubled_coordinate(p, t1, t2) * inv2a;
+  l[1] = doubled_coordinate(p, t2, t0) * inv2a;
+  l[2] = doubled_coordinate(p, t0, t1) * inv2a;
 }
 
 /* The unit outward normal of a contactor edge p0 -> p1 (the right normal), 0 for a zero-length
