@@ -120,7 +120,7 @@ __kernel void compute_contact_forces(const int n_pairs, __global const int8* pai
       /* The area coordinates of the contactor's corners in the target, each shared by two
        * edges. A contactor wholly outside one of the target's sides, or on its line, touches
        * it with no edge (each edge has l_i <= 0 at both ends: edge_contact_at); three in four
-       * directions of the pairs that touch are so (README "Performance"). So the target's
+       * directions of the pairs whose boxes overlap are so (README "Performance"). So the target's
        * sides are taken one at a time, on the doubled areas that target_coordinates scales by
        * 1 / area2 > 0 (doubled_coordinate), which have the same signs; the first side with the
        * contactor beyond it ends the test, before the other sides, the target's degeneracy test
